@@ -1,0 +1,60 @@
+"""One place for numba settings, so every kernel is compiled the same way and can also run uncompiled.
+
+Settings that decided speed in the prototype (see docs/design.md): float32, `error_model='numpy'` (numba's
+default inserts ZeroDivisionError checks that block vectorisation), fastmath without `nnan`/`ninf` (zero
+vectors are handled by selects, not by NaN tricks), and `cache=True` so compile time is paid once.
+
+Counting mode (`SHADELAB_COUNTING=1`, set by `shadelab.ops` in a subprocess together with
+`NUMBA_DISABLE_JIT=1`) turns every `@kernel(stage=...)` function back into plain Python that records which
+pipeline stage (interpolate, normalize, shade) is running, so a counting number type can attribute each
+arithmetic operation of the *same source* to its stage.
+"""
+from __future__ import annotations
+
+import functools
+import os
+
+import numba
+
+FASTMATH = frozenset({"nsz", "arcp", "contract", "afn", "reassoc"})
+COUNTING = os.environ.get("SHADELAB_COUNTING") == "1"
+
+#: Stack of stage names while running in counting mode (innermost last).
+STAGE_STACK: list[str] = []
+
+
+def current_stage() -> str:
+    return STAGE_STACK[-1] if STAGE_STACK else "other"
+
+
+def _staged(fn, stage):
+    if stage is None:
+        return fn
+
+    @functools.wraps(fn)
+    def wrapper(*args, **kwargs):
+        STAGE_STACK.append(stage)
+        try:
+            return fn(*args, **kwargs)
+        finally:
+            STAGE_STACK.pop()
+
+    wrapper.stage = stage
+    return wrapper
+
+
+def kernel(fn=None, *, stage: str | None = None, parallel: bool = False, inline: str = "never"):
+    """Compile `fn` with the project's numba settings; `stage` names its pipeline stage for op counting."""
+
+    def deco(f):
+        if COUNTING:
+            return _staged(f, stage)
+        opts = dict(cache=True, error_model="numpy", fastmath=set(FASTMATH), nogil=True)
+        if parallel:
+            opts["parallel"] = True
+        if inline != "never":
+            opts["inline"] = inline
+        compiled = numba.njit(**opts)(f)
+        return compiled
+
+    return deco(fn) if fn is not None else deco

@@ -1,0 +1,147 @@
+"""Clipping of triangles in clip space against near, far and a guard band (Sutherland-Hodgman).
+
+Each output vertex is a set of weights over its face's three original vertices, so every attribute
+(position, normal, Gouraud colour) is interpolated linearly in clip space exactly as OpenGL does. The guard
+band (|x|, |y| <= GUARD·w) changes no covered pixel: it only keeps fixed-point screen coordinates bounded.
+"""
+import numpy as np
+
+from .._jit import kernel
+
+GUARD = 8.0
+_MAXV = 12  # a triangle clipped by 6 planes has at most 9 vertices
+
+
+@kernel(inline="always")
+def _plane_dist(p, cx, cy, cz, cw):
+    if p == 0:
+        return cw + cz  # near: z >= -w
+    if p == 1:
+        return cw - cz  # far: z <= w
+    if p == 2:
+        return GUARD * cw + cx
+    if p == 3:
+        return GUARD * cw - cx
+    if p == 4:
+        return GUARD * cw + cy
+    return GUARD * cw - cy
+
+
+@kernel
+def _clip_face(clip, f, wts, nout):
+    """Clip face f (3 vertex indices); wts (2, _MAXV, 3) double buffer. Returns vertex count and buffer."""
+    cur = 0
+    for k in range(3):
+        for m in range(3):
+            wts[cur, k, m] = 1.0 if k == m else 0.0
+    n = 3
+    for p in range(6):
+        # distances of current polygon vertices
+        nxt = 1 - cur
+        m_out = 0
+        if n == 0:
+            break
+        prev = n - 1
+        cp = _dist_of(clip, f, wts[cur, prev], p)
+        for k in range(n):
+            ck = _dist_of(clip, f, wts[cur, k], p)
+            if ck >= 0.0:
+                if cp < 0.0:
+                    t = cp / (cp - ck)
+                    for m in range(3):
+                        wts[nxt, m_out, m] = wts[cur, prev, m] + t * (wts[cur, k, m] - wts[cur, prev, m])
+                    m_out += 1
+                for m in range(3):
+                    wts[nxt, m_out, m] = wts[cur, k, m]
+                m_out += 1
+            elif cp >= 0.0:
+                t = cp / (cp - ck)
+                for m in range(3):
+                    wts[nxt, m_out, m] = wts[cur, prev, m] + t * (wts[cur, k, m] - wts[cur, prev, m])
+                m_out += 1
+            prev = k
+            cp = ck
+        n = m_out
+        cur = nxt
+    return n, cur
+
+
+@kernel(inline="always")
+def _dist_of(clip, f, w, p):
+    cx = w[0] * clip[f[0], 0] + w[1] * clip[f[1], 0] + w[2] * clip[f[2], 0]
+    cy = w[0] * clip[f[0], 1] + w[1] * clip[f[1], 1] + w[2] * clip[f[2], 1]
+    cz = w[0] * clip[f[0], 2] + w[1] * clip[f[1], 2] + w[2] * clip[f[2], 2]
+    cw = w[0] * clip[f[0], 3] + w[1] * clip[f[1], 3] + w[2] * clip[f[2], 3]
+    return _plane_dist(p, cx, cy, cz, cw)
+
+
+@kernel
+def _outcode(clip, v):
+    code = 0
+    for p in range(6):
+        if _plane_dist(p, clip[v, 0], clip[v, 1], clip[v, 2], clip[v, 3]) < 0.0:
+            code |= 1 << p
+    return code
+
+
+@kernel
+def clip_triangles(clip, faces):
+    """Returns (tris (T,3) int64 into the extended vertex list, tri_face (T,), new_face (K,), new_w (K,3)).
+
+    Vertices 0..V-1 are the originals; vertex V+k is sum_m new_w[k,m] * original vertex faces[new_face[k], m].
+    """
+    nv = clip.shape[0]
+    nf = faces.shape[0]
+    codes = np.empty(nv, np.int64)
+    for v in range(nv):
+        codes[v] = _outcode(clip, v)
+    ntri = np.zeros(nf, np.int64)
+    nnew = np.zeros(nf, np.int64)
+    wts = np.empty((2, _MAXV, 3))
+    for fi in range(nf):
+        f = faces[fi]
+        a, b, c = codes[f[0]], codes[f[1]], codes[f[2]]
+        if (a | b | c) == 0:
+            ntri[fi] = 1
+        elif (a & b & c) != 0:
+            ntri[fi] = 0
+        else:
+            n, cur = _clip_face(clip, f, wts, 0)
+            if n >= 3:
+                ntri[fi] = n - 2
+                nnew[fi] = n
+    T = 0
+    K = 0
+    for fi in range(nf):
+        T += ntri[fi]
+        K += nnew[fi]
+    tris = np.empty((T, 3), np.int64)
+    tri_face = np.empty(T, np.int64)
+    new_face = np.empty(K, np.int64)
+    new_w = np.empty((K, 3))
+    t = 0
+    k = 0
+    for fi in range(nf):
+        if ntri[fi] == 0:
+            continue
+        f = faces[fi]
+        if nnew[fi] == 0:
+            tris[t, 0] = f[0]
+            tris[t, 1] = f[1]
+            tris[t, 2] = f[2]
+            tri_face[t] = fi
+            t += 1
+            continue
+        n, cur = _clip_face(clip, f, wts, 0)
+        for m in range(n):
+            new_face[k + m] = fi
+            for q in range(3):
+                new_w[k + m, q] = wts[cur, m, q]
+        for m in range(1, n - 1):
+            tris[t, 0] = nv + k
+            tris[t, 1] = nv + k + m
+            tris[t, 2] = nv + k + m + 1
+            tri_face[t] = fi
+            t += 1
+        k += n
+    return tris, tri_face, new_face, new_w

@@ -1,0 +1,158 @@
+"""From a scene and its mesh to screen-space vertices with the attributes the span methods need.
+
+The varying vectors (what span methods interpolate and normalise) are N, then L for each point light,
+then V when the viewer is local. Directional lights and an infinite viewer are constant and go to the
+shade stage as uniforms. With perspective interpolation each vertex's vectors are multiplied by q = 1/w:
+they then vary linearly in screen space and point the same way as the perspective-correct value, so the
+normalised result is perspective-correct with no per-pixel division.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import camera as cam
+from ..shading.lighting import normalize_range, shade_range
+from .clip import clip_triangles
+
+SUBPIXEL = 256  # vertex positions snap to 1/256 pixel, as GPUs and llvmpipe do
+
+
+@dataclass
+class Uniforms:
+    """What the shade stage needs besides the G-buffer (see shading.lighting)."""
+
+    nvec: int
+    lsrc: np.ndarray    # (nl,) int64
+    lconst: np.ndarray  # (nl, 3) float32
+    lcol: np.ndarray    # (nl, 3) float32
+    vsrc: int
+    vconst: np.ndarray  # (3,) float32
+    uni: np.ndarray     # (8,) float32
+    ipow: int
+
+
+@dataclass
+class ScreenGeometry:
+    X: np.ndarray         # (V',) int64 fixed-point window x (1/256 px)
+    Y: np.ndarray         # (V',) int64
+    Z: np.ndarray         # (V',) float64 window depth
+    attr: np.ndarray      # (V', NA) float32: 3*nvec vector comps, then colour*q (3), q (1)
+    tris: np.ndarray      # (T, 3) int64
+    tri_face: np.ndarray  # (T,) int64
+    face_color: np.ndarray  # (F, 3) float32 flat colour per face (zeros unless needed)
+    uniforms: Uniforms
+    faces_in: int
+
+
+def make_uniforms(scene) -> Uniforms:
+    m = scene.material
+    color = np.asarray(m.color, np.float64)
+    point = [l for l in scene.lights if l.type == "point"]
+    nvec = 1 + len(point) + (1 if scene.viewer == "local" else 0)
+    lsrc, lconst, lcol = [], [], []
+    pi = 0
+    for light in scene.lights:
+        if light.type == "point":
+            pi += 1
+            lsrc.append(pi)
+            lconst.append((0.0, 0.0, 0.0))
+        else:
+            d = -np.asarray(light.direction, np.float64)
+            lsrc.append(-1)
+            lconst.append(tuple(d / np.linalg.norm(d)))
+        lcol.append(light.color)
+    if scene.viewer == "local":
+        vsrc, vconst = 1 + len(point), np.zeros(3)
+    else:
+        vsrc, vconst = -1, -cam.forward(scene.camera.eye, scene.camera.target)
+    uni = np.zeros(8, np.float32)
+    uni[0:3] = np.float32(m.ka) * np.asarray(scene.ambient, np.float32) * color.astype(np.float32)
+    uni[3:6] = np.float32(m.kd) * color.astype(np.float32)
+    uni[6] = m.ks
+    uni[7] = m.shininess
+    s = float(m.shininess)
+    ipow = int(s) if s == int(s) and s <= 1 << 20 else -1
+    return Uniforms(nvec, np.asarray(lsrc, np.int64), np.asarray(lconst, np.float32).reshape(-1, 3),
+                    np.asarray(lcol, np.float32).reshape(-1, 3), int(vsrc), np.asarray(vconst, np.float32),
+                    uni, ipow)
+
+
+def varying_vectors(scene, P: np.ndarray, N: np.ndarray) -> np.ndarray:
+    """(n, 3*nvec) float64: N, L = light - P per point light, V = eye - P (local viewer)."""
+    cols = [N]
+    for light in scene.lights:
+        if light.type == "point":
+            cols.append(np.asarray(light.position, np.float64) - P)
+    if scene.viewer == "local":
+        cols.append(np.asarray(scene.camera.eye, np.float64) - P)
+    return np.concatenate(cols, axis=1)
+
+
+def light_points(scene, u: Uniforms, P: np.ndarray, N: np.ndarray) -> np.ndarray:
+    """Lighting at n points (vertices or face centroids), clamped to [0, 1]: (n, 3) float32.
+
+    Runs the same normalise and shade kernels as the per-pixel path, on a one-row buffer."""
+    n = P.shape[0]
+    g = np.ascontiguousarray(varying_vectors(scene, P, N).T.astype(np.float32).reshape(3 * u.nvec, 1, n))
+    normalize_range(g, u.nvec, 0, 0, n)
+    acc = np.empty((3, n), np.float32)
+    work = np.empty((4, n), np.float32)
+    shade_range(g, u.nvec, 0, 0, n, u.lsrc, u.lconst, u.lcol, u.vsrc, u.vconst, u.uni, u.ipow, acc, work)
+    return np.clip(acc.T, 0.0, 1.0).astype(np.float32)
+
+
+def setup_geometry(scene, mesh, attrs: int) -> ScreenGeometry:
+    """Transform, light (Gouraud/flat), clip and project the mesh. `attrs`: the method's ATTR_* need."""
+    from ..spans.registry import ATTR_COLOR, ATTR_FACE
+
+    W, H = scene.image.width, scene.image.height
+    c = scene.camera
+    t = scene.transform
+    model = cam.model_matrix(t.scale, t.rotate_deg, t.translate)
+    nmat = cam.normal_matrix(model)
+    view = cam.look_at(c.eye, c.target, c.up)
+    proj = cam.perspective(c.fov_y_deg, W / H, c.near, c.far)
+    P = mesh.positions @ model[:3, :3].T + model[:3, 3]
+    N = mesh.normals @ nmat.T
+    ln = np.linalg.norm(N, axis=1, keepdims=True)
+    N = np.divide(N, ln, out=np.zeros_like(N), where=ln > 0)
+    clip = np.concatenate([P, np.ones((P.shape[0], 1))], axis=1) @ (proj @ view).T
+    faces = np.ascontiguousarray(mesh.faces, dtype=np.int64)
+    u = make_uniforms(scene)
+
+    vert_color = np.zeros((P.shape[0], 3), np.float32)
+    if attrs == ATTR_COLOR:
+        vert_color = light_points(scene, u, P, N)
+    face_color = np.zeros((faces.shape[0], 3), np.float32)
+    if attrs == ATTR_FACE:
+        fp = P[faces]
+        fn = np.cross(fp[:, 1] - fp[:, 0], fp[:, 2] - fp[:, 0])
+        face_color = light_points(scene, u, fp.mean(axis=1), fn)
+
+    tris, tri_face, new_face, new_w = clip_triangles(np.ascontiguousarray(clip), faces)
+    if new_face.shape[0]:
+        corners = faces[new_face]  # (K, 3)
+
+        def extend(a):
+            return np.concatenate([a, np.einsum("km,kmj->kj", new_w, a[corners])], axis=0)
+
+        P, N, clip = extend(P), extend(N), extend(clip)
+        vert_color = extend(vert_color.astype(np.float64)).astype(np.float32)
+    w = clip[:, 3]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ndc = clip[:, :3] / w[:, None]
+    used = np.zeros(clip.shape[0], bool)
+    used[tris.ravel()] = True
+    ndc[~used] = 0.0  # vertices no triangle uses (clipped away) may sit behind the eye
+    win = cam.viewport(ndc[:, :2], W, H)
+    X = np.rint(win[:, 0] * SUBPIXEL).astype(np.int64)
+    Y = np.rint(win[:, 1] * SUBPIXEL).astype(np.int64)
+    Z = (ndc[:, 2] + 1.0) * 0.5
+    q = np.where(used, 1.0 / np.where(used, w, 1.0), 1.0) if scene.interpolation == "perspective" \
+        else np.ones_like(w)
+    vec = varying_vectors(scene, P, N) * q[:, None]
+    attr = np.concatenate([vec, vert_color.astype(np.float64) * q[:, None], q[:, None]], axis=1)
+    return ScreenGeometry(X, Y, Z, np.ascontiguousarray(attr, dtype=np.float32), tris, tri_face,
+                          face_color, u, int(faces.shape[0]))

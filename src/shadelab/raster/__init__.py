@@ -1,0 +1,1 @@
+"""Rasterization: fixed-point edge functions, scanline spans, binning into row bands, the band kernel."""

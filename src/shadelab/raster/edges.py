@@ -1,0 +1,79 @@
+"""Exact edge functions on 1/256-pixel fixed-point vertices, and the scanline span of a triangle row.
+
+Pixel (i, j) has its centre at (i + 0.5, j + 0.5), i.e. (256 i + 128, 256 j + 128) in fixed point, so
+every inside test is an exact integer comparison and shared edges are watertight. Ties (centre exactly on an
+edge) follow the top-left rule in image terms (y down): an edge owns its centres when the triangle's
+interior lies to its right (a left edge) or below it with the edge horizontal (a top edge).
+"""
+from .._jit import kernel
+
+SUB = 256
+HALF = 128
+
+
+@kernel(inline="always")
+def triangle_edges(X, Y, i0, i1, i2, e):
+    """Fill e (3, 4) int64 with A, B, C, t per edge (k opposite vertex k), return twice the signed area.
+
+    Inside: A*x + B*y + C >= t for all three edges (t = 0 on owning edges, 1 otherwise)."""
+    x0, y0, x1, y1, x2, y2 = X[i0], Y[i0], X[i1], Y[i1], X[i2], Y[i2]
+    area2 = (x1 - x0) * (y2 - y0) - (y1 - y0) * (x2 - x0)
+    s = 1 if area2 > 0 else -1
+    for k in range(3):
+        if k == 0:
+            xa, ya, xb, yb = x1, y1, x2, y2
+        elif k == 1:
+            xa, ya, xb, yb = x2, y2, x0, y0
+        else:
+            xa, ya, xb, yb = x0, y0, x1, y1
+        A = -s * (yb - ya)
+        B = s * (xb - xa)
+        e[k, 0] = A
+        e[k, 1] = B
+        e[k, 2] = s * ((yb - ya) * xa - (xb - xa) * ya)
+        e[k, 3] = 0 if (A > 0 or (A == 0 and B > 0)) else 1
+    return area2
+
+
+@kernel(inline="always")
+def row_span(e, j, width):
+    """First and last covered pixel of row j, clamped to the image; first > last when the row is empty."""
+    yc = SUB * j + HALF
+    lo = 0
+    hi = width - 1
+    for k in range(3):
+        A = e[k, 0]
+        K = A * HALF + e[k, 1] * yc + e[k, 2]
+        t = e[k, 3]
+        if A > 0:
+            v = -((K - t) // (SUB * A))  # ceil((t - K) / (256 A))
+            if v > lo:
+                lo = v
+        elif A < 0:
+            v = (K - t) // (SUB * -A)
+            if v < hi:
+                hi = v
+        elif K < t:
+            return 1, 0
+    return lo, hi
+
+
+@kernel(inline="always")
+def row_range(Y, i0, i1, i2, height):
+    """Rows whose centres lie within the triangle's vertical extent, clamped to the image."""
+    ymin = min(Y[i0], min(Y[i1], Y[i2]))
+    ymax = max(Y[i0], max(Y[i1], Y[i2]))
+    j0 = -((HALF - ymin) // SUB)  # ceil((ymin - 128) / 256)
+    j1 = (ymax - HALF) // SUB
+    if j0 < 0:
+        j0 = 0
+    if j1 > height - 1:
+        j1 = height - 1
+    return j0, j1
+
+
+@kernel(inline="always")
+def bary_at(e, k, px, j, inv_area):
+    """Barycentric weight of vertex k at the centre of pixel (px, j), and its change per pixel in x."""
+    num = e[k, 0] * (SUB * px + HALF) + e[k, 1] * (SUB * j + HALF) + e[k, 2]
+    return num * inv_area, (SUB * e[k, 0]) * inv_area

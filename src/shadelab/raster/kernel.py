@@ -1,0 +1,150 @@
+"""The band kernel: depth pass, span pass (the method fills the G-buffer), shade pass, per band of rows.
+
+Bands are independent (each owns its rows of every output buffer), so they run in parallel and the image
+does not depend on the thread count. Within a band:
+
+1. depth: every binned triangle, row by row, depth-tests its span (float32, LESS) and records the winning
+   triangle per pixel (`owner`). Visibility is settled before any shading, so hidden pixels cost no lighting.
+2. spans: every triangle that won at least one pixel of a row hands that whole row span (first pixel,
+   pixel count, attribute values at the first pixel and per-pixel increments) to the span method, which
+   fills the band's G-buffer. A span that is only partly visible is filled into scratch and its visible
+   pixels copied, so methods always see whole spans (the paper's setting) and never a mask.
+3. shade: per row, over the covered pixel range, normalise (methods that output raw vectors), light and
+   write colour, normal and depth.
+"""
+import numba
+import numpy as np
+
+from .._jit import kernel
+from ..shading.lighting import normalize_range, shade_range
+from ..spans.dispatch import fill_span
+from ..spans.registry import ATTR_COLOR, ATTR_FACE, ATTR_VECTORS, KIND_COLOR, KIND_RAW
+from .edges import bary_at, row_range, row_span, triangle_edges
+
+MAX_K = 10  # span methods may extend a span by up to 2**MAX_K pixels in scratch
+
+
+@kernel(inline="always")
+def _depth_band(X, Y, Z, tris, items, i0, i1, y0, y1, width, depth, owner, e):
+    for it in range(i0, i1):
+        t = items[it]
+        a, b, c = tris[t, 0], tris[t, 1], tris[t, 2]
+        area2 = triangle_edges(X, Y, a, b, c, e)
+        inv_area = 1.0 / abs(area2)
+        j0, j1 = row_range(Y, a, b, c, y1)
+        if j0 < y0:
+            j0 = y0
+        for j in range(j0, j1 + 1):
+            lo, hi = row_span(e, j, width)
+            if lo > hi:
+                continue
+            w0, d0 = bary_at(e, 0, lo, j, inv_area)
+            w1, d1 = bary_at(e, 1, lo, j, inv_area)
+            w2, d2 = bary_at(e, 2, lo, j, inv_area)
+            z0 = w0 * Z[a] + w1 * Z[b] + w2 * Z[c]
+            dz = d0 * Z[a] + d1 * Z[b] + d2 * Z[c]
+            for px in range(lo, hi + 1):
+                z = np.float32(z0 + (px - lo) * dz)
+                if z < depth[j, px]:
+                    depth[j, px] = z
+                    owner[j, px] = t
+
+
+@kernel(inline="always")
+def _span_inputs(attr, a, b, c, w0, w1, w2, d0, d1, d2, c0, nc, a0, da):
+    for k in range(nc):
+        ca = attr[a, c0 + k]
+        cb = attr[b, c0 + k]
+        cc = attr[c, c0 + k]
+        a0[k] = np.float32(w0 * ca + w1 * cb + w2 * cc)
+        da[k] = np.float32(d0 * ca + d1 * cb + d2 * cc)
+
+
+@kernel(parallel=True)
+def render_bands(X, Y, Z, attr, tris, tri_face, face_color, offsets, items, width, height, band_h,
+                 method_id, ip, kind, attrs, nvec, lsrc, lconst, lcol, vsrc, vconst, uni, ipow,
+                 color, normal, depth, owner):
+    """Render every band into color (3,H,W), normal (3,H,W), depth (H,W), owner (H,W) (pre-cleared)."""
+    nb = offsets.shape[0] - 1
+    nout = 3 * nvec if attrs == ATTR_VECTORS else 3
+    c0 = 0 if attrs == ATTR_VECTORS else 3 * nvec
+    nin = nout if attrs == ATTR_VECTORS else (4 if attrs == ATTR_COLOR else 3)
+    for band in numba.prange(nb):
+        y0 = band * band_h
+        y1 = min(y0 + band_h, height)
+        i0, i1 = offsets[band], offsets[band + 1]
+        if i0 == i1:
+            continue
+        e = np.empty((3, 4), np.int64)
+        _depth_band(X, Y, Z, tris, items, i0, i1, y0, y1, width, depth, owner, e)
+
+        g = np.zeros((nout, band_h, width), np.float32)
+        tmp = np.empty((nout, 1, width + (1 << MAX_K) + 2), np.float32)
+        a0 = np.zeros(max(nin, 4), np.float32)
+        da = np.zeros(max(nin, 4), np.float32)
+        for it in range(i0, i1):
+            t = items[it]
+            a, b, c = tris[t, 0], tris[t, 1], tris[t, 2]
+            area2 = triangle_edges(X, Y, a, b, c, e)
+            inv_area = 1.0 / abs(area2)
+            j0, j1 = row_range(Y, a, b, c, y1)
+            if j0 < y0:
+                j0 = y0
+            for j in range(j0, j1 + 1):
+                lo, hi = row_span(e, j, width)
+                if lo > hi:
+                    continue
+                n = hi - lo + 1
+                own = 0
+                for px in range(lo, hi + 1):
+                    if owner[j, px] == t:
+                        own += 1
+                if own == 0:
+                    continue
+                if attrs == ATTR_FACE:
+                    f = tri_face[t]
+                    for k in range(3):
+                        a0[k] = face_color[f, k]
+                        da[k] = 0.0
+                else:
+                    w0, d0 = bary_at(e, 0, lo, j, inv_area)
+                    w1, d1 = bary_at(e, 1, lo, j, inv_area)
+                    w2, d2 = bary_at(e, 2, lo, j, inv_area)
+                    _span_inputs(attr, a, b, c, w0, w1, w2, d0, d1, d2, c0, nin, a0, da)
+                r = j - y0
+                if own == n:
+                    fill_span(method_id, ip, n, a0, da, nvec, g, r, lo, tmp)
+                else:
+                    fill_span(method_id, ip, n, a0, da, nvec, tmp, 0, 0, tmp)
+                    for px in range(lo, hi + 1):
+                        if owner[j, px] == t:
+                            for k in range(nout):
+                                g[k, r, px] = tmp[k, 0, px - lo]
+
+        acc = np.empty((3, width), np.float32)
+        work = np.empty((4, width), np.float32)
+        for j in range(y0, y1):
+            r = j - y0
+            xa = width
+            xb = 0
+            for px in range(width):
+                if owner[j, px] >= 0:
+                    xb = px + 1
+                    if px < xa:
+                        xa = px
+            if xb <= xa:
+                continue
+            if kind == KIND_COLOR:
+                for k in range(3):
+                    for px in range(xa, xb):
+                        if owner[j, px] >= 0:
+                            color[k, j, px] = min(max(g[k, r, px], np.float32(0.0)), np.float32(1.0))
+                continue
+            if kind == KIND_RAW:
+                normalize_range(g, nvec, r, xa, xb)
+            shade_range(g, nvec, r, xa, xb, lsrc, lconst, lcol, vsrc, vconst, uni, ipow, acc, work)
+            for k in range(3):
+                for px in range(xa, xb):
+                    if owner[j, px] >= 0:
+                        color[k, j, px] = min(max(acc[k, px], np.float32(0.0)), np.float32(1.0))
+                        normal[k, j, px] = g[k, r, px]

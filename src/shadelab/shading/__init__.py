@@ -1,0 +1,1 @@
+"""The lighting function of SCENE.md (Blinn-Phong) over rows of a G-buffer, shared by every method."""

@@ -1,0 +1,20 @@
+"""Routes a span to its method's kernel by id: the only place that knows every method's signature."""
+from .._jit import kernel
+from .gouraud import fill_flat, fill_gouraud
+from .phong import fill_phong
+from .phong_scalar import fill_phong_scalar
+from .registry import FLAT, GOURAUD, PHONG, PHONG_SCALAR
+
+
+@kernel
+def fill_span(method_id, ip, n, a0, da, nvec, out, row, x0, tmp):
+    """Fill pixels x0..x0+n-1 of `out[:, row]` for one span. `ip`: the method's int parameters,
+    `tmp`: per-thread scratch of shape (C, 1, >= n + 2**10 + 2) a method may use freely."""
+    if method_id == PHONG:
+        fill_phong(n, a0, da, nvec, out, row, x0)
+    elif method_id == PHONG_SCALAR:
+        fill_phong_scalar(n, a0, da, nvec, out, row, x0)
+    elif method_id == GOURAUD:
+        fill_gouraud(n, a0, da, out, row, x0)
+    elif method_id == FLAT:
+        fill_flat(n, a0, out, row, x0)

@@ -1,0 +1,22 @@
+"""`phong-scalar`: classic Phong as the paper's baseline counts it, one pixel at a time.
+
+Per vector and pixel: N += dN (3 additions), then sqrt and 3 divisions (plus the dot product's 3
+multiplications and 2 additions). Kept beside the fast `phong` so comparisons with the paper are like for like.
+"""
+from .._jit import kernel
+from .scalar import normalize3, step3
+
+
+@kernel(stage="normalize")
+def fill_phong_scalar(n, a0, da, nvec, out, row, x0):
+    for j in range(nvec):
+        c = 3 * j
+        x, y, z = a0[c], a0[c + 1], a0[c + 2]
+        dx, dy, dz = da[c], da[c + 1], da[c + 2]
+        for i in range(n):
+            if i > 0:
+                x, y, z = step3(x, y, z, dx, dy, dz)
+            ux, uy, uz = normalize3(x, y, z)
+            out[c, row, x0 + i] = ux
+            out[c + 1, row, x0 + i] = uy
+            out[c + 2, row, x0 + i] = uz

@@ -1,0 +1,35 @@
+"""Scalar building blocks shared by span methods, each tagged with the pipeline stage it belongs to.
+
+They are plain scalar code so that numba inlines them when compiled and a counting number type can run
+through them uncompiled (see `shadelab._jit`).
+"""
+import numpy as np
+
+from .._jit import kernel
+
+ZERO = np.float32(0.0)
+ONE = np.float32(1.0)
+TWO = np.float32(2.0)
+HALF = np.float32(0.5)
+
+
+@kernel(stage="normalize", inline="always")
+def normalize3(x, y, z):
+    """Unit vector by sqrt and 3 divisions (the paper's count); a zero vector stays zero."""
+    d = x * x + y * y + z * z
+    if d > ZERO:
+        length = np.sqrt(d)
+        return x / length, y / length, z / length
+    return ZERO * x, ZERO * y, ZERO * z
+
+
+@kernel(stage="interpolate", inline="always")
+def step3(x, y, z, dx, dy, dz):
+    """One DDA step of an incrementally interpolated vector: 3 additions."""
+    return x + dx, y + dy, z + dz
+
+
+@kernel(stage="interpolate", inline="always")
+def lerp_at(a, d, i):
+    """Value at pixel i of a span from its start and increment, without accumulation: 1 mul + 1 add."""
+    return a + np.float32(i) * d
