@@ -79,7 +79,8 @@ def render_bands(X, Y, Z, attr, tris, tri_face, face_color, offsets, items, widt
         _depth_band(X, Y, Z, tris, items, i0, i1, y0, y1, width, depth, owner, e)
 
         g = np.zeros((nout, band_h, width), np.float32)
-        tmp = np.empty((nout, 1, width + (1 << MAX_K) + 2), np.float32)
+        part = np.empty((nout, 1, width), np.float32)  # a partly hidden span is filled here first
+        tmp = np.empty((nout, 1, width + (1 << MAX_K) + 2), np.float32)  # the method's own scratch
         a0 = np.zeros(max(nin, 4), np.float32)
         da = np.zeros(max(nin, 4), np.float32)
         for it in range(i0, i1):
@@ -115,11 +116,11 @@ def render_bands(X, Y, Z, attr, tris, tri_face, face_color, offsets, items, widt
                 if own == n:
                     fill_span(method_id, ip, n, a0, da, nvec, g, r, lo, tmp)
                 else:
-                    fill_span(method_id, ip, n, a0, da, nvec, tmp, 0, 0, tmp)
+                    fill_span(method_id, ip, n, a0, da, nvec, part, 0, 0, tmp)
                     for px in range(lo, hi + 1):
                         if owner[j, px] == t:
                             for k in range(nout):
-                                g[k, r, px] = tmp[k, 0, px - lo]
+                                g[k, r, px] = part[k, 0, px - lo]
 
         acc = np.empty((3, width), np.float32)
         work = np.empty((4, width), np.float32)
