@@ -2,33 +2,36 @@
 
 Each output vertex is a set of weights over its face's three original vertices, so every attribute
 (position, normal, Gouraud colour) is interpolated linearly in clip space exactly as OpenGL does. The guard
-band (|x|, |y| <= GUARD·w) changes no covered pixel: it only keeps fixed-point screen coordinates bounded.
+band (|x|, |y| <= guard·w) only keeps fixed-point window coordinates bounded: it is so wide (+-4M pixels)
+that real scenes never hit it, so no clipped vertex moves an edge that passes through the image.
 """
 import numpy as np
 
 from .._jit import kernel
 
-GUARD = 8.0
+#: Window coordinates stay within +-2**22 pixels, so the int64 edge functions of raster/edges.py (products of
+#: two 1/256-pixel coordinates) cannot overflow; clip_guard() turns that into a guard band in NDC units.
+MAX_WINDOW_PX = float(1 << 22)
 _MAXV = 12  # a triangle clipped by 6 planes has at most 9 vertices
 
 
 @kernel(inline="always")
-def _plane_dist(p, cx, cy, cz, cw):
+def _plane_dist(p, cx, cy, cz, cw, guard):
     if p == 0:
         return cw + cz  # near: z >= -w
     if p == 1:
         return cw - cz  # far: z <= w
     if p == 2:
-        return GUARD * cw + cx
+        return guard * cw + cx
     if p == 3:
-        return GUARD * cw - cx
+        return guard * cw - cx
     if p == 4:
-        return GUARD * cw + cy
-    return GUARD * cw - cy
+        return guard * cw + cy
+    return guard * cw - cy
 
 
 @kernel
-def _clip_face(clip, f, wts, nout):
+def _clip_face(clip, f, wts, guard):
     """Clip face f (3 vertex indices); wts (2, _MAXV, 3) double buffer. Returns vertex count and buffer."""
     cur = 0
     for k in range(3):
@@ -42,9 +45,9 @@ def _clip_face(clip, f, wts, nout):
         if n == 0:
             break
         prev = n - 1
-        cp = _dist_of(clip, f, wts[cur, prev], p)
+        cp = _dist_of(clip, f, wts[cur, prev], p, guard)
         for k in range(n):
-            ck = _dist_of(clip, f, wts[cur, k], p)
+            ck = _dist_of(clip, f, wts[cur, k], p, guard)
             if ck >= 0.0:
                 if cp < 0.0:
                     t = cp / (cp - ck)
@@ -67,25 +70,25 @@ def _clip_face(clip, f, wts, nout):
 
 
 @kernel(inline="always")
-def _dist_of(clip, f, w, p):
+def _dist_of(clip, f, w, p, guard):
     cx = w[0] * clip[f[0], 0] + w[1] * clip[f[1], 0] + w[2] * clip[f[2], 0]
     cy = w[0] * clip[f[0], 1] + w[1] * clip[f[1], 1] + w[2] * clip[f[2], 1]
     cz = w[0] * clip[f[0], 2] + w[1] * clip[f[1], 2] + w[2] * clip[f[2], 2]
     cw = w[0] * clip[f[0], 3] + w[1] * clip[f[1], 3] + w[2] * clip[f[2], 3]
-    return _plane_dist(p, cx, cy, cz, cw)
+    return _plane_dist(p, cx, cy, cz, cw, guard)
 
 
 @kernel
-def _outcode(clip, v):
+def _outcode(clip, v, guard):
     code = 0
     for p in range(6):
-        if _plane_dist(p, clip[v, 0], clip[v, 1], clip[v, 2], clip[v, 3]) < 0.0:
+        if _plane_dist(p, clip[v, 0], clip[v, 1], clip[v, 2], clip[v, 3], guard) < 0.0:
             code |= 1 << p
     return code
 
 
 @kernel
-def clip_triangles(clip, faces):
+def clip_triangles(clip, faces, guard):
     """Returns (tris (T,3) int64 into the extended vertex list, tri_face (T,), new_face (K,), new_w (K,3)).
 
     Vertices 0..V-1 are the originals; vertex V+k is sum_m new_w[k,m] * original vertex faces[new_face[k], m].
@@ -94,7 +97,7 @@ def clip_triangles(clip, faces):
     nf = faces.shape[0]
     codes = np.empty(nv, np.int64)
     for v in range(nv):
-        codes[v] = _outcode(clip, v)
+        codes[v] = _outcode(clip, v, guard)
     ntri = np.zeros(nf, np.int64)
     nnew = np.zeros(nf, np.int64)
     wts = np.empty((2, _MAXV, 3))
@@ -106,7 +109,7 @@ def clip_triangles(clip, faces):
         elif (a & b & c) != 0:
             ntri[fi] = 0
         else:
-            n, cur = _clip_face(clip, f, wts, 0)
+            n, cur = _clip_face(clip, f, wts, guard)
             if n >= 3:
                 ntri[fi] = n - 2
                 nnew[fi] = n
@@ -132,7 +135,7 @@ def clip_triangles(clip, faces):
             tri_face[t] = fi
             t += 1
             continue
-        n, cur = _clip_face(clip, f, wts, 0)
+        n, cur = _clip_face(clip, f, wts, guard)
         for m in range(n):
             new_face[k + m] = fi
             for q in range(3):
@@ -145,3 +148,8 @@ def clip_triangles(clip, faces):
             t += 1
         k += n
     return tris, tri_face, new_face, new_w
+
+
+def clip_guard(width: int, height: int) -> float:
+    """Guard band in NDC units that keeps window coordinates within +-MAX_WINDOW_PX."""
+    return MAX_WINDOW_PX / max(width, height)

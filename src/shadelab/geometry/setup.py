@@ -14,7 +14,7 @@ import numpy as np
 
 from .. import camera as cam
 from ..shading.lighting import normalize_range, shade_range
-from .clip import clip_triangles
+from .clip import clip_guard, clip_triangles
 
 SUBPIXEL = 256  # vertex positions snap to 1/256 pixel, as GPUs and llvmpipe do
 
@@ -131,7 +131,7 @@ def setup_geometry(scene, mesh, attrs: int) -> ScreenGeometry:
         fn = np.cross(fp[:, 1] - fp[:, 0], fp[:, 2] - fp[:, 0])
         face_color = light_points(scene, u, fp.mean(axis=1), fn)
 
-    tris, tri_face, new_face, new_w = clip_triangles(np.ascontiguousarray(clip), faces)
+    tris, tri_face, new_face, new_w = clip_triangles(np.ascontiguousarray(clip), faces, clip_guard(W, H))
     if new_face.shape[0]:
         corners = faces[new_face]  # (K, 3)
 

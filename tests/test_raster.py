@@ -1,0 +1,110 @@
+"""Coverage rules of SCENE.md: pixel centres, top-left rule in image terms, watertight shared edges."""
+import numpy as np
+import pytest
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
+
+from shadelab.raster.coverage import rasterize_ids
+
+W, H = 24, 20
+
+
+def brute_force(tri, width, height):
+    """Independent reference: exact integer edge tests at every pixel centre (1/256 fixed point)."""
+    P = [(int(round(x * 256)), int(round(y * 256))) for x, y in tri]
+    (x0, y0), (x1, y1), (x2, y2) = P
+    area = (x1 - x0) * (y2 - y0) - (y1 - y0) * (x2 - x0)
+    out = np.zeros((height, width), bool)
+    if area == 0:
+        return out
+    s = 1 if area > 0 else -1
+    edges = [(P[1], P[2]), (P[2], P[0]), (P[0], P[1])]
+    for j in range(height):
+        for i in range(width):
+            px, py = 256 * i + 128, 256 * j + 128
+            inside = True
+            for (ax, ay), (bx, by) in edges:
+                e = s * ((bx - ax) * (py - ay) - (by - ay) * (px - ax))
+                # gradient of e: (-s*(by-ay), s*(bx-ax)); owning edge: interior to the right, or below
+                gx, gy = -s * (by - ay), s * (bx - ax)
+                owns = gx > 0 or (gx == 0 and gy > 0)
+                if e < 0 or (e == 0 and not owns):
+                    inside = False
+                    break
+            out[j, i] = inside
+    return out
+
+
+coord_x = st.one_of(st.floats(-6, W + 6, allow_nan=False), st.integers(-3, W + 3).map(lambda v: v + 0.5))
+coord_y = st.one_of(st.floats(-6, H + 6, allow_nan=False), st.integers(-3, H + 3).map(lambda v: v + 0.5))
+vertex = st.tuples(coord_x, coord_y)
+
+
+@settings(max_examples=150, deadline=None)
+@given(st.tuples(vertex, vertex, vertex))
+def test_single_triangle_matches_brute_force(tri):
+    got = rasterize_ids([tri], W, H) >= 0
+    want = brute_force(tri, W, H)
+    assert np.array_equal(got, want)
+
+
+def test_edges_through_pixel_centres_follow_top_left():
+    # right triangle whose legs run exactly through pixel centres: top and left legs own their centres,
+    # the hypotenuse (a right edge) does not
+    ids = rasterize_ids([[(0.5, 0.5), (4.5, 0.5), (0.5, 4.5)]], 6, 6)
+    assert ids[0, :4].tolist() == [0, 0, 0, 0] and ids[0, 4] == -1
+    assert ids[:4, 0].tolist() == [0, 0, 0, 0] and ids[4, 0] == -1
+    # a bottom edge on centres is excluded, a right edge on centres is excluded
+    ids = rasterize_ids([[(0.5, 4.5), (4.5, 0.5), (4.5, 4.5)]], 6, 6)
+    assert (ids[4] == -1).all() and (ids[:, 4] == -1).all()
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.tuples(vertex, vertex, vertex, vertex))
+def test_shared_edge_is_watertight(quad):
+    a, b, c, d = quad
+
+    def side(p):  # which side of the shared edge a-c the point lies on (on the 1/256 grid)
+        (ax, ay), (cx, cy) = [(round(v[0] * 256), round(v[1] * 256)) for v in (a, c)]
+        px, py = round(p[0] * 256), round(p[1] * 256)
+        return np.sign((cx - ax) * (py - ay) - (cy - ay) * (px - ax))
+
+    assume(side(b) * side(d) < 0)  # b and d on opposite sides: two triangles that only share a-c
+    t1, t2 = (a, b, c), (a, c, d)
+    m1 = rasterize_ids([t1], W, H) >= 0
+    m2 = rasterize_ids([t2], W, H) >= 0
+    assert not (m1 & m2).any(), "a pixel covered by both triangles of a shared edge"
+    both = rasterize_ids([t1, t2], W, H)
+    assert np.array_equal(both >= 0, m1 | m2)
+
+
+def test_fan_around_vertex_covers_every_pixel_exactly_once():
+    cx, cy = 11.5, 9.5  # the fan's centre exactly on a pixel centre
+    n = 12
+    ang = np.linspace(0, 2 * np.pi, n, endpoint=False) + 0.1
+    rim = [(cx + 8 * np.cos(t), cy + 7 * np.sin(t)) for t in ang]
+    tris = [((cx, cy), rim[k], rim[(k + 1) % n]) for k in range(n)]
+    count = sum((rasterize_ids([t], W, H) >= 0).astype(int) for t in tris)
+    assert count.max() == 1
+    polygon = np.zeros((H, W), bool)
+    for t in tris:
+        polygon |= brute_force(t, W, H)
+    assert np.array_equal(count == 1, polygon)
+    assert count[int(cy), int(cx)] == 1  # the shared centre vertex pixel is owned once
+
+
+def test_depth_less_keeps_nearest_and_first_on_ties():
+    tri = [(1.0, 1.0), (20.0, 2.0), (5.0, 18.0)]
+    ids = rasterize_ids([tri, tri], W, H, z=[[0.6] * 3, [0.4] * 3])
+    assert set(np.unique(ids)) == {-1, 1}
+    ids = rasterize_ids([tri, tri], W, H, z=[[0.4] * 3, [0.4] * 3])
+    assert set(np.unique(ids)) == {-1, 0}  # LESS: an equal depth does not replace
+
+
+def test_band_height_does_not_change_coverage():
+    rng = np.random.default_rng(3)
+    tris = rng.uniform(-5, 30, size=(40, 3, 2))
+    z = rng.uniform(0.1, 0.9, size=(40, 3))
+    ref = rasterize_ids(tris, 32, 30, z=z, band_h=8)
+    for bh in (1, 3, 16, 64):
+        assert np.array_equal(rasterize_ids(tris, 32, 30, z=z, band_h=bh), ref)
