@@ -1,0 +1,245 @@
+"""Mesh files -> `Mesh`: this module decides normals and rejects bad input.
+
+OBJ is read here (`_read_obj`): trimesh 5.2.4's OBJ reader resolves negative indices against
+the wrong vertex list when objects interleave vertices and faces (every Cornell-box part comes
+out with the last object's vertices), and `force="mesh"` / `load_mesh` drop OBJ normals. PLY, STL, OFF and
+glTF/GLB go through `trimesh.load(process=False)`, so nothing is merged or reordered.
+"""
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ..errors import MeshError
+from ..scene import MESH_EXTENSIONS
+from .normals import degenerate_mask, fix_file_normals, flat_split, smooth_normals
+
+if TYPE_CHECKING:
+    from ..scene import MeshRef
+
+NORMALS_MODES = ("auto", "smooth", "flat")
+
+
+@dataclass
+class Mesh:
+    """Triangles ready to draw, in file coordinates, with per-vertex unit normals.
+
+    stats: faces_in (triangles read), degenerate_skipped, normals_recomputed (bad file normals
+    replaced by smooth ones), normals_source ("file" | "smooth" | "flat" | "mixed": some vertices
+    had file normals and some not), parts, smooth_fallback (positions whose area-weighted sum
+    was zero and took their largest face's normal), unreferenced (vertices no face uses).
+    """
+
+    positions: np.ndarray
+    normals: np.ndarray
+    faces: np.ndarray
+    name: str
+    stats: dict = field(default_factory=dict)
+
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """(min, max) corners of the vertices the faces use (unreferenced ones are ignored)."""
+        return bounds(self)
+
+
+def bounds(mesh: Mesh) -> tuple[np.ndarray, np.ndarray]:
+    """(min, max) xyz over the vertices referenced by the faces; for framing a camera."""
+    used = mesh.positions[np.unique(mesh.faces)]
+    return used.min(axis=0), used.max(axis=0)
+
+
+def load_mesh(ref: MeshRef, normals: str = "auto") -> Mesh:
+    """Load what a scene's `mesh` names: a file or a built-in primitive."""
+    if ref.path is not None:
+        return load_mesh_file(ref.path, normals)
+    from .primitives import make_primitive
+
+    return make_primitive(ref.primitive, ref.params, normals=normals)
+
+
+def _read_obj(path: Path) -> tuple[list[tuple], int]:
+    """Parse an OBJ into one part: positions, fan-triangulated faces and per-corner file normals.
+
+    Without `vn` references the vertices are the file's `v` lines, in order. With them, a vertex
+    is a distinct (v, vn) pair in first-use order (so a cube with 6 face normals has 24 vertices);
+    corners without a vn are flagged in the mask and get smooth normals. Negative indices are
+    relative to the lines read so far, as the OBJ spec says. UVs, groups and materials are ignored.
+    """
+    try:
+        text = path.read_bytes().decode("utf-8", errors="replace")
+    except OSError as e:
+        raise MeshError(f"{path}: cannot read mesh file: {e}") from None
+    pos: list[list[float]] = []
+    nrm: list[list[float]] = []
+    corners: list[tuple[int, int]] = []  # (v index, vn index or -1) per triangle corner
+    group, groups_used = "", set()  # `o`/`g` names that have faces: reported as stats["parts"]
+    lines = text.replace("\\\r\n", " ").replace("\\\n", " ").splitlines()
+    for lineno, line in enumerate(lines, 1):
+        parts = line.split()
+        if not parts:
+            continue
+        tag = parts[0]
+        try:
+            if tag == "v":
+                pos.append([float(x) for x in parts[1:4]])
+                if len(parts) < 4:
+                    raise ValueError("a vertex needs 3 coordinates")
+            elif tag == "vn":
+                nrm.append([float(x) for x in parts[1:4]])
+                if len(parts) < 4:
+                    raise ValueError("a normal needs 3 components")
+            elif tag in ("o", "g"):
+                group = f"{tag} {' '.join(parts[1:])}"
+            elif tag == "f":
+                poly = []
+                for tok in parts[1:]:
+                    fields = tok.split("/")
+                    vi = _obj_index(fields[0], len(pos), "vertex")
+                    ni = _obj_index(fields[2], len(nrm), "normal") if len(fields) > 2 and fields[2] else -1
+                    poly.append((vi, ni))
+                if len(poly) < 3:
+                    raise ValueError(f"a face needs at least 3 vertices, got {len(poly)}")
+                for k in range(1, len(poly) - 1):
+                    corners += (poly[0], poly[k], poly[k + 1])
+                groups_used.add(group)
+        except ValueError as e:
+            raise MeshError(f"{path}: line {lineno}: {e}") from None
+    if not corners:
+        return [], 0
+    nparts = len(groups_used)
+    positions = np.asarray(pos, dtype=np.float64)
+    c = np.asarray(corners, dtype=np.int64)
+    if not np.any(c[:, 1] >= 0):
+        return [(positions, c[:, 0].reshape(-1, 3), None, None)], nparts
+    key = c[:, 0] * (len(nrm) + 1) + (c[:, 1] + 1)
+    uniq, first, inv = np.unique(key, return_index=True, return_inverse=True)
+    order = np.argsort(first, kind="stable")  # vertices in first-use order
+    rank = np.empty(len(uniq), dtype=np.int64)
+    rank[order] = np.arange(len(uniq))
+    vert = c[first[order]]
+    normals_arr = np.full((len(vert), 3), np.nan)
+    has = vert[:, 1] >= 0
+    if nrm:
+        normals_arr[has] = np.asarray(nrm, dtype=np.float64)[vert[has, 1]]
+    return [(positions[vert[:, 0]], rank[inv.reshape(-1)].reshape(-1, 3), normals_arr, has)], nparts
+
+
+def _obj_index(field_text: str, count: int, what: str) -> int:
+    i = int(field_text)
+    j = i - 1 if i > 0 else count + i
+    if i == 0 or not 0 <= j < count:
+        raise ValueError(f"{what} index {i} is out of range (1..{count} or -{count}..-1 here)")
+    return j
+
+
+def _read_parts(path: Path) -> tuple[list[tuple], int]:
+    """Parts and the part count; a part is (positions, faces, file normals or None, has-file-normal mask or None) per triangle-mesh part,
+    scene-graph node transforms applied (normals by the inverse transpose)."""
+    if path.suffix.lower() == ".obj":
+        return _read_obj(path)
+    import trimesh
+
+    log = logging.getLogger("trimesh")
+    level = log.level
+    log.setLevel(logging.ERROR)  # its warnings (missing textures etc.) are not the user's problem here
+    try:
+        loaded = trimesh.load(str(path), process=False)
+    except Exception as e:  # trimesh raises anything from ValueError to struct.error on bad files
+        raise MeshError(f"{path}: cannot read mesh file: {type(e).__name__}: {e}".splitlines()[0]) from None
+    finally:
+        log.setLevel(level)
+    if isinstance(loaded, trimesh.Scene):
+        items = []
+        for node in loaded.graph.nodes_geometry:
+            transform, geom_name = loaded.graph[node]
+            items.append((loaded.geometry[geom_name], np.asarray(transform, dtype=np.float64)))
+    else:
+        items = [(loaded, None)]
+    parts = []
+    for geom, transform in items:
+        if not isinstance(geom, trimesh.Trimesh) or len(geom.faces) == 0:
+            continue  # point clouds and paths have no triangles to draw
+        has_normals = "vertex_normals" in geom._cache  # file normals only: trimesh computes them lazily
+        pos = np.array(geom.vertices, dtype=np.float64)
+        faces = np.array(geom.faces, dtype=np.int64)
+        nrm = np.array(geom._cache["vertex_normals"], dtype=np.float64) if has_normals else None
+        if nrm is not None and nrm.shape != pos.shape:
+            nrm = None
+        if transform is not None and not np.array_equal(transform, np.eye(4)):
+            pos = pos @ transform[:3, :3].T + transform[:3, 3]
+            if nrm is not None:
+                try:
+                    nmat = np.linalg.inv(transform[:3, :3]).T
+                except np.linalg.LinAlgError:
+                    raise MeshError(f"{path}: a scene node has a singular transform") from None
+                nrm = nrm @ nmat.T
+        parts.append((pos, faces, nrm, None))
+    return parts, len(parts)
+
+
+def load_mesh_file(path: str | Path, normals: str = "auto") -> Mesh:
+    """Read OBJ, PLY, STL, OFF or glTF/GLB; multi-part files are concatenated. See `Mesh` for stats."""
+    if normals not in NORMALS_MODES:
+        raise ValueError(f"normals must be one of {NORMALS_MODES}, got {normals!r}")
+    path = Path(path).expanduser().resolve()
+    if path.suffix.lower() not in MESH_EXTENSIONS:
+        raise MeshError(f"{path}: unknown mesh extension {path.suffix!r} (supported: {', '.join(MESH_EXTENSIONS)})")
+    if not path.is_file():
+        raise MeshError(f"{path}: mesh file not found")
+    parts, nparts = _read_parts(path)
+    if not parts:
+        raise MeshError(f"{path}: the file has no triangles (zero faces)")
+    offsets = np.cumsum([0] + [len(p[0]) for p in parts])
+    positions = np.concatenate([p[0] for p in parts])
+    faces = np.concatenate([p[1] + o for p, o in zip(parts, offsets)])
+    file_normals = mask = None
+    if any(p[2] is not None for p in parts):
+        file_normals = np.concatenate([p[2] if p[2] is not None else np.full_like(p[0], np.nan) for p in parts])
+        mask = np.concatenate([np.full(len(p[0]), p[2] is not None) if p[3] is None else p[3] for p in parts])
+    return build_mesh(positions, faces, path.name, normals, file_normals=file_normals,
+                      file_normal_mask=mask, parts=nparts, source=str(path))
+
+
+def build_mesh(positions: np.ndarray, faces: np.ndarray, name: str, normals: str = "auto", *,
+               file_normals: np.ndarray | None = None, file_normal_mask: np.ndarray | None = None,
+               parts: int = 1, source: str | None = None) -> Mesh:
+    """Check geometry, drop degenerate faces and pick normals by `normals` (auto|smooth|flat)."""
+    where = source or name
+    positions = np.asarray(positions, dtype=np.float64).reshape(-1, 3)
+    faces = np.asarray(faces).reshape(-1, 3)
+    faces_in = len(faces)
+    if faces_in == 0:
+        raise MeshError(f"{where}: the mesh has no faces")
+    bad = ~np.isfinite(positions).all(axis=1)
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raise MeshError(f"{where}: {int(bad.sum())} vertex position(s) are NaN or infinite "
+                        f"(first: vertex {i}, {positions[i].tolist()})")
+    if faces.min() < 0 or faces.max() >= len(positions):
+        raise MeshError(f"{where}: face indices out of range 0..{len(positions) - 1}")
+    faces = faces.astype(np.int64)
+    degenerate = degenerate_mask(positions, faces)
+    skipped = int(degenerate.sum())
+    if skipped == faces_in:
+        raise MeshError(f"{where}: all {faces_in} faces are degenerate (zero area or repeated vertex)")
+    faces = faces[~degenerate]
+    stats = {"faces_in": faces_in, "degenerate_skipped": skipped, "normals_recomputed": 0,
+             "normals_source": normals if normals != "auto" else "smooth", "parts": parts,
+             "smooth_fallback": 0, "unreferenced": 0}
+    if normals == "flat":
+        p, n, f = flat_split(positions, faces)
+        return Mesh(p, n, f, name, stats)
+    smooth, fallback, unreferenced = smooth_normals(positions, faces)
+    stats["smooth_fallback"], stats["unreferenced"] = fallback, unreferenced
+    n = smooth
+    if normals == "auto" and file_normals is not None:
+        mask = np.ones(len(positions), bool) if file_normal_mask is None else np.asarray(file_normal_mask)
+        n = smooth.copy()
+        fixed, recomputed = fix_file_normals(file_normals[mask], smooth[mask])
+        n[mask] = fixed
+        stats["normals_recomputed"] = recomputed
+        stats["normals_source"] = "file" if mask.all() else "mixed"
+    return Mesh(positions, n, faces.astype(np.int32), name, stats)
