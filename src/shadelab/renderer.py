@@ -7,6 +7,7 @@ from contextlib import contextmanager
 import numba
 import numpy as np
 
+from .errors import ShadelabError
 from .frame import Frame
 from .geometry.setup import setup_geometry
 from .raster.bins import bin_triangles
@@ -21,7 +22,7 @@ def _threads(n: int | None):
     old = numba.get_num_threads()
     want = numba.config.NUMBA_NUM_THREADS if n is None else int(n)
     if want < 1 or want > numba.config.NUMBA_NUM_THREADS:
-        raise ValueError(f"threads: must be in 1..{numba.config.NUMBA_NUM_THREADS}, got {n}")
+        raise ShadelabError(f"threads: must be in 1..{numba.config.NUMBA_NUM_THREADS}, got {n}")
     numba.set_num_threads(want)
     try:
         yield want
