@@ -14,25 +14,18 @@ def brute_force(tri, width, height):
     P = [(int(round(x * 256)), int(round(y * 256))) for x, y in tri]
     (x0, y0), (x1, y1), (x2, y2) = P
     area = (x1 - x0) * (y2 - y0) - (y1 - y0) * (x2 - x0)
-    out = np.zeros((height, width), bool)
     if area == 0:
-        return out
+        return np.zeros((height, width), bool)
     s = 1 if area > 0 else -1
-    edges = [(P[1], P[2]), (P[2], P[0]), (P[0], P[1])]
-    for j in range(height):
-        for i in range(width):
-            px, py = 256 * i + 128, 256 * j + 128
-            inside = True
-            for (ax, ay), (bx, by) in edges:
-                e = s * ((bx - ax) * (py - ay) - (by - ay) * (px - ax))
-                # gradient of e: (-s*(by-ay), s*(bx-ax)); owning edge: interior to the right, or below
-                gx, gy = -s * (by - ay), s * (bx - ax)
-                owns = gx > 0 or (gx == 0 and gy > 0)
-                if e < 0 or (e == 0 and not owns):
-                    inside = False
-                    break
-            out[j, i] = inside
-    return out
+    py, px = np.mgrid[0:height, 0:width].astype(np.int64) * 256 + 128
+    inside = np.ones((height, width), bool)
+    for (ax, ay), (bx, by) in [(P[1], P[2]), (P[2], P[0]), (P[0], P[1])]:
+        e = s * ((bx - ax) * (py - ay) - (by - ay) * (px - ax))
+        # gradient of e: (-s*(by-ay), s*(bx-ax)); an owning edge has the interior to its right, or below
+        gx, gy = -s * (by - ay), s * (bx - ax)
+        owns = gx > 0 or (gx == 0 and gy > 0)
+        inside &= (e > 0) | ((e == 0) & owns)
+    return inside
 
 
 coord_x = st.one_of(st.floats(-6, W + 6, allow_nan=False), st.integers(-3, W + 3).map(lambda v: v + 0.5))
@@ -46,6 +39,18 @@ def test_single_triangle_matches_brute_force(tri):
     got = rasterize_ids([tri], W, H) >= 0
     want = brute_force(tri, W, H)
     assert np.array_equal(got, want)
+
+
+big_vertex = st.tuples(st.one_of(st.floats(-40, 160, allow_nan=False), st.integers(-20, 140).map(lambda v: v + 0.5)),
+                       st.one_of(st.floats(-40, 140, allow_nan=False), st.integers(-20, 120).map(lambda v: v + 0.5)))
+
+
+@settings(max_examples=80, deadline=None)
+@given(st.tuples(big_vertex, big_vertex, big_vertex))
+def test_wide_triangles_match_brute_force(tri):
+    # wide rows take the analytic edge-bound path of row_span, narrow ones the per-pixel scan
+    got = rasterize_ids([tri], 120, 100) >= 0
+    assert np.array_equal(got, brute_force(tri, 120, 100))
 
 
 def test_edges_through_pixel_centres_follow_top_left():

@@ -5,6 +5,8 @@ every inside test is an exact integer comparison and shared edges are watertight
 edge) follow the top-left rule in image terms (y down): an edge owns its centres when the triangle's
 interior lies to its right (a left edge) or below it with the edge horizontal (a top edge).
 """
+import numpy as np
+
 from .._jit import kernel
 
 SUB = 256
@@ -35,27 +37,81 @@ def triangle_edges(X, Y, i0, i1, i2, e):
     return area2
 
 
+SCAN_MAX = 16  # rows of triangles at most this many pixels wide are found by testing each pixel
+
+
 @kernel(inline="always")
-def row_span(e, j, width):
-    """First and last covered pixel of row j, clamped to the image; first > last when the row is empty."""
+def row_span(e, j, width, px0, px1):
+    """First and last covered pixel of row j within the triangle's pixel box px0..px1 (clamped to the
+    image); first > last when the row is empty.
+
+    Each edge bounds px through 256*A*px + K >= t. Narrow triangles (most of a dense mesh) test each
+    pixel of the box with three incremental integer edge values; wider ones estimate each bound in
+    float64 (an integer division costs ~40 cycles) and make it exact with integer multiply-compares."""
     yc = SUB * j + HALF
-    lo = 0
-    hi = width - 1
+    if px1 - px0 < SCAN_MAX:
+        k0 = e[0, 0] * (SUB * px0 + HALF) + e[0, 1] * yc + e[0, 2] - e[0, 3]
+        k1 = e[1, 0] * (SUB * px0 + HALF) + e[1, 1] * yc + e[1, 2] - e[1, 3]
+        k2 = e[2, 0] * (SUB * px0 + HALF) + e[2, 1] * yc + e[2, 2] - e[2, 3]
+        s0, s1, s2 = SUB * e[0, 0], SUB * e[1, 0], SUB * e[2, 0]
+        lo = px1 + 1
+        hi = px0 - 1
+        for px in range(px0, px1 + 1):
+            if k0 >= 0 and k1 >= 0 and k2 >= 0:
+                if lo > px1:
+                    lo = px
+                hi = px
+            k0 += s0
+            k1 += s1
+            k2 += s2
+        return lo, hi
+    lo = px0
+    hi = px1
     for k in range(3):
         A = e[k, 0]
         K = A * HALF + e[k, 1] * yc + e[k, 2]
         t = e[k, 3]
         if A > 0:
-            v = -((K - t) // (SUB * A))  # ceil((t - K) / (256 A))
+            a = SUB * A
+            est = (t - K) / a
+            if est > width:
+                return 1, 0
+            v = -1 if est < -1.0 else np.int64(np.ceil(est))
+            while a * v + K < t:
+                v += 1
+            while v > -1 and a * (v - 1) + K >= t:
+                v -= 1
             if v > lo:
                 lo = v
         elif A < 0:
-            v = (K - t) // (SUB * -A)
+            a = -SUB * A
+            est = (K - t) / a
+            if est < -1.0:
+                return 1, 0
+            v = width if est > width else np.int64(np.floor(est))
+            while K - a * v < t:
+                v -= 1
+            while v < width and K - a * (v + 1) >= t:
+                v += 1
             if v < hi:
                 hi = v
         elif K < t:
             return 1, 0
     return lo, hi
+
+
+@kernel(inline="always")
+def column_range(X, i0, i1, i2, width):
+    """Pixel columns whose centres lie within the triangle's horizontal extent, clamped to the image."""
+    xmin = min(X[i0], min(X[i1], X[i2]))
+    xmax = max(X[i0], max(X[i1], X[i2]))
+    p0 = -((HALF - xmin) // SUB)
+    p1 = (xmax - HALF) // SUB
+    if p0 < 0:
+        p0 = 0
+    if p1 > width - 1:
+        p1 = width - 1
+    return p0, p1
 
 
 @kernel(inline="always")

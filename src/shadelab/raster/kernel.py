@@ -19,7 +19,7 @@ from .._jit import kernel
 from ..shading.lighting import normalize_range, shade_range
 from ..spans.dispatch import fill_span
 from ..spans.registry import ATTR_COLOR, ATTR_FACE, ATTR_VECTORS, KIND_COLOR, KIND_RAW
-from .edges import bary_at, row_range, row_span, triangle_edges
+from .edges import bary_at, column_range, row_range, row_span, triangle_edges
 
 MAX_K = 10  # span methods may extend a span by up to 2**MAX_K pixels in scratch
 
@@ -34,8 +34,9 @@ def _depth_band(X, Y, Z, tris, items, i0, i1, y0, y1, width, depth, owner, e):
         j0, j1 = row_range(Y, a, b, c, y1)
         if j0 < y0:
             j0 = y0
+        p0, p1 = column_range(X, a, b, c, width)
         for j in range(j0, j1 + 1):
-            lo, hi = row_span(e, j, width)
+            lo, hi = row_span(e, j, width, p0, p1)
             if lo > hi:
                 continue
             w0, d0 = bary_at(e, 0, lo, j, inv_area)
@@ -91,8 +92,9 @@ def render_bands(X, Y, Z, attr, tris, tri_face, face_color, offsets, items, widt
             j0, j1 = row_range(Y, a, b, c, y1)
             if j0 < y0:
                 j0 = y0
+            p0, p1 = column_range(X, a, b, c, width)
             for j in range(j0, j1 + 1):
-                lo, hi = row_span(e, j, width)
+                lo, hi = row_span(e, j, width, p0, p1)
                 if lo > hi:
                     continue
                 n = hi - lo + 1
@@ -135,17 +137,25 @@ def render_bands(X, Y, Z, attr, tris, tri_face, face_color, offsets, items, widt
                         xa = px
             if xb <= xa:
                 continue
+            n = xb - xa
+            own = owner[j, xa:xb]
             if kind == KIND_COLOR:
                 for k in range(3):
-                    for px in range(xa, xb):
-                        if owner[j, px] >= 0:
-                            color[k, j, px] = min(max(g[k, r, px], np.float32(0.0)), np.float32(1.0))
+                    src = g[k, r, xa:xb]
+                    dst = color[k, j, xa:xb]
+                    for i in range(n):
+                        if own[i] >= 0:
+                            dst[i] = min(max(src[i], np.float32(0.0)), np.float32(1.0))
                 continue
             if kind == KIND_RAW:
                 normalize_range(g, nvec, r, xa, xb)
             shade_range(g, nvec, r, xa, xb, lsrc, lconst, lcol, vsrc, vconst, uni, ipow, acc, work)
             for k in range(3):
-                for px in range(xa, xb):
-                    if owner[j, px] >= 0:
-                        color[k, j, px] = min(max(acc[k, px], np.float32(0.0)), np.float32(1.0))
-                        normal[k, j, px] = g[k, r, px]
+                src = acc[k]
+                dst = color[k, j, xa:xb]
+                nsrc = g[k, r, xa:xb]
+                ndst = normal[k, j, xa:xb]
+                for i in range(n):
+                    if own[i] >= 0:
+                        dst[i] = min(max(src[i], np.float32(0.0)), np.float32(1.0))
+                        ndst[i] = nsrc[i]

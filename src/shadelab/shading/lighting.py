@@ -22,73 +22,90 @@ TINY = np.float32(1e-18)  # powers below this are set to 0: invisible (<< 1/255)
 @kernel(stage="normalize")
 def normalize_range(g, nvec, row, xa, xb):
     """Normalise vectors 0..nvec-1 of g[:, row, xa:xb] in place; a zero vector stays zero."""
+    n = xb - xa
     for j in range(nvec):
-        c = 3 * j
-        for x in range(xa, xb):
-            vx = g[c, row, x]
-            vy = g[c + 1, row, x]
-            vz = g[c + 2, row, x]
+        # loops over views from index 0: numba's index wraparound for a possibly negative start
+        # would otherwise block vectorisation
+        gx = g[3 * j, row, xa:xb]
+        gy = g[3 * j + 1, row, xa:xb]
+        gz = g[3 * j + 2, row, xa:xb]
+        for i in range(n):
+            vx = gx[i]
+            vy = gy[i]
+            vz = gz[i]
             d = vx * vx + vy * vy + vz * vz
             inv = ONE / np.sqrt(d) if d > ZERO else ZERO
-            g[c, row, x] = vx * inv
-            g[c + 1, row, x] = vy * inv
-            g[c + 2, row, x] = vz * inv
+            gx[i] = vx * inv
+            gy[i] = vy * inv
+            gz[i] = vz * inv
 
 
 @kernel(stage="shade")
-def _power_range(p, r, xa, xb, ipow, shininess):
-    """r[x] = p[x]^shininess for p in [0, 1] (p is destroyed)."""
+def _power_range(p, r, n, ipow, shininess):
+    """r[i] = p[i]^shininess for p in [0, 1], i < n (p is destroyed)."""
     if ipow >= 0:
-        for x in range(xa, xb):
-            r[x] = ONE
+        for i in range(n):
+            r[i] = ONE
         e = ipow
         while e > 0:
             if e & 1:
-                for x in range(xa, xb):
-                    v = r[x] * p[x]
-                    r[x] = v if v > TINY else ZERO
+                for i in range(n):
+                    v = r[i] * p[i]
+                    r[i] = v if v > TINY else ZERO
             e >>= 1
             if e > 0:
-                for x in range(xa, xb):
-                    v = p[x] * p[x]
-                    p[x] = v if v > TINY else ZERO
+                for i in range(n):
+                    v = p[i] * p[i]
+                    p[i] = v if v > TINY else ZERO
     else:
-        for x in range(xa, xb):
-            v = p[x]
-            r[x] = v ** shininess if v > ZERO else ZERO
+        for i in range(n):
+            v = p[i]
+            r[i] = v ** shininess if v > ZERO else ZERO
 
 
 @kernel(stage="shade")
 def shade_range(g, nvec, row, xa, xb, lsrc, lconst, lcol, vsrc, vconst, uni, ipow, acc, work):
-    """Light pixels xa..xb-1 of row `row` of unit-vector G-buffer `g` into acc[0:3, x] (unclamped).
+    """Light pixels xa..xb-1 of row `row` of unit-vector G-buffer `g` into acc[0:3, 0:xb-xa] (unclamped).
 
-    `work` is (4, >= xb) float32 scratch."""
+    `work` is (4, >= xb-xa) float32 scratch."""
+    n = xb - xa
     for c in range(3):
         a = uni[c]
-        for x in range(xa, xb):
-            acc[c, x] = a
+        ac = acc[c]
+        for i in range(n):
+            ac[i] = a
     ks = uni[6]
+    nx_ = g[0, row, xa:xb]
+    ny_ = g[1, row, xa:xb]
+    nz_ = g[2, row, xa:xb]
+    diff = work[0]
+    base = work[1]
+    spec = work[2]
+    kspec = work[3]
     for li in range(lsrc.shape[0]):
         cl = 3 * lsrc[li]
         cv = 3 * vsrc
+        lvar = cl >= 0
+        vvar = cv >= 0
+        # constant vectors read plane 0 (any valid plane) and are replaced by the uniform below
+        lx_ = g[cl if lvar else 0, row, xa:xb]
+        ly_ = g[cl + 1 if lvar else 0, row, xa:xb]
+        lz_ = g[cl + 2 if lvar else 0, row, xa:xb]
+        vx_ = g[cv if vvar else 0, row, xa:xb]
+        vy_ = g[cv + 1 if vvar else 0, row, xa:xb]
+        vz_ = g[cv + 2 if vvar else 0, row, xa:xb]
         lcx, lcy, lcz = lconst[li, 0], lconst[li, 1], lconst[li, 2]
         vcx, vcy, vcz = vconst[0], vconst[1], vconst[2]
-        for x in range(xa, xb):
-            nx = g[0, row, x]
-            ny = g[1, row, x]
-            nz = g[2, row, x]
-            if cl >= 0:
-                lx = g[cl, row, x]
-                ly = g[cl + 1, row, x]
-                lz = g[cl + 2, row, x]
-            else:
-                lx, ly, lz = lcx, lcy, lcz
-            if cv >= 0:
-                vx = g[cv, row, x]
-                vy = g[cv + 1, row, x]
-                vz = g[cv + 2, row, x]
-            else:
-                vx, vy, vz = vcx, vcy, vcz
+        for i in range(n):
+            nx = nx_[i]
+            ny = ny_[i]
+            nz = nz_[i]
+            lx = lx_[i] if lvar else lcx
+            ly = ly_[i] if lvar else lcy
+            lz = lz_[i] if lvar else lcz
+            vx = vx_[i] if vvar else vcx
+            vy = vy_[i] if vvar else vcy
+            vz = vz_[i] if vvar else vcz
             ndl = nx * lx + ny * ly + nz * lz
             hx = lx + vx
             hy = ly + vy
@@ -96,12 +113,13 @@ def shade_range(g, nvec, row, xa, xb, lsrc, lconst, lcol, vsrc, vconst, uni, ipo
             hd = hx * hx + hy * hy + hz * hz
             hinv = ONE / np.sqrt(hd) if hd > ZERO else ZERO
             ndh = (nx * hx + ny * hy + nz * hz) * hinv
-            work[0, x] = ndl if ndl > ZERO else ZERO
-            work[1, x] = ndh if ndh > ZERO else ZERO
-            work[3, x] = ks if ndl > ZERO else ZERO
-        _power_range(work[1], work[2], xa, xb, ipow, uni[7])
+            diff[i] = ndl if ndl > ZERO else ZERO
+            base[i] = ndh if ndh > ZERO else ZERO
+            kspec[i] = ks if ndl > ZERO else ZERO
+        _power_range(base, spec, n, ipow, uni[7])
         for c in range(3):
             lc = lcol[li, c]
             kdc = uni[3 + c]
-            for x in range(xa, xb):
-                acc[c, x] += lc * (kdc * work[0, x] + work[3, x] * work[2, x])
+            ac = acc[c]
+            for i in range(n):
+                ac[i] += lc * (kdc * diff[i] + kspec[i] * spec[i])

@@ -13,5 +13,6 @@ def fill_phong(n, a0, da, nvec, out, row, x0):
     for c in range(3 * nvec):
         a = a0[c]
         d = da[c]
+        o = out[c, row, x0:x0 + n]  # a view from index 0 vectorises (see shading.lighting)
         for i in range(n):
-            out[c, row, x0 + i] = lerp_at(a, d, i)
+            o[i] = lerp_at(a, d, i)
