@@ -5,6 +5,7 @@ Each output vertex is a set of weights over its face's three original vertices, 
 band (|x|, |y| <= guard·w) only keeps fixed-point window coordinates bounded: it is so wide (+-4M pixels)
 that real scenes never hit it, so no clipped vertex moves an edge that passes through the image.
 """
+import numba
 import numpy as np
 
 from .._jit import kernel
@@ -87,32 +88,34 @@ def _outcode(clip, v, guard):
     return code
 
 
-@kernel
-def clip_triangles(clip, faces, guard):
-    """Returns (tris (T,3) int64 into the extended vertex list, tri_face (T,), new_face (K,), new_w (K,3)).
-
-    Vertices 0..V-1 are the originals; vertex V+k is sum_m new_w[k,m] * original vertex faces[new_face[k], m].
-    """
+@kernel(parallel=True)
+def _classify(clip, faces, guard):
+    """Per face: output triangle count and new-vertex count (0 new: passes through unclipped)."""
     nv = clip.shape[0]
     nf = faces.shape[0]
     codes = np.empty(nv, np.int64)
-    for v in range(nv):
+    for v in numba.prange(nv):
         codes[v] = _outcode(clip, v, guard)
     ntri = np.zeros(nf, np.int64)
     nnew = np.zeros(nf, np.int64)
-    wts = np.empty((2, _MAXV, 3))
-    for fi in range(nf):
+    for fi in numba.prange(nf):
         f = faces[fi]
         a, b, c = codes[f[0]], codes[f[1]], codes[f[2]]
         if (a | b | c) == 0:
             ntri[fi] = 1
-        elif (a & b & c) != 0:
-            ntri[fi] = 0
-        else:
+        elif (a & b & c) == 0:
+            wts = np.empty((2, _MAXV, 3))
             n, cur = _clip_face(clip, f, wts, guard)
             if n >= 3:
                 ntri[fi] = n - 2
                 nnew[fi] = n
+    return ntri, nnew
+
+
+@kernel
+def _emit(clip, faces, guard, ntri, nnew):
+    nv = clip.shape[0]
+    nf = faces.shape[0]
     T = 0
     K = 0
     for fi in range(nf):
@@ -122,6 +125,7 @@ def clip_triangles(clip, faces, guard):
     tri_face = np.empty(T, np.int64)
     new_face = np.empty(K, np.int64)
     new_w = np.empty((K, 3))
+    wts = np.empty((2, _MAXV, 3))
     t = 0
     k = 0
     for fi in range(nf):
@@ -148,6 +152,17 @@ def clip_triangles(clip, faces, guard):
             t += 1
         k += n
     return tris, tri_face, new_face, new_w
+
+
+def clip_triangles(clip, faces, guard):
+    """Returns (tris (T,3) int64 into the extended vertex list, tri_face (T,), new_face (K,), new_w (K,3)).
+
+    Vertices 0..V-1 are the originals; vertex V+k is sum_m new_w[k,m] * original vertex faces[new_face[k], m].
+    """
+    ntri, nnew = _classify(clip, faces, guard)
+    if not nnew.any() and ntri.all():  # nothing clipped or culled: the faces themselves
+        return faces, np.arange(faces.shape[0], dtype=np.int64), np.zeros(0, np.int64), np.zeros((0, 3))
+    return _emit(clip, faces, guard, ntri, nnew)
 
 
 def clip_guard(width: int, height: int) -> float:

@@ -15,6 +15,7 @@ import numpy as np
 from .. import camera as cam
 from ..shading.lighting import normalize_range, shade_range
 from .clip import clip_guard, clip_triangles
+from .vertex import screen_vertices, transform_vertices
 
 SUBPIXEL = 256  # vertex positions snap to 1/256 pixel, as GPUs and llvmpipe do
 
@@ -114,11 +115,8 @@ def setup_geometry(scene, mesh, attrs: int) -> ScreenGeometry:
     nmat = cam.normal_matrix(model)
     view = cam.look_at(c.eye, c.target, c.up)
     proj = cam.perspective(c.fov_y_deg, W / H, c.near, c.far)
-    P = mesh.positions @ model[:3, :3].T + model[:3, 3]
-    N = mesh.normals @ nmat.T
-    ln = np.linalg.norm(N, axis=1, keepdims=True)
-    N = np.divide(N, ln, out=np.zeros_like(N), where=ln > 0)
-    clip = np.concatenate([P, np.ones((P.shape[0], 1))], axis=1) @ (proj @ view).T
+    P, N, clip = transform_vertices(np.ascontiguousarray(mesh.positions, dtype=np.float64),
+                                    np.ascontiguousarray(mesh.normals, dtype=np.float64), model, nmat, proj @ view)
     faces = np.ascontiguousarray(mesh.faces, dtype=np.int64)
     u = make_uniforms(scene)
 
@@ -140,19 +138,10 @@ def setup_geometry(scene, mesh, attrs: int) -> ScreenGeometry:
 
         P, N, clip = extend(P), extend(N), extend(clip)
         vert_color = extend(vert_color.astype(np.float64)).astype(np.float32)
-    w = clip[:, 3]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        ndc = clip[:, :3] / w[:, None]
-    used = np.zeros(clip.shape[0], bool)
-    used[tris.ravel()] = True
-    ndc[~used] = 0.0  # vertices no triangle uses (clipped away) may sit behind the eye
-    win = cam.viewport(ndc[:, :2], W, H)
-    X = np.rint(win[:, 0] * SUBPIXEL).astype(np.int64)
-    Y = np.rint(win[:, 1] * SUBPIXEL).astype(np.int64)
-    Z = (ndc[:, 2] + 1.0) * 0.5
-    q = np.where(used, 1.0 / np.where(used, w, 1.0), 1.0) if scene.interpolation == "perspective" \
-        else np.ones_like(w)
-    vec = varying_vectors(scene, P, N) * q[:, None]
-    attr = np.concatenate([vec, vert_color.astype(np.float64) * q[:, None], q[:, None]], axis=1)
-    return ScreenGeometry(X, Y, Z, np.ascontiguousarray(attr, dtype=np.float32), tris, tri_face,
+    point = [l.position for l in scene.lights if l.type == "point"]
+    X, Y, Z, attr = screen_vertices(P, N, clip, np.ascontiguousarray(vert_color),
+                                    np.asarray(point, np.float64).reshape(-1, 3),
+                                    np.asarray(c.eye, np.float64), scene.viewer == "local",
+                                    scene.interpolation == "perspective", W, H, float(SUBPIXEL))
+    return ScreenGeometry(X, Y, Z, attr, tris, tri_face,
                           face_color, u, int(faces.shape[0]))
