@@ -1,0 +1,508 @@
+"""Write a comparison's files and its one self-contained page (`index.html`).
+
+The page embeds every image as a base64 data URI (the PNGs are also written beside it), uses inline CSS
+and a few lines of inline JS (table sort), and loads nothing from the network. Every string that comes
+from a scene file, a mesh path, a method spec or a bench file is HTML-escaped.
+"""
+from __future__ import annotations
+
+import base64
+import datetime as _dt
+import html
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..errors import ShadelabError
+
+
+def esc(x: Any) -> str:
+    return html.escape(str(x), quote=True)
+
+
+def data_uri(png: bytes) -> str:
+    return "data:image/png;base64," + base64.b64encode(png).decode("ascii")
+
+
+def _png_bytes(img) -> bytes:
+    import io
+
+    buf = io.BytesIO()
+    img.save(buf, format="PNG", optimize=True)
+    return buf.getvalue()
+
+
+def scene_summary(scene, ref_frame=None) -> dict:
+    """A JSON-able description of the scene (file, mesh, size, lights) for metrics.json and the page."""
+    out: dict[str, Any] = {}
+    if scene is not None:
+        src = getattr(scene, "source", None)
+        out["source"] = str(src) if src is not None else None
+        m = scene.mesh
+        out["mesh"] = str(m.path) if getattr(m, "path", None) is not None else f"primitive:{m.primitive}"
+        out["width"], out["height"] = scene.image.width, scene.image.height
+        out["lights"] = len(scene.lights)
+        out["viewer"] = scene.viewer
+        out["interpolation"] = scene.interpolation
+        out["normals"] = scene.normals
+    if ref_frame is not None:
+        out.setdefault("width", ref_frame.width)
+        out.setdefault("height", ref_frame.height)
+        st = ref_frame.stats or {}
+        for k in ("triangles", "triangles_drawn", "pixels_shaded", "threads"):
+            if k in st:
+                out[k] = st[k]
+    return out
+
+
+# --------------------------------------------------------------------------- files
+
+
+def write_report(cmp, directory: Path, bench=None, bench_plot=None) -> Path:
+    """Write <method>.png, <method>-error.png, <method>-angle.png, grid.png, backend-*-error.png,
+    metrics.json and index.html into `directory`; return index.html's path."""
+    from PIL import Image
+
+    from .heatmap import heatmap_png
+
+    directory = Path(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    names = cmp.file_names()
+    ref = cmp.frames[cmp.reference]
+    images: dict[str, dict[str, bytes]] = {}
+    for spec, fr in cmp.frames.items():
+        stem = names[spec]
+        imgs: dict[str, bytes] = {}
+        imgs["frame"] = _png_bytes(Image.fromarray(fr.rgb8()))
+        outside = ~(fr.mask | ref.mask)
+        err = cmp.error_map(spec)
+        emax = float(err.max()) if err.size else 0.0
+        imgs["error"] = heatmap_png(err, f"{spec}: colour error vs {cmp.reference} (max {emax:g} levels)",
+                                    "8-bit levels (max over R, G, B)", outside=outside)
+        ang = cmp.angle_map(spec)
+        if ang is not None:
+            fin = ang[np.isfinite(ang)]
+            amax = float(fin.max()) if fin.size else 0.0
+            imgs["angle"] = heatmap_png(ang, f"{spec}: normal angle error (max {amax:.3f}°)", "degrees",
+                                        min_vmax=0.01, cmap="viridis")
+        for kind, data in imgs.items():
+            suffix = "" if kind == "frame" else f"-{kind}"
+            (directory / f"{stem}{suffix}.png").write_bytes(data)
+        images[spec] = imgs
+
+    grid = cmp.grid_image()
+    grid_png = _png_bytes(grid.image)
+    (directory / "grid.png").write_bytes(grid_png)
+
+    backend_imgs: dict[str, bytes] = {}
+    if cmp.backend:
+        for m in cmp.backend:
+            sw, gl = cmp.backend_frames.get(f"software:{m}"), cmp.backend_frames.get(m)
+            if sw is None or gl is None:
+                continue
+            d = np.abs(sw.rgb8().astype(np.int16) - gl.rgb8().astype(np.int16)).max(axis=-1).astype(np.float32)
+            png = heatmap_png(d, f"{m}: software vs OpenGL (max {int(d.max())} levels)",
+                              "8-bit levels (max over R, G, B)", outside=~(sw.mask | gl.mask))
+            stem = "backend-" + _stem(m)
+            (directory / f"{stem}-error.png").write_bytes(png)
+            backend_imgs[m] = png
+
+    data = cmp.to_json()
+    data["files"] = {s: {"frame": f"{names[s]}.png", "error": f"{names[s]}-error.png",
+                         **({"angle": f"{names[s]}-angle.png"} if "angle" in images[s] else {})}
+                     for s in cmp.frames}
+    data["grid"] = {"file": "grid.png", "crop_window": list(grid.box), "crop_zoom": grid.crop_scale,
+                    "tile_scale": grid.tile_scale, "window_error_levels_sum": grid.window_error}
+    (directory / "metrics.json").write_text(json.dumps(data, indent=2) + "\n", encoding="utf-8")
+
+    bench_data = None
+    if bench is not None:
+        try:
+            bench_data = json.loads(Path(bench).read_text(encoding="utf-8"))
+        except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+            raise ShadelabError(f"--bench: cannot read {bench}: {exc}") from None
+    plot_png = None
+    if bench_plot is not None:
+        try:
+            plot_png = Path(bench_plot).read_bytes()
+        except OSError as exc:
+            raise ShadelabError(f"--bench-plot: cannot read {bench_plot}: {exc}") from None
+        if not plot_png.startswith(b"\x89PNG"):
+            raise ShadelabError(f"--bench-plot: {bench_plot} is not a PNG file")
+
+    page = render_page(cmp, data, images, grid_png, grid, backend_imgs,
+                       bench_data, Path(bench).name if bench is not None else None, plot_png)
+    out = directory / "index.html"
+    out.write_text(page, encoding="utf-8")
+    return out
+
+
+# --------------------------------------------------------------------------- the page
+
+CSS = """
+:root { --ink:#1d232b; --muted:#5f6b78; --line:#e2e6eb; --soft:#f4f6f8; --accent:#b4451f; }
+* { box-sizing: border-box; }
+body { margin:0; background:#fff; color:var(--ink); font:15px/1.55 -apple-system, "Segoe UI", Roboto,
+       "Helvetica Neue", Arial, "DejaVu Sans", sans-serif; }
+main { max-width:1240px; margin:0 auto; padding:28px 28px 60px; }
+header { border-bottom:1px solid var(--line); margin-bottom:22px; padding-bottom:14px; }
+h1 { font-size:26px; margin:0 0 4px; letter-spacing:-0.01em; }
+h2 { font-size:19px; margin:34px 0 10px; padding-top:6px; border-top:1px solid var(--line); }
+h3 { font-size:15px; margin:18px 0 8px; }
+.meta { color:var(--muted); font-size:13.5px; }
+.meta code, td code, p code, li code { background:var(--soft); padding:1px 5px; border-radius:4px;
+       font:12.5px/1.4 ui-monospace, SFMono-Regular, Menlo, Consolas, "DejaVu Sans Mono", monospace; }
+.notes { background:#fff8e6; border:1px solid #f1dfae; border-radius:6px; padding:8px 14px; font-size:14px; }
+figure { margin:14px 0; }
+figure img { display:block; max-width:100%; height:auto; border-radius:4px; }
+figcaption { color:var(--muted); font-size:13px; margin-top:6px; }
+.pix { image-rendering: pixelated; }
+.maps { display:grid; grid-template-columns:repeat(auto-fill, minmax(360px, 1fr)); gap:10px 22px; }
+.maps figure { margin:6px 0; background:var(--soft); border-radius:6px; padding:8px; }
+.scroll { overflow-x:auto; }
+table { border-collapse:collapse; font-size:13px; min-width:100%; }
+th, td { padding:5px 7px; border-bottom:1px solid var(--line); text-align:right; white-space:nowrap; }
+th:first-child, td:first-child { text-align:left; }
+thead th { background:var(--soft); font-weight:600; position:sticky; top:0; }
+table.sortable th { cursor:pointer; user-select:none; }
+table.sortable th:hover { background:#e9edf1; }
+th.asc::after { content:" \\25B2"; font-size:10px; } th.desc::after { content:" \\25BC"; font-size:10px; }
+tr.ref td { background:#fbf3ef; }
+tbody tr:hover td { background:#f7f9fb; }
+.num-bad { color:var(--accent); font-weight:600; }
+p.explain { max-width:900px; }
+footer { margin-top:40px; color:var(--muted); font-size:12.5px; border-top:1px solid var(--line); padding-top:10px; }
+pre { background:var(--soft); padding:10px; border-radius:6px; overflow-x:auto; font-size:12px; }
+"""
+
+JS = """
+document.querySelectorAll('table.sortable').forEach(function (t) {
+  var ths = t.tHead.rows[0].cells;
+  Array.prototype.forEach.call(ths, function (th, i) {
+    th.title = 'sort';
+    th.addEventListener('click', function () {
+      var asc = !th.classList.contains('asc');
+      Array.prototype.forEach.call(ths, function (h) { h.classList.remove('asc', 'desc'); });
+      th.classList.add(asc ? 'asc' : 'desc');
+      var body = t.tBodies[0], rows = Array.prototype.slice.call(body.rows);
+      rows.sort(function (a, b) {
+        var x = a.cells[i].getAttribute('data-v'), y = b.cells[i].getAttribute('data-v');
+        if (x === '' && y === '') return 0; if (x === '') return 1; if (y === '') return -1;
+        var nx = parseFloat(x), ny = parseFloat(y), c;
+        if (!isNaN(nx) && !isNaN(ny) && String(nx) !== 'NaN') c = nx - ny; else c = x.localeCompare(y);
+        return asc ? c : -c;
+      });
+      rows.forEach(function (r) { body.appendChild(r); });
+    });
+  });
+});
+"""
+
+# (metrics key, header, format, unit/tooltip)
+COLUMNS = [
+    ("angle_max_deg", "angle max °", "{:.3f}", "largest angle between the method's and the reference's unit normal"),
+    ("angle_mean_deg", "angle mean °", "{:.4f}", "mean normal angle error over covered pixels"),
+    ("angle_p99_deg", "angle p99 °", "{:.3f}", "99th percentile of the normal angle error"),
+    ("level_max", "level max", "{:g}", "largest colour error in 8-bit levels (pixels covered in both)"),
+    ("level_mean", "level mean", "{:.4f}", "mean colour error in 8-bit levels over covered pixels and channels"),
+    ("psnr_db", "PSNR dB", "{:.2f}", "8-bit PSNR against the reference (∞: identical)"),
+    ("frac_over_1", "> 1 level", "{:.3%}", "fraction of pixels off by more than one 8-bit level"),
+    ("coverage_mismatch", "coverage Δ", "{:d}", "pixels covered in one frame but not the other"),
+    ("pixels", "pixels", "{:d}", "pixels compared"),
+]
+
+
+def _cell(v, fmt: str, cls: str = "") -> str:
+    if v is None:
+        return '<td data-v="">—</td>'
+    if isinstance(v, float) and math.isinf(v):
+        return f'<td data-v="1e308"{cls}>∞</td>'
+    try:
+        text = fmt.format(int(v) if "d}" in fmt else v)
+    except (ValueError, TypeError):
+        text = str(v)
+    return f'<td data-v="{esc(v)}"{cls}>{esc(text)}</td>'
+
+
+def _metrics_table(cmp, data: dict) -> str:
+    has_ops = any("ops_per_pixel" in m for m in cmp.metrics.values())
+    head = ["<th>method</th>"] + [f'<th title="{esc(tip)}">{esc(h)}</th>' for _, h, _, tip in COLUMNS]
+    head.append('<th title="frame time of this run (stats seconds total)">frame ms</th>')
+    if has_ops:
+        head += ['<th title="operations per pixel, normal only">ops/px N</th>',
+                 '<th title="operations per pixel, normal + light + view vectors">ops/px NLV</th>']
+    rows = []
+    for spec, m in cmp.metrics.items():
+        ref = spec == cmp.reference
+        psnr = m.get("psnr_db")
+        if psnr is None and m.get("level_max") == 0:
+            psnr = math.inf
+        tds = [f'<td data-v="{esc(spec)}"><code>{esc(spec)}</code>{" <small>(reference)</small>" if ref else ""}</td>']
+        for key, _, fmt, _ in COLUMNS:
+            v = psnr if key == "psnr_db" else m.get(key)
+            tds.append(_cell(v, fmt))
+        t = m.get("frame_seconds")
+        tds.append(_cell(None if t is None else t * 1e3, "{:.2f}"))
+        if has_ops:
+            ops = m.get("ops_per_pixel") or {}
+            for vec in ("N", "NLV"):
+                tot = (ops.get(vec) or {}).get("total")
+                tds.append(_cell(tot, "{:.1f}"))
+        rows.append(("<tr class=\"ref\">" if ref else "<tr>") + "".join(tds) + "</tr>")
+    return ('<div class="scroll"><table class="sortable" id="metrics"><thead><tr>' + "".join(head) +
+            "</tr></thead><tbody>" + "\n".join(rows) + "</tbody></table></div>")
+
+
+def _tail_paragraph(cmp) -> str:
+    from ..spans.registry import parse_method
+
+    general = (
+        "<code>binary</code> subdivides each span into segments of 2<sup>k</sup> pixels, normalises the "
+        "interpolated vectors exactly only at segment ends and fills the pixels in between cheaply. A span "
+        "is rarely a whole number of segments long. With <code>tail=extend</code> (the paper's rule) the "
+        "last segment is extrapolated past the span's last exact sample to cover the leftover pixels, so "
+        "the error there grows with the length of the extrapolated tail and is largest on short spans and "
+        "at large k; <code>tail=exact</code> instead ends the last segment exactly at the span's end, which "
+        "costs one more normalisation per span and keeps the error at the interpolation's own small level.")
+    measured = []
+    for spec, m in cmp.metrics.items():
+        try:
+            p = parse_method(m.get("canonical") or spec)
+        except Exception:
+            continue
+        if p.name != "binary" or "tail" not in p.params:
+            continue
+        parts = []
+        if m.get("angle_max_deg") is not None:
+            parts.append(f"{m['angle_max_deg']:.3f}° largest normal error")
+        if m.get("level_max") is not None:
+            parts.append(f"{m['level_max']:g} levels largest colour error")
+        if m.get("level_mean") is not None:
+            parts.append(f"{m['level_mean']:.4f} levels on average")
+        if parts:
+            measured.append(f"<code>{esc(spec)}</code> (tail={esc(p.params['tail'])}): " + ", ".join(parts))
+    if measured:
+        tail = (" Measured in this run, against <code>" + esc(cmp.reference) + "</code> on this scene: " +
+                "; ".join(measured) + ". (Numbers from this page's <code>metrics.json</code>; other scenes "
+                "and triangle sizes give other figures.)")
+    else:
+        tail = " This run includes no <code>binary</code> method, so the page states no figures for it."
+    return f'<p class="explain">{general}{tail}</p>'
+
+
+def _bench_section(bench_data, bench_name, plot_png) -> str:
+    parts = ['<h2 id="bench">Benchmark</h2>']
+    if bench_name is not None:
+        parts.append(f'<p class="meta">From <code>{esc(bench_name)}</code>.</p>')
+    if plot_png is not None:
+        parts.append(f'<figure><img src="{data_uri(plot_png)}" alt="benchmark plot">'
+                     f'<figcaption>Benchmark plot.</figcaption></figure>')
+    if isinstance(bench_data, dict) and isinstance(bench_data.get("suites"), dict):
+        parts.append(_bench_suites(bench_data))
+    elif bench_data is not None:
+        parts.append(_generic_table(bench_data))
+    return "\n".join(parts)
+
+
+_BENCH_SKIP = {"suite", "key", "samples", "params", "ratios", "extras", "extras_samples", "unit", "ratio_to",
+               "suite_note"}
+
+
+def _bench_suites(data: dict) -> str:
+    """A `shadelab bench --json` report: the machine, then one table of cases per suite."""
+    out = []
+    m = data.get("machine") or {}
+    if isinstance(m, dict) and m:
+        keys = ("cpu_model", "cores", "numba_threads", "threading_layer", "numba_version", "numpy_version", "date")
+        out.append('<p class="meta">' + " · ".join(f"{esc(k)}: <code>{esc(m[k])}</code>" for k in keys if k in m)
+                   + "</p>")
+    for name, suite in data["suites"].items():
+        if not isinstance(suite, dict):
+            continue
+        cases = [c for c in suite.get("cases", []) if isinstance(c, dict)]
+        unit = suite.get("unit") or (cases[0].get("unit") if cases else "")
+        out.append(f"<h3>{esc(name)}{f' ({esc(unit)})' if unit else ''}</h3>")
+        if suite.get("note"):
+            out.append(f'<p class="meta">{esc(suite["note"])}</p>')
+        rows = []
+        for c in cases:
+            r = {k: v for k, v in c.items() if k not in _BENCH_SKIP and not isinstance(v, (list, dict))}
+            if c.get("ratio_to") and "ratio" in r:
+                r[f"vs {c['ratio_to']}"] = r.pop("ratio")
+            rows.append(r)
+        out.append(_generic_table(rows) if rows else "<p>No cases.</p>")
+    return "\n".join(out)
+
+
+def _flat(d: dict, prefix: str = "") -> dict:
+    out = {}
+    for k, v in d.items():
+        key = f"{prefix}{k}"
+        if isinstance(v, dict) and prefix == "":
+            out.update(_flat(v, key + "."))
+        elif isinstance(v, (dict, list)):
+            out[key] = json.dumps(v)[:120]
+        else:
+            out[key] = v
+    return out
+
+
+def _generic_table(data) -> str:
+    """A bench JSON as a table: a list of records, {"results"/"rows"/...: [records]}, or {name: record}."""
+    meta = {}
+    rows = None
+    if isinstance(data, list) and data and all(isinstance(r, dict) for r in data):
+        rows = data
+    elif isinstance(data, dict):
+        for key in ("results", "rows", "runs", "records", "methods", "data"):
+            v = data.get(key)
+            if isinstance(v, list) and v and all(isinstance(r, dict) for r in v):
+                rows = v
+                meta = {k: x for k, x in data.items() if k != key and not isinstance(x, (dict, list))}
+                break
+            if isinstance(v, dict) and v and all(isinstance(r, dict) for r in v.values()):
+                rows = [{"name": k, **r} for k, r in v.items()]
+                meta = {k: x for k, x in data.items() if k != key and not isinstance(x, (dict, list))}
+                break
+        if rows is None and data and all(isinstance(r, dict) for r in data.values()):
+            rows = [{"name": k, **r} for k, r in data.items()]
+    if rows is None:
+        return f"<pre>{esc(json.dumps(data, indent=2)[:20000])}</pre>"
+    flat = [_flat(r) for r in rows[:500]]
+    cols: list[str] = []
+    for r in flat:
+        for k in r:
+            if k not in cols:
+                cols.append(k)
+    out = []
+    if meta:
+        out.append('<p class="meta">' + " · ".join(f"{esc(k)}: <code>{esc(v)}</code>" for k, v in meta.items())
+                   + "</p>")
+    out.append('<div class="scroll"><table class="sortable"><thead><tr>' +
+               "".join(f"<th>{esc(c)}</th>" for c in cols) + "</tr></thead><tbody>")
+    for r in flat:
+        tds = []
+        for c in cols:
+            v = r.get(c)
+            if v is None:
+                tds.append('<td data-v="">—</td>')
+            elif isinstance(v, float):
+                tds.append(f'<td data-v="{esc(v)}">{esc(f"{v:.6g}")}</td>')
+            else:
+                tds.append(f'<td data-v="{esc(v)}">{esc(v)}</td>')
+        out.append("<tr>" + "".join(tds) + "</tr>")
+    out.append("</tbody></table></div>")
+    return "\n".join(out)
+
+
+def _backend_section(cmp, backend_imgs: dict) -> str:
+    rows = []
+    device = ""
+    for m, r in cmp.backend.items():
+        device = r.get("device", device)
+        psnr = r.get("psnr_db")
+        rows.append("<tr>" + f'<td data-v="{esc(m)}"><code>{esc(m)}</code></td>' +
+                    _cell(psnr, "{:.2f}") + _cell(r.get("max_diff"), "{:d}") +
+                    _cell(r.get("frac_over_2"), "{:.3%}") + _cell(r.get("frac_over_8"), "{:.3%}") + "</tr>")
+    figs = "".join(
+        f'<figure><img class="pix" src="{data_uri(png)}" alt="{esc(m)} backend difference">'
+        f'<figcaption><code>{esc(m)}</code>: per-pixel difference between the software renderer and '
+        f'OpenGL, in 8-bit levels (file <code>backend-{esc(_stem(m))}-error.png</code>).</figcaption></figure>'
+        for m, png in backend_imgs.items())
+    return ('<h2 id="backend">Backend check: software vs OpenGL</h2>'
+            f'<p class="meta">OpenGL device: <code>{esc(device)}</code>. The same scene rendered by both '
+            'backends and compared in 8-bit.</p>'
+            '<div class="scroll"><table class="sortable"><thead><tr><th>method</th><th>PSNR dB</th>'
+            '<th>max diff (levels)</th><th>&gt; 2 levels</th><th>&gt; 8 levels</th></tr></thead><tbody>'
+            + "".join(rows) + f'</tbody></table></div><div class="maps">{figs}</div>')
+
+
+def _stem(m: str) -> str:
+    from .comparison import safe_name
+
+    return safe_name(m)
+
+
+def render_page(cmp, data, images, grid_png, grid, backend_imgs, bench_data, bench_name, plot_png) -> str:
+    sc = data.get("scene", {})
+    src = sc.get("source") or "built-in default scene"
+    title = f"shadelab compare — {Path(src).name if sc.get('source') else 'default scene'}"
+    now = _dt.datetime.now().strftime("%Y-%m-%d %H:%M")
+    meta = (f'Scene <code>{esc(src)}</code> · mesh <code>{esc(sc.get("mesh", "?"))}</code> · '
+            f'{esc(sc.get("width", "?"))}×{esc(sc.get("height", "?"))} px · '
+            f'{esc(sc.get("triangles", "?"))} triangles · {esc(sc.get("lights", "?"))} light(s), '
+            f'{esc(sc.get("viewer", "?"))} viewer, {esc(sc.get("interpolation", "?"))} interpolation · '
+            f'reference <code>{esc(cmp.reference)}</code> · generated {esc(now)}')
+    notes = ""
+    if cmp.notes:
+        notes = '<div class="notes">' + "<br>".join(esc(n) for n in cmp.notes) + "</div>"
+    x0, y0, x1, y1 = grid.box
+    ts = grid.tile_scale
+    shown = (f"enlarged {ts:g}× (nearest-neighbour)" if ts > 1 else
+             f"shrunk to {ts:.0%}; full-size PNGs sit beside this page" if ts < 1 else "at full size")
+    grid_fig = (f'<figure><a href="grid.png"><img src="{data_uri(grid_png)}" alt="comparison grid">'
+                f'</a><figcaption>Each method\'s frame ({shown}), and below it the window where the methods '
+                f'differ most from the reference (frame pixels {x0}–{x1} × {y0}–{y1}, yellow box: the largest '
+                f'error summed over all methods), enlarged {grid.crop_scale}× with nearest-neighbour '
+                f'sampling.</figcaption></figure>')
+    maps = []
+    for spec, imgs in images.items():
+        if spec == cmp.reference:
+            continue
+        maps.append(f'<figure><img src="{data_uri(imgs["error"])}" alt="{esc(spec)} colour error">'
+                    f'<figcaption><code>{esc(spec)}</code>: colour error against <code>{esc(cmp.reference)}'
+                    f'</code> per pixel, largest channel, in 8-bit levels; grey = background in both.'
+                    f'</figcaption></figure>')
+        if "angle" in imgs:
+            maps.append(f'<figure><img src="{data_uri(imgs["angle"])}" alt="{esc(spec)} angle error">'
+                        f'<figcaption><code>{esc(spec)}</code>: angle between its normal and the reference '
+                        f'normal, in degrees.</figcaption></figure>')
+    if not maps:
+        maps.append("<p>Only the reference was rendered: nothing to map.</p>")
+    ops_note = cmp.ops_note or ""
+    foot_files = ", ".join(f"<code>{esc(f)}</code>" for f in ["grid.png", "metrics.json"] +
+                           [v["frame"] for v in data["files"].values()])
+    parts = [
+        "<!DOCTYPE html>", '<html lang="en"><head><meta charset="utf-8">',
+        '<meta name="viewport" content="width=device-width, initial-scale=1">',
+        f"<title>{esc(title)}</title><style>{CSS}</style></head><body><main>",
+        f'<header><h1>Shading methods compared</h1><div class="meta">{meta}</div></header>',
+        notes,
+        '<h2 id="grid">Images</h2>', grid_fig,
+        '<h2 id="metrics-h">Accuracy and cost</h2>',
+        f'<p class="meta">Against <code>{esc(cmp.reference)}</code>; click a column header to sort. '
+        f'Frame time: one frame of this run (<code>stats.seconds.total</code>, after a warm-up frame). '
+        f'{esc(ops_note[:1].upper() + ops_note[1:])}.</p>',
+        _metrics_table(cmp, data),
+        '<h3>What <code>tail=extend</code> does to accuracy</h3>', _tail_paragraph(cmp),
+        '<h2 id="maps">Error maps</h2>', f'<div class="maps">{"".join(maps)}</div>',
+    ]
+    if cmp.backend:
+        parts.append(_backend_section(cmp, backend_imgs))
+    if bench_data is not None or plot_png is not None:
+        parts.append(_bench_section(bench_data, bench_name, plot_png))
+    parts += [f'<footer>Written by <code>shadelab compare</code>. Metrics: {esc(cmp.metrics_source)}. '
+              f'Files beside this page: {foot_files} and the heat maps.</footer>',
+              f"</main><script>{JS}</script></body></html>"]
+    return "\n".join(p for p in parts if p)
+
+
+def notebook_html(cmp) -> str:
+    """Jupyter view of a Comparison: the grid and a compact metrics table (no script)."""
+    grid = cmp.grid_image()
+    rows = []
+    for spec, m in cmp.metrics.items():
+        def f(k, fmt):
+            v = m.get(k)
+            return "—" if v is None else (("∞" if isinstance(v, float) and math.isinf(v) else fmt.format(v)))
+        t = m.get("frame_seconds")
+        rows.append(f"<tr><td><code>{esc(spec)}</code></td><td>{esc(f('angle_max_deg', '{:.3f}'))}</td>"
+                    f"<td>{esc(f('level_max', '{:.2f}'))}</td><td>{esc(f('psnr_db', '{:.2f}'))}</td>"
+                    f"<td>{'—' if t is None else f'{t * 1e3:.1f}'}</td></tr>")
+    return (f'<div><img src="{data_uri(_png_bytes(grid.image))}" style="max-width:100%">'
+            f"<table><thead><tr><th>method</th><th>angle max °</th><th>level max</th><th>PSNR dB</th>"
+            f"<th>frame ms</th></tr></thead><tbody>{''.join(rows)}</tbody></table>"
+            f"<p>reference: <code>{esc(cmp.reference)}</code></p></div>")
