@@ -63,12 +63,10 @@ def render(scene=None, method="phong", threads: int | None = None, mesh=None) ->
     t0 = time.perf_counter()
     geo = setup_geometry(scene, mesh, info.attrs)
     offsets, items = bin_triangles(geo.X, geo.Y, geo.tris, W, H, BAND_H)
-    bg = np.asarray(scene.image.background, np.float32)
-    color = np.empty((3, H, W), np.float32)
-    color[:] = bg[:, None, None]
-    normal = np.zeros((3, H, W), np.float32)
-    depth = np.ones((H, W), np.float32)
-    owner = np.full((H, W), -1, np.int64)
+    color = np.empty((H, W, 3), np.float32)
+    normal = np.empty((H, W, 3), np.float32)
+    depth = np.empty((H, W), np.float32)
+    owner = np.empty((H, W), np.int32)
     t_setup = time.perf_counter() - t0
 
     u = geo.uniforms
@@ -76,18 +74,19 @@ def render(scene=None, method="phong", threads: int | None = None, mesh=None) ->
         t0 = time.perf_counter()
         render_bands(geo.X, geo.Y, geo.Z, geo.attr, geo.tris, geo.tri_face, geo.face_color, offsets, items,
                      W, H, BAND_H, info.method_id, spec.iparams, info.kind, info.attrs, u.nvec, u.lsrc,
-                     u.lconst, u.lcol, u.vsrc, u.vconst, u.uni, u.ipow, color, normal, depth, owner)
+                     u.lconst, u.lcol, u.vsrc, u.vconst, u.uni, u.ipow,
+                     np.asarray(scene.image.background, np.float32), color, normal, depth, owner)
         t_raster = time.perf_counter() - t0
 
     mask = owner >= 0
-    binned = np.zeros(geo.tris.shape[0], bool)
-    binned[items] = True
+    drawn = np.zeros(mesh.faces.shape[0], bool)
+    drawn[geo.tri_face[items]] = True
     stats = {
         "method": str(spec),
         "width": W,
         "height": H,
         "triangles": int(mesh.stats.get("faces_in", mesh.faces.shape[0])),
-        "triangles_drawn": int(np.unique(geo.tri_face[binned]).size),
+        "triangles_drawn": int(np.count_nonzero(drawn)),
         "degenerate_skipped": int(mesh.stats.get("degenerate_skipped", 0)),
         "normals_recomputed": int(mesh.stats.get("normals_recomputed", 0)),
         "pixels_shaded": int(mask.sum()),
@@ -95,5 +94,4 @@ def render(scene=None, method="phong", threads: int | None = None, mesh=None) ->
         "seconds": {"load": t_load, "setup": t_setup, "raster_shade": t_raster,
                     "total": time.perf_counter() - t_start},
     }
-    return Frame(color=np.ascontiguousarray(color.transpose(1, 2, 0)), depth=depth, mask=mask,
-                 normal=np.ascontiguousarray(normal.transpose(1, 2, 0)), method=str(spec), stats=stats)
+    return Frame(color=color, depth=depth, mask=mask, normal=normal, method=str(spec), stats=stats)

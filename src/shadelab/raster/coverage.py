@@ -20,14 +20,14 @@ def rasterize_ids(xy, width: int, height: int, z=None, band_h: int = 8) -> np.nd
     Z = np.full(3 * T, 0.5) if z is None else np.asarray(z, np.float64).ravel()
     tris = np.arange(3 * T, dtype=np.int64).reshape(T, 3)
     offsets, items = bin_triangles(X, Y, tris, width, height, band_h)
-    color = np.zeros((3, height, width), np.float32)
-    normal = np.zeros((3, height, width), np.float32)
-    depth = np.ones((height, width), np.float32)
-    owner = np.full((height, width), -1, np.int64)
+    color = np.empty((height, width, 3), np.float32)
+    normal = np.empty((height, width, 3), np.float32)
+    depth = np.empty((height, width), np.float32)
+    owner = np.empty((height, width), np.int32)
     zf = np.zeros(3, np.float32)
     render_bands(X, Y, Z, np.zeros((3 * T, 4), np.float32), tris, np.arange(T, dtype=np.int64),
                  np.ones((T, 3), np.float32), offsets, items, width, height, band_h, FLAT,
                  np.zeros(4, np.int64), KIND_COLOR, ATTR_FACE, 0, np.zeros(0, np.int64),
                  np.zeros((0, 3), np.float32), np.zeros((0, 3), np.float32), -1, zf, np.zeros(8, np.float32),
-                 0, color, normal, depth, owner)
+                 0, zf, color, normal, depth, owner)
     return owner

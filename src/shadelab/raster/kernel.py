@@ -63,9 +63,10 @@ def _span_inputs(attr, a, b, c, w0, w1, w2, d0, d1, d2, c0, nc, a0, da):
 
 @kernel(parallel=True)
 def render_bands(X, Y, Z, attr, tris, tri_face, face_color, offsets, items, width, height, band_h,
-                 method_id, ip, kind, attrs, nvec, lsrc, lconst, lcol, vsrc, vconst, uni, ipow,
+                 method_id, ip, kind, attrs, nvec, lsrc, lconst, lcol, vsrc, vconst, uni, ipow, background,
                  color, normal, depth, owner):
-    """Render every band into color (3,H,W), normal (3,H,W), depth (H,W), owner (H,W) (pre-cleared)."""
+    """Render every band into color (H,W,3), normal (H,W,3), depth (H,W) and owner (H,W); each band
+    clears its own rows first (background, zero normal, depth 1, owner -1), so no buffer needs clearing."""
     nb = offsets.shape[0] - 1
     nout = 3 * nvec if attrs == ATTR_VECTORS else 3
     c0 = 0 if attrs == ATTR_VECTORS else 3 * nvec
@@ -74,6 +75,20 @@ def render_bands(X, Y, Z, attr, tris, tri_face, face_color, offsets, items, widt
         y0 = band * band_h
         y1 = min(y0 + band_h, height)
         i0, i1 = offsets[band], offsets[band + 1]
+        for j in range(y0, y1):
+            crow = color[j]
+            nrow = normal[j]
+            drow = depth[j]
+            orow = owner[j]
+            for px in range(width):
+                crow[px, 0] = background[0]
+                crow[px, 1] = background[1]
+                crow[px, 2] = background[2]
+                nrow[px, 0] = 0.0
+                nrow[px, 1] = 0.0
+                nrow[px, 2] = 0.0
+                drow[px] = 1.0
+                orow[px] = -1
         if i0 == i1:
             continue
         e = np.empty((3, 4), np.int64)
@@ -140,22 +155,22 @@ def render_bands(X, Y, Z, attr, tris, tri_face, face_color, offsets, items, widt
             n = xb - xa
             own = owner[j, xa:xb]
             if kind == KIND_COLOR:
+                dst = color[j, xa:xb]
                 for k in range(3):
                     src = g[k, r, xa:xb]
-                    dst = color[k, j, xa:xb]
                     for i in range(n):
                         if own[i] >= 0:
-                            dst[i] = min(max(src[i], np.float32(0.0)), np.float32(1.0))
+                            dst[i, k] = min(max(src[i], np.float32(0.0)), np.float32(1.0))
                 continue
             if kind == KIND_RAW:
                 normalize_range(g, nvec, r, xa, xb)
             shade_range(g, nvec, r, xa, xb, lsrc, lconst, lcol, vsrc, vconst, uni, ipow, acc, work)
+            dst = color[j, xa:xb]
+            ndst = normal[j, xa:xb]
             for k in range(3):
                 src = acc[k]
-                dst = color[k, j, xa:xb]
                 nsrc = g[k, r, xa:xb]
-                ndst = normal[k, j, xa:xb]
                 for i in range(n):
                     if own[i] >= 0:
-                        dst[i] = min(max(src[i], np.float32(0.0)), np.float32(1.0))
-                        ndst[i] = nsrc[i]
+                        dst[i, k] = min(max(src[i], np.float32(0.0)), np.float32(1.0))
+                        ndst[i, k] = nsrc[i]
