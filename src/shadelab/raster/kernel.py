@@ -71,6 +71,10 @@ def render_bands(X, Y, Z, attr, tris, tri_face, face_color, offsets, items, widt
     nout = 3 * nvec if attrs == ATTR_VECTORS else 3
     c0 = 0 if attrs == ATTR_VECTORS else 3 * nvec
     nin = nout if attrs == ATTR_VECTORS else (4 if attrs == ATTR_COLOR else 3)
+    # visible[t] = 1 once t wins a pixel in some band: the span pass skips the other triangles without
+    # setting them up again. Another band may set it concurrently; that only changes what is skipped, since
+    # a span with no pixel won in this band is skipped by its own check anyway.
+    visible = np.zeros(tris.shape[0], np.uint8)
     for band in numba.prange(nb):
         y0 = band * band_h
         y1 = min(y0 + band_h, height)
@@ -93,6 +97,21 @@ def render_bands(X, Y, Z, attr, tris, tri_face, face_color, offsets, items, widt
             continue
         e = np.empty((3, 4), np.int64)
         _depth_band(X, Y, Z, tris, items, i0, i1, y0, y1, width, depth, owner, e)
+        row_lo = np.empty(band_h, np.int64)  # covered pixel range of each row, for the shade pass
+        row_hi = np.empty(band_h, np.int64)
+        for j in range(y0, y1):
+            orow = owner[j]
+            xa = width
+            xb = 0
+            for px in range(width):
+                t = orow[px]
+                if t >= 0:
+                    visible[t] = 1
+                    xb = px + 1
+                    if px < xa:
+                        xa = px
+            row_lo[j - y0] = xa
+            row_hi[j - y0] = xb
 
         g = np.zeros((nout, band_h, width), np.float32)
         part = np.empty((nout, 1, width), np.float32)  # a partly hidden span is filled here first
@@ -101,6 +120,8 @@ def render_bands(X, Y, Z, attr, tris, tri_face, face_color, offsets, items, widt
         da = np.zeros(max(nin, 4), np.float32)
         for it in range(i0, i1):
             t = items[it]
+            if visible[t] == 0:
+                continue
             a, b, c = tris[t, 0], tris[t, 1], tris[t, 2]
             area2 = triangle_edges(X, Y, a, b, c, e)
             inv_area = 1.0 / abs(area2)
@@ -143,13 +164,8 @@ def render_bands(X, Y, Z, attr, tris, tri_face, face_color, offsets, items, widt
         work = np.empty((4, width), np.float32)
         for j in range(y0, y1):
             r = j - y0
-            xa = width
-            xb = 0
-            for px in range(width):
-                if owner[j, px] >= 0:
-                    xb = px + 1
-                    if px < xa:
-                        xa = px
+            xa = row_lo[r]
+            xb = row_hi[r]
             if xb <= xa:
                 continue
             n = xb - xa
