@@ -3,7 +3,10 @@ from .._jit import kernel
 from .gouraud import fill_flat, fill_gouraud
 from .phong import fill_phong
 from .phong_scalar import fill_phong_scalar
-from .registry import FLAT, GOURAUD, PHONG, PHONG_SCALAR
+from .binary import fill_binary
+from .equal_angle import fill_equal_angle
+from .registry import BINARY, EQUAL_ANGLE, FLAT, GOURAUD, PHONG, PHONG_SCALAR, SLERP
+from .slerp import fill_slerp
 
 
 @kernel
@@ -18,3 +21,9 @@ def fill_span(method_id, ip, n, a0, da, nvec, out, row, x0, tmp):
         fill_gouraud(n, a0, da, out, row, x0)
     elif method_id == FLAT:
         fill_flat(n, a0, out, row, x0)
+    elif method_id == SLERP:
+        fill_slerp(n, a0, da, nvec, out, row, x0)
+    elif method_id == BINARY:
+        fill_binary(n, a0, da, nvec, out, row, x0, tmp, ip[0], ip[1], ip[2])
+    elif method_id == EQUAL_ANGLE:
+        fill_equal_angle(n, a0, da, nvec, out, row, x0, ip[0])

@@ -91,6 +91,16 @@ class MethodSpec:
 
 
 _K = Param("k", 2, "int", "segments of 2^k pixels", lo=1, hi=10)
+_TAIL = Param("tail", "extend", "choice",
+              "extend: the last segment reaches past the span end (extrapolated endpoint, the paper's rule); "
+              "exact: the remainder is covered by smaller power-of-two segments ending on the span",
+              choices=("extend", "exact"))
+_DIVISOR = Param("divisor", "per-point", "choice",
+                 "per-point: every interior point computes d = sqrt(2 + d_parent) and 3 divisions (the paper's "
+                 "count); shared: d_j and 1/d_j once per level per segment, 3 multiplications per point",
+                 choices=("per-point", "shared"))
+_K_EA = Param("k", 0, "int", "re-anchor on the normalised lerp every 2^k pixels (0: only at the span ends)",
+              lo=0, hi=10)
 
 METHODS: dict[str, MethodInfo] = {}
 
@@ -110,6 +120,14 @@ register(MethodInfo("phong", PHONG, KIND_RAW, ATTR_VECTORS,
                     "exact Phong, fastest path: lerp into a block, then vectorised rsqrt normalise + shade"))
 register(MethodInfo("phong-scalar", PHONG_SCALAR, KIND_UNIT, ATTR_VECTORS,
                     "classic Phong as the paper counts it: per pixel N += dN, sqrt, 3 divisions per vector"))
+register(MethodInfo("slerp", SLERP, KIND_UNIT, ATTR_VECTORS,
+                    "angular interpolation per pixel between the span's normalised ends (2 sines per pixel)"))
+register(MethodInfo("binary", BINARY, KIND_UNIT, ATTR_VECTORS,
+                    "the paper: DDA to 2^k-pixel segment ends, normalise those, bisect the interior by (1)",
+                    params=(_K, _TAIL, _DIVISOR)))
+register(MethodInfo("equal-angle", EQUAL_ANGLE, KIND_UNIT, ATTR_VECTORS,
+                    "Barrera et al. 2004: v+ = 2cos(phi) v - v- (difference form), re-anchored every 2^k px",
+                    params=(_K_EA,)))
 
 
 def parse_method(spec: "str | MethodSpec") -> MethodSpec:

@@ -1,0 +1,204 @@
+"""`binary`: the paper's combined linear + binary (bisection) interpolation along a span.
+
+The span is cut into segments of S = 2^k pixels starting at its first pixel. The unnormalised vector at the
+end of segment s is N_A + (s + 1) S dN, accumulated by repeated addition of S dN (`step3`, the DDA part), and
+only these segment ends are normalised (`normalize3`: sqrt + 3 divisions). Every interior pixel is a midpoint
+by the paper's formula (1), computed level by level (breadth first) straight into `out`:
+
+    midpoint = (left + right) / d_j,   d_1 = sqrt(2 + 2 cos θ),   d_j = sqrt(2 + d_(j-1))
+
+with cos θ = left . right of the segment's unit ends.
+
+Parameters (ints in `ip`): k (1..10), tail (0 = extend, 1 = exact), divisor (0 = per-point, 1 = shared).
+- divisor=per-point: every interior point computes its own d = sqrt(2 + d_parent), reading d_parent from its
+  parent point (stored in `tmp`, as a recursive implementation passes it down), then (left + right) / d:
+  4 additions, 1 sqrt, 3 divisions, no multiplication per point (the paper's count).
+- divisor=shared: d_j and 1/d_j once per level per segment; a point costs 3 additions and 3 multiplications.
+- tail=extend (the paper's rule): the last segment reaches past the span end; its endpoint is extrapolated by
+  the same DDA step. Pixels past the span are not written, and points past the span that are no parent of an
+  in-span pixel are not computed; the (at most one per level) needed ones are kept in registers.
+- tail=exact: after the full segments, the remainder r = (n - 1) mod S is covered by segments of 2^b pixels,
+  one per set bit b of r from the highest down, each ending on the span, so nothing is extrapolated.
+
+Fallbacks (docs/methods.md):
+- d_1^2 = 2 + 2 cos θ < STABLE_D1SQ (θ > ~165.6°): 2 + 2 cos θ cancels in float32 (the unit ends are only unit
+  to within rounding), so d_1 is recomputed as |left + right| (what 2 + 2 cos θ equals for exact unit vectors).
+- |left + right|^2 < DEGEN_D1SQ (ends antiparallel within ~0.06°, no unique arc), or an end is the zero vector
+  (its raw DDA value was 0): that segment's interior pixels are Phong, normalize(a0 + i da), and a zero raw
+  vector gives the zero vector (as `normalize3` does for the ends).
+"""
+import numpy as np
+
+from .._jit import kernel
+from .scalar import ONE, TWO, ZERO, lerp_at, normalize3, step3
+
+STABLE_D1SQ = np.float32(0.0625)  # d_1 < 0.25
+DEGEN_D1SQ = np.float32(1e-6)     # |A + B| < 1e-3
+
+
+@kernel(stage="interpolate", inline="always")
+def scale3(x, y, z, s):
+    """The DDA increment over a segment, S dN: 3 multiplications (once per span, or per tail segment)."""
+    return x * s, y * s, z * s
+
+
+@kernel(stage="interpolate", inline="always")
+def _raw_at(rx, ry, rz, dx, dy, dz, i):
+    return lerp_at(rx, dx, i), lerp_at(ry, dy, i), lerp_at(rz, dz, i)
+
+
+@kernel(stage="normalize", inline="always")
+def bisect_segment(out, c, row, x0, L0, kk, mlast, ax, ay, az, bx, by, bz, tmp, shared,
+                   rx, ry, rz, dx, dy, dz):
+    """Fill the interior pixels of one segment of S = 2^kk pixels by level-order bisection.
+
+    The segment starts at span pixel L0 (out x = x0 + L0); its unit ends A (offset 0) and B (offset S) are
+    given, and A is already in `out`, as is B when mlast == S. mlast is the segment's last offset inside the
+    span (1..S); offsets past it are not written, and of those only the parents of in-span pixels are computed.
+    Per-point divisors are kept in tmp[c, 0, L0 + offset]. (rx.., dx..): the span's raw start and increment,
+    for the antiparallel fallback.
+    """
+    S = 1 << kk
+    xs = x0 + L0
+    cs = ax * bx + ay * by + az * bz
+    d0 = cs + cs
+    d1sq = TWO + d0
+    zero_end = (ax == ZERO and ay == ZERO and az == ZERO) or (bx == ZERO and by == ZERO and bz == ZERO)
+    if d1sq < STABLE_D1SQ or zero_end:
+        sx, sy, sz = ax + bx, ay + by, az + bz
+        d1sq = sx * sx + sy * sy + sz * sz
+        if d1sq < DEGEN_D1SQ or zero_end:
+            top = S - 1 if mlast >= S else mlast
+            for m in range(1, top + 1):
+                px, py, pz = _raw_at(rx, ry, rz, dx, dy, dz, L0 + m)
+                ux, uy, uz = normalize3(px, py, pz)
+                out[c, row, xs + m] = ux
+                out[c + 1, row, xs + m] = uy
+                out[c + 2, row, xs + m] = uz
+            return
+    # beyond-the-span point needed as the right parent of the straddling interval (registers)
+    qx, qy, qz = bx, by, bz
+    # level 1
+    h = S >> 1
+    d = np.sqrt(d1sq)
+    if shared:
+        inv = ONE / d
+        mx, my, mz = (ax + bx) * inv, (ay + by) * inv, (az + bz) * inv
+    else:
+        mx, my, mz = (ax + bx) / d, (ay + by) / d, (az + bz) / d
+    qd = d
+    if h <= mlast:
+        out[c, row, xs + h] = mx
+        out[c + 1, row, xs + h] = my
+        out[c + 2, row, xs + h] = mz
+        tmp[c, 0, L0 + h] = d
+    else:
+        qx, qy, qz = mx, my, mz
+    dl = d
+    j0 = 2
+    if mlast == S and kk >= 2:
+        # full segment: level 2 straight from registers (the same formula; saves the loop and the reloads)
+        h2 = h >> 1
+        if shared:
+            dl = np.sqrt(TWO + dl)
+            inv = ONE / dl
+            px, py, pz = (ax + mx) * inv, (ay + my) * inv, (az + mz) * inv
+            sx, sy, sz = (mx + bx) * inv, (my + by) * inv, (mz + bz) * inv
+        else:
+            dq = np.sqrt(TWO + d)
+            px, py, pz = (ax + mx) / dq, (ay + my) / dq, (az + mz) / dq
+            dr = np.sqrt(TWO + d)
+            sx, sy, sz = (mx + bx) / dr, (my + by) / dr, (mz + bz) / dr
+            if kk > 2:
+                tmp[c, 0, L0 + h2] = dq
+                tmp[c, 0, L0 + h + h2] = dr
+        out[c, row, xs + h2] = px
+        out[c + 1, row, xs + h2] = py
+        out[c + 2, row, xs + h2] = pz
+        out[c, row, xs + h + h2] = sx
+        out[c + 1, row, xs + h + h2] = sy
+        out[c + 2, row, xs + h + h2] = sz
+        j0 = 3
+    for j in range(j0, kk + 1):
+        h = S >> j
+        step = h + h
+        sh = kk - j + 1  # l >> sh = index of the interval at this level
+        if shared:
+            dl = np.sqrt(TWO + dl)
+            inv = ONE / dl
+        for l in range(0, mlast, step):
+            r = l + step
+            m = l + h
+            lx, ly, lz = out[c, row, xs + l], out[c + 1, row, xs + l], out[c + 2, row, xs + l]
+            if r <= mlast:
+                vx, vy, vz = out[c, row, xs + r], out[c + 1, row, xs + r], out[c + 2, row, xs + r]
+            else:
+                vx, vy, vz = qx, qy, qz
+            if shared:
+                mx, my, mz = (lx + vx) * inv, (ly + vy) * inv, (lz + vz) * inv
+                d = dl
+            else:
+                if (l >> sh) & 1:
+                    dp = tmp[c, 0, L0 + l]
+                elif r <= mlast:
+                    dp = tmp[c, 0, L0 + r]
+                else:
+                    dp = qd
+                d = np.sqrt(TWO + dp)
+                mx, my, mz = (lx + vx) / d, (ly + vy) / d, (lz + vz) / d
+            if m <= mlast:
+                out[c, row, xs + m] = mx
+                out[c + 1, row, xs + m] = my
+                out[c + 2, row, xs + m] = mz
+                if not shared:
+                    tmp[c, 0, L0 + m] = d
+            else:
+                qx, qy, qz = mx, my, mz
+                qd = d
+
+
+@kernel(stage="normalize")
+def fill_binary(n, a0, da, nvec, out, row, x0, tmp, k, tail, divisor):
+    """One span by combined linear + binary interpolation; see the module docstring."""
+    S = 1 << k
+    fS = np.float32(S)
+    shared = divisor == 1
+    for j in range(nvec):
+        c = 3 * j
+        rx, ry, rz = a0[c], a0[c + 1], a0[c + 2]
+        dx, dy, dz = da[c], da[c + 1], da[c + 2]
+        ax, ay, az = normalize3(rx, ry, rz)
+        out[c, row, x0] = ax
+        out[c + 1, row, x0] = ay
+        out[c + 2, row, x0] = az
+        if n == 1:
+            continue
+        Dx, Dy, Dz = scale3(dx, dy, dz, fS)
+        x, y, z = rx, ry, rz
+        last = n - 1
+        L0 = 0
+        while L0 < last:
+            kk = k
+            size = S
+            ex, ey, ez = Dx, Dy, Dz
+            if L0 + S > last and tail != 0:
+                # exact tail: the largest power of two that fits in what is left
+                size = 1
+                kk = 0
+                while size + size <= last - L0:
+                    size += size
+                    kk += 1
+                ex, ey, ez = scale3(dx, dy, dz, np.float32(size))
+            x, y, z = step3(x, y, z, ex, ey, ez)
+            bx, by, bz = normalize3(x, y, z)
+            mlast = last - L0
+            if mlast >= size:
+                mlast = size
+                out[c, row, x0 + L0 + size] = bx
+                out[c + 1, row, x0 + L0 + size] = by
+                out[c + 2, row, x0 + L0 + size] = bz
+            if kk > 0:
+                bisect_segment(out, c, row, x0, L0, kk, mlast, ax, ay, az, bx, by, bz, tmp, shared,
+                               rx, ry, rz, dx, dy, dz)
+            ax, ay, az = bx, by, bz
+            L0 += size

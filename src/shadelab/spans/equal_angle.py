@@ -1,0 +1,104 @@
+"""`equal-angle`: Barrera, Hast and Bengtsson, "Faster shading by equal angle interpolation of vectors"
+(IEEE TVCG 2004).
+
+Between two unit vectors A, B at angle θ, the points at equal angle steps φ = θ / m obey
+
+    v_(i+1) = 2 cos(φ) v_i - v_(i-1)
+
+so after a per-segment setup each pixel costs 3 multiplications and 3 additions per vector and no square root.
+In float32 that plain form drifts on long spans (2 cos φ rounds toward 2; 0.47° was measured), so it runs in the
+equivalent difference (Reinsch) form
+
+    u_(i+1) = u_i - κ v_i,   v_(i+1) = v_i + u_(i+1),   κ = 2 - 2 cos φ = 4 sin²(φ/2)
+
+with κ from sin(φ/2), which has no cancellation. The first step comes from the unit tangent T at A toward B,
+T = normalize((B - A) - ((B - A).A) A), as v_1 - v_0 = sin φ T - (κ/2) A, also free of cancellation.
+
+The ends are re-anchored every 2^k pixels: segment ends at pixels 0, S, 2S, ... and n - 1 are
+normalize(a0 + i da) (k = 0: one segment, the whole span). θ = atan2(|A x B|, A . B).
+
+Fallbacks: θ = 0 (T is the zero vector): every interior pixel is A. θ > π - 1e-3 (antiparallel ends, no
+unique arc), or an end is the zero vector: that segment's interior pixels are Phong, normalize(a0 + i da), the
+zero vector where that is 0.
+"""
+import numpy as np
+
+from .._jit import kernel
+from .scalar import HALF, ZERO, lerp_at, normalize3
+
+FOUR = np.float32(4.0)
+ANTI_ANGLE = np.float32(np.pi - 1e-3)
+
+
+@kernel(stage="interpolate", inline="always")
+def _raw_at(rx, ry, rz, dx, dy, dz, i):
+    return lerp_at(rx, dx, i), lerp_at(ry, dy, i), lerp_at(rz, dz, i)
+
+
+@kernel(stage="normalize", inline="always")
+def equal_angle_segment(out, c, row, x0, L0, m, ax, ay, az, bx, by, bz, rx, ry, rz, dx, dy, dz):
+    """Interior pixels 1..m-1 of the segment from span pixel L0 (unit end A) to L0 + m (unit end B)."""
+    xs = x0 + L0
+    cx = ay * bz - az * by
+    cy = az * bx - ax * bz
+    cz = ax * by - ay * bx
+    th = np.arctan2(np.sqrt(cx * cx + cy * cy + cz * cz), ax * bx + ay * by + az * bz)
+    zero_end = (ax == ZERO and ay == ZERO and az == ZERO) or (bx == ZERO and by == ZERO and bz == ZERO)
+    if th > ANTI_ANGLE or zero_end:
+        for i in range(1, m):
+            px, py, pz = _raw_at(rx, ry, rz, dx, dy, dz, L0 + i)
+            ux, uy, uz = normalize3(px, py, pz)
+            out[c, row, xs + i] = ux
+            out[c + 1, row, xs + i] = uy
+            out[c + 2, row, xs + i] = uz
+        return
+    ex, ey, ez = bx - ax, by - ay, bz - az
+    p = ex * ax + ey * ay + ez * az
+    tx, ty, tz = normalize3(ex - p * ax, ey - p * ay, ez - p * az)
+    phi = th / np.float32(m)
+    sh = np.sin(phi * HALF)
+    kappa = FOUR * sh * sh
+    sp = np.sin(phi)
+    hk = HALF * kappa
+    # u_0 = u_1 + κ A, so that the loop's first "u -= κ v" gives u_1 = sin φ T - (κ/2) A
+    ux, uy, uz = sp * tx + hk * ax, sp * ty + hk * ay, sp * tz + hk * az
+    vx, vy, vz = ax, ay, az
+    for i in range(1, m):
+        ux -= kappa * vx
+        uy -= kappa * vy
+        uz -= kappa * vz
+        vx += ux
+        vy += uy
+        vz += uz
+        out[c, row, xs + i] = vx
+        out[c + 1, row, xs + i] = vy
+        out[c + 2, row, xs + i] = vz
+
+
+@kernel(stage="normalize")
+def fill_equal_angle(n, a0, da, nvec, out, row, x0, k):
+    last = n - 1
+    S = last if k == 0 else 1 << k
+    for j in range(nvec):
+        c = 3 * j
+        rx, ry, rz = a0[c], a0[c + 1], a0[c + 2]
+        dx, dy, dz = da[c], da[c + 1], da[c + 2]
+        ax, ay, az = normalize3(rx, ry, rz)
+        out[c, row, x0] = ax
+        out[c + 1, row, x0] = ay
+        out[c + 2, row, x0] = az
+        L0 = 0
+        while L0 < last:
+            m = last - L0
+            if m > S:
+                m = S
+            L1 = L0 + m
+            px, py, pz = _raw_at(rx, ry, rz, dx, dy, dz, L1)
+            bx, by, bz = normalize3(px, py, pz)
+            out[c, row, x0 + L1] = bx
+            out[c + 1, row, x0 + L1] = by
+            out[c + 2, row, x0 + L1] = bz
+            if m > 1:
+                equal_angle_segment(out, c, row, x0, L0, m, ax, ay, az, bx, by, bz, rx, ry, rz, dx, dy, dz)
+            ax, ay, az = bx, by, bz
+            L0 = L1
