@@ -1,0 +1,135 @@
+"""`shadelab ops`: exact operation counts per span method (from the renderer's own source), and `--paper`:
+the paper's claims checked against those counts and against time measured on this machine."""
+from __future__ import annotations
+
+import json
+from typing import List, Optional
+
+import typer
+
+from . import app, fail
+
+DEFAULT_METHODS = ("phong-scalar", "phong", "slerp", "binary:k=2", "binary:k=2,tail=exact",
+                   "binary:k=2,divisor=shared", "equal-angle")
+COLS = ("add", "mul", "div", "sqrt", "trig", "pow", "cmp")
+
+
+def _default_methods():
+    from ..spans.registry import METHODS
+
+    return [m for m in DEFAULT_METHODS if m.split(":")[0] in METHODS]
+
+
+def _table_rows(methods, span, triangle_pixels, vectors):
+    from ..errors import ShadelabError
+    from ..ops import STAGES, count_many
+
+    rows = []
+    try:
+        if triangle_pixels is None:
+            res = count_many([(m, span, vectors) for m in methods])
+            for m, r in zip(methods, res):
+                for st in STAGES + ("total",):
+                    row = {"method": m, "vectors": vectors, "span_pixels": span, "stage": st}
+                    row.update({op: r[st].get(op, 0) for op in COLS})
+                    row.update({f"{op}_per_px": r[st].get(op, 0) / span for op in COLS})
+                    rows.append(row)
+        else:
+            from ..ops.claims import workload_counts
+
+            for m in methods:
+                w = workload_counts(m, vectors, pixels=triangle_pixels)
+                for st in STAGES + ("total",):
+                    row = {"method": m, "vectors": vectors, "span_pixels": w["mean_span"], "stage": st,
+                           "triangle_pixels": triangle_pixels, "pixels_per_triangle": w["pixels_per_triangle"]}
+                    row.update({op: w["per_triangle"][st].get(op, 0) for op in COLS})
+                    row.update({f"{op}_per_px": w["per_px"][st].get(op, 0) for op in COLS})
+                    rows.append(row)
+    except (ShadelabError, RuntimeError) as exc:
+        fail(str(exc).splitlines()[0])
+    return rows
+
+
+@app.command()
+def ops(
+    method: Optional[List[str]] = typer.Option(None, "--method", "-m",
+                                               help="Span method spec (repeatable). Default: the paper's set."),
+    span: Optional[int] = typer.Option(None, "--span", help="Span length X in pixels (default 100)."),
+    triangle_pixels: Optional[float] = typer.Option(
+        None, "--triangle-pixels", help="Count over the seeded workload of random triangles of P pixels "
+                                        "(per triangle); instead of --span."),
+    vectors: str = typer.Option("N", "--vectors", help="N (normal only) or NLV (normal, point light, local "
+                                                       "viewer)."),
+    paper: bool = typer.Option(False, "--paper", help="Check every claim of the paper."),
+    no_measure: bool = typer.Option(False, "--no-measure", help="With --paper: skip timing (counts only)."),
+    as_json: bool = typer.Option(False, "--json", help="Print JSON instead of a table."),
+):
+    """Exact operation counts (add, mul, div, sqrt, trig, pow, cmp) per stage, per span and per pixel."""
+    from ..errors import ShadelabError
+    from ..ops import MAX_SPAN
+    from ..spans.registry import parse_method
+
+    if paper:
+        from ..ops.claims import paper_claims
+
+        try:
+            claims = paper_claims(measure=not no_measure)
+        except (ShadelabError, RuntimeError) as exc:
+            fail(str(exc).splitlines()[0])
+        if as_json:
+            typer.echo(json.dumps(claims, indent=1))
+        else:
+            _print_claims(claims)
+        return
+    if vectors not in ("N", "NLV"):
+        fail(f"--vectors: must be N or NLV, got {vectors!r}")
+    if span is not None and triangle_pixels is not None:
+        fail("--span and --triangle-pixels exclude each other")
+    if triangle_pixels is not None and not (1.0 <= triangle_pixels <= 1e5):
+        fail(f"--triangle-pixels: must be in 1..100000, got {triangle_pixels}")
+    if span is None and triangle_pixels is None:
+        span = 100
+    if span is not None and not (1 <= span <= MAX_SPAN):
+        fail(f"--span: must be in 1..{MAX_SPAN}, got {span}")
+    methods = list(method) if method else _default_methods()
+    for m in methods:
+        try:
+            parse_method(m)
+        except ShadelabError as exc:
+            fail(str(exc).splitlines()[0])
+    rows = _table_rows(methods, span, triangle_pixels, vectors)
+    if as_json:
+        typer.echo(json.dumps(rows, indent=1))
+        return
+    _print_table(rows, span, triangle_pixels, vectors)
+
+
+def _print_table(rows, span, triangle_pixels, vectors):
+    from rich.console import Console
+    from rich.table import Table
+
+    what = f"span of {span} px" if triangle_pixels is None else \
+        f"seeded triangles of ~{triangle_pixels:g} px (counts per triangle)"
+    t = Table(title=f"operations per {what}, vectors {vectors}; per pixel in parentheses")
+    for c in ("method", "stage") + COLS:
+        t.add_column(c, justify="left" if c in ("method", "stage") else "right")
+    last = None
+    for r in rows:
+        name = r["method"] if r["method"] != last else ""
+        last = r["method"]
+        cells = [f"{r[op]} ({r[op + '_per_px']:.2f})" if r[op] else "0" for op in COLS]
+        style = "bold" if r["stage"] == "total" else None
+        t.add_row(name, r["stage"], *cells, style=style)
+    Console().print(t)
+
+
+def _print_claims(claims):
+    from rich.console import Console
+    from rich.table import Table
+
+    t = Table(title="the paper's claims against exact counts and this machine", show_lines=True)
+    for c in ("claim", "paper", "ours", "verdict", "why"):
+        t.add_column(c, overflow="fold")
+    for c in claims:
+        t.add_row(c["claim"], str(c["paper"]), str(c["measured"]), c["verdict"], c["note"])
+    Console().print(t)

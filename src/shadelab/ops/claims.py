@@ -1,0 +1,241 @@
+"""The paper's claims, each held against exact counts of the renderer's source and against time measured here.
+
+Every figure comes from `count_many` (the counting subprocess) or from timing the compiled kernels; nothing
+here is a second hand-written model of a method. Normalisation cost = the interpolate + normalize stages
+(what a method does; the shade stage is the same for every method of kind RAW/UNIT).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from . import count_many
+
+OPS4 = ("add", "mul", "div", "sqrt")
+NORM_STAGES = ("interpolate", "normalize")
+WORKLOAD_TRIANGLES = 1000
+
+
+def _norm(r: dict) -> dict:
+    """interpolate + normalize counts of one count_ops result."""
+    return {op: r["interpolate"].get(op, 0) + r["normalize"].get(op, 0) for op in r["total"]}
+
+
+def _diff(a: dict, b: dict) -> dict:
+    return {op: a.get(op, 0) - b.get(op, 0) for op in set(a) | set(b)}
+
+
+def _fmt(d: dict, ops=OPS4) -> str:
+    return ", ".join(f"{d.get(op, 0):g} {op}" for op in ops if d.get(op, 0)) or "0"
+
+
+def workload_counts(spec, vectors: str = "N", pixels: float = 100.0, count: int = WORKLOAD_TRIANGLES,
+                    seed: int = 0) -> dict:
+    """Counts summed over the spans of `count` seeded random triangles of ~`pixels` px (workload.py):
+    per triangle and per pixel, per stage."""
+    from ..workload import triangle_spans
+
+    L, _ = triangle_spans(count, pixels=pixels, seed=seed)
+    u, c = np.unique(L, return_counts=True)
+    res = count_many([(spec, int(x), vectors) for x in u])
+    stages = ("interpolate", "normalize", "shade", "total")
+    tot = {s: {} for s in stages}
+    for r, ci in zip(res, c):
+        for s in stages:
+            for op, v in r[s].items():
+                tot[s][op] = tot[s].get(op, 0) + int(ci) * v
+    npx = int(L.sum())
+    return {"per_triangle": {s: {op: v / count for op, v in d.items()} for s, d in tot.items()},
+            "per_px": {s: {op: v / npx for op, v in d.items()} for s, d in tot.items()},
+            "pixels_per_triangle": npx / count, "mean_span": float(L.mean()), "spans": int(L.size)}
+
+
+def _wl_norm(w: dict) -> dict:
+    return {op: w["per_triangle"]["interpolate"].get(op, 0) + w["per_triangle"]["normalize"].get(op, 0)
+            for op in w["per_triangle"]["total"]}
+
+
+def _solve_ratio(tb: dict, tp: dict, target: float = 0.92):
+    """With add = mul = 1 and div = sqrt = r, the r where cost(tb) / cost(tp) = target (None if none > 0)."""
+    A = tb["add"] + tb["mul"] - target * (tp["add"] + tp["mul"])
+    B = tb["div"] + tb["sqrt"] - target * (tp["div"] + tp["sqrt"])
+    if B == 0:
+        return None
+    r = -A / B
+    return r if r > 0 else None
+
+
+def _cost(d: dict, c: dict) -> float:
+    return float(sum(d.get(op, 0) * c[op] for op in OPS4))
+
+
+def paper_claims(measure: bool = True) -> list[dict]:
+    from ..spans.registry import METHODS
+
+    if "binary" not in METHODS:
+        raise RuntimeError("the binary method is not registered")
+    out = []
+    K = range(1, 7)
+
+    # batch every count this function needs (one subprocess)
+    jobs = [("phong-scalar", 100, "N"), ("phong", 100, "N"), ("binary:k=2", 100, "N")]
+    for k in K:
+        S = 1 << k
+        for m in (3, 4):
+            for v in ("N", "NLV"):
+                jobs += [(f"binary:k={k}", S * m + 1, v), ("phong-scalar", S * m + 1, v)]
+    count_many(jobs)
+
+    # 1. Phong's per-pixel normalisation
+    r = count_many([("phong-scalar", 100, "N")])[0]["normalize"]
+    per = {op: r[op] / 100 for op in r}
+    ok = per["mul"] == 3 and per["add"] == 2 and per["sqrt"] == 1 and per["div"] == 3
+    fast = count_many([("phong", 100, "N")])[0]["normalize"]
+    out.append({"claim": "Phong normalises every vector at every pixel: 3 mul, 2 add, 1 sqrt, 3 div",
+                "paper": "3 mul, 2 add, 1 sqrt, 3 div per vector per pixel",
+                "measured": f"phong-scalar: {_fmt(per)} per vector per pixel (+ {per['cmp']:g} cmp for the "
+                            f"zero-vector test; + 3 add for N += dN in interpolate)",
+                "verdict": "holds" if ok else "does not hold",
+                "note": "exact count of spans/scalar.py:normalize3; the project's fast phong instead does "
+                        f"{_fmt({op: fast[op] / 100 for op in fast})} (one 1/sqrt, then 3 mul)"})
+
+    # 2. per interior point of the binary interpolation: marginal cost of a segment, k vs k+1
+    def seg(k, v="N"):
+        S = 1 << k
+        a, b = count_many([(f"binary:k={k}", S * 3 + 1, v), (f"binary:k={k}", S * 4 + 1, v)])
+        return _diff(_norm(b), _norm(a))
+
+    pts = []
+    for k in range(1, 6):
+        d = _diff(seg(k + 1), seg(k))  # (2^(k+1) - 1) - (2^k - 1) = 2^k more interior points
+        pts.append({op: v / (1 << k) for op, v in d.items()})
+    same = all(p == pts[0] for p in pts)
+    ip = pts[0]
+    ok = same and ip["add"] == 4 and ip["div"] == 3 and ip["sqrt"] == 1 and ip["mul"] == 0
+    over = _diff(seg(2), {op: 3 * v for op, v in ip.items()})
+    out.append({"claim": "binary interpolation costs 4 add, 3 div, 1 sqrt and no multiplication per interior "
+                         "point",
+                "paper": "4 add, 3 div, 1 sqrt, 0 mul",
+                "measured": f"{_fmt(ip)}, {ip['mul']:g} mul per interior point (every k = 1..6); per segment "
+                            f"besides: {_fmt(over, ('add', 'mul', 'div', 'sqrt', 'cmp'))}",
+                "verdict": "holds" if ok else "does not hold",
+                "note": "marginal count per extra interior point (segments of 2^(k+1) vs 2^k, same span); the "
+                        "segment's end costs a normalisation (3 mul, 2 add, 1 sqrt, 3 div), its DDA step 3 add, "
+                        "and cos θ = A·B 3 mul + 2 add, 2 + 2cosθ 1 add"})
+
+    # 3. multiplications removed per segment, and 4. the tripling for N, L, V
+    removed = {}
+    for v in ("N", "NLV"):
+        for k in K:
+            S = 1 << k
+            b3, p3, b4, p4 = count_many([(f"binary:k={k}", S * 3 + 1, v), ("phong-scalar", S * 3 + 1, v),
+                                         (f"binary:k={k}", S * 4 + 1, v), ("phong-scalar", S * 4 + 1, v)])
+            removed[v, k] = (_norm(p4)["mul"] - _norm(p3)["mul"]) - (_norm(b4)["mul"] - _norm(b3)["mul"])
+    forms = {k: 3 * ((1 << k) - 2) for k in K}
+    ok = all(removed["N", k] == forms[k] for k in K)
+    out.append({"claim": "inside a segment of 2^k pixels the method removes 3(2^k − 2) multiplications per "
+                         "vector",
+                "paper": "3(2^k − 2) (damaged text; alternative reading 3·2^k − 2)",
+                "measured": "k=1..6: " + ", ".join(f"{removed['N', k]}" for k in K)
+                            + " = 3(2^k − 2): " + ", ".join(str(forms[k]) for k in K),
+                "verdict": "holds" if ok else "does not hold",
+                "note": "the exact counts confirm the reading 3(2^k − 2), not 3·2^k − 2: Phong pays 3 mul at each "
+                        "of the 2^k pixels, the method 3 for the segment end's normalisation and 3 for cos θ. "
+                        "Per span it pays 3 mul more (ΔN·2^k), and it removes no division (3 per point either "
+                        "way)"})
+    ok = all(removed["NLV", k] == 3 * removed["N", k] for k in K)
+    out.append({"claim": "three times as many when L and V are interpolated the same way",
+                "paper": "3 × 3(2^k − 2) = 9(2^k − 2)",
+                "measured": "NLV, k=1..6: " + ", ".join(str(removed["NLV", k]) for k in K),
+                "verdict": "holds" if ok else "does not hold",
+                "note": "the interpolate and normalize stages run once per vector (nvec = 3); the shade stage "
+                        "is the same for both methods (it still normalises H = L + V per pixel: 1 sqrt, 1 div)"})
+
+    # 5. the 8 % time claim
+    ws = {m: workload_counts(m, "N") for m in ("phong-scalar", "binary:k=2", "binary:k=2,tail=exact", "phong")}
+    tp, tb, te = _wl_norm(ws["phong-scalar"]), _wl_norm(ws["binary:k=2"]), _wl_norm(ws["binary:k=2,tail=exact"])
+    ppt = ws["phong-scalar"]["pixels_per_triangle"]
+    counts_txt = (f"per triangle ({ppt:.1f} px, spans {ws['phong-scalar']['mean_span']:.2f} px on average): "
+                  f"phong-scalar {_fmt(tp)}; binary:k=2 {_fmt(tb)}")
+    # long spans: the per-segment limit (X -> inf), from the counts at X = 4m + 1
+    lim_p, lim_b = _diff(*[_norm(r) for r in count_many([("phong-scalar", 17, "N"), ("phong-scalar", 13, "N")])]), \
+        _diff(*[_norm(r) for r in count_many([("binary:k=2", 17, "N"), ("binary:k=2", 13, "N")])])
+    r_tri = _solve_ratio(tb, tp)
+    r_long = _solve_ratio(lim_b, lim_p)
+    meas = None
+    costs = None
+    if measure:
+        from ..bench.spanbatch import short_lengths
+        from .measure import paired_ratio, time_methods
+        from .opcost import measure_opcosts
+
+        oc = measure_opcosts(n=2_000_000, repeats=3)["float32"]
+        costs = {"throughput": oc["throughput_ns"], "latency": oc["latency_ns"]}
+        specs = ["phong-scalar", "binary:k=2", "binary:k=2,tail=exact", "phong"]
+        tm = time_methods(specs, short_lengths(32768), nvec=1, shade=False)
+        meas = {s: tm[s]["ns_per_px"] for s in specs}
+        ratio = paired_ratio(tm, "phong-scalar", "binary:k=2")
+        ratio_e = paired_ratio(tm, "phong-scalar", "binary:k=2,tail=exact")
+        ratio_f = paired_ratio(tm, "phong-scalar", "phong")
+        pred = {kind: (_cost(tb, c) / _cost(tp, c) - 1) * 100 for kind, c in costs.items()}
+        out.append({"claim": "for an average triangle of 100 pixels, at k = 2, normalisation time drops by 8 % "
+                             "(measured on this machine)",
+                    "paper": "−8 %",
+                    "measured": f"{(ratio - 1) * 100:+.0f} % (binary:k=2 {meas['binary:k=2']:.2f} vs "
+                                f"phong-scalar {meas['phong-scalar']:.2f} ns/px; tail=exact {(ratio_e - 1) * 100:+.0f} %, "
+                                f"fast phong {(ratio_f - 1) * 100:+.0f} %); predicted from counts × op costs: "
+                                f"{pred['throughput']:+.1f} % (throughput), {pred['latency']:+.1f} % (latency)",
+                    "verdict": "holds" if (ratio - 1) * 100 <= -8 + 2 else "does not hold",
+                    "note": "compiled (fastmath, float32) fill_span + normalize_range over the seeded spans of "
+                            "~100-px triangles, median of paired interleaved rounds; " + counts_txt
+                            + "; the extended last segment adds div and sqrt, and short spans pay per-segment "
+                              "overhead and branchy loops that op counts do not price"})
+    else:
+        out.append({"claim": "for an average triangle of 100 pixels, at k = 2, normalisation time drops by 8 % "
+                             "(measured on this machine)",
+                    "paper": "−8 %", "measured": "not measured (--no-measure)", "verdict": "not measured",
+                    "note": counts_txt})
+    r_exact = _solve_ratio(te, tp)
+    cpu = (f"; this CPU: div/mul = {costs['throughput']['div'] / costs['throughput']['mul']:.1f}, sqrt/mul = "
+           f"{costs['throughput']['sqrt'] / costs['throughput']['mul']:.1f} by throughput, "
+           f"{costs['latency']['div'] / costs['latency']['mul']:.1f} / "
+           f"{costs['latency']['sqrt'] / costs['latency']['mul']:.1f} by latency" if costs else "")
+    out.append({"claim": "the 8 % drop for 100-px triangles at k = 2 under some op costs (counts × cost, "
+                         "add = mul = 1, div = sqrt = r)",
+                "paper": "−8 %",
+                "measured": ("no r > 0 gives −8 %" if r_tri is None else f"−8 % at r = {r_tri:.2f}")
+                            + f" (binary:k=2 executes {tb['div']:.0f} div, {tb['sqrt']:.0f} sqrt, {tb['add']:.0f} add "
+                              f"per triangle against phong-scalar's {tp['div']:.0f}, {tp['sqrt']:.0f}, {tp['add']:.0f}; "
+                            + ("with tail=exact no r either" if r_exact is None else f"tail=exact: r = {r_exact:.2f}")
+                            + ")" + cpu,
+                "verdict": "does not hold" if r_tri is None else "holds under stated op costs",
+                "note": "with the paper's tail rule the short spans (≈ 6.5 px) extrapolate the last segment and "
+                        "execute more div and sqrt than Phong, and it saves only ~51 of 299 mul per triangle, so "
+                        "no cost ratio with div ≥ mul gives a drop: the figure must come from long spans"})
+    out.append({"claim": "the 8 % drop at k = 2 on long spans under the op costs of the paper's era",
+                "paper": "−8 %",
+                "measured": (f"−8 % at r = div/mul = sqrt/mul = {r_long:.2f} (add = mul)" if r_long else
+                             "no r gives −8 %") + f"; per 4 px: phong-scalar {_fmt(lim_p)}, binary {_fmt(lim_b)}"
+                            + cpu,
+                "verdict": "holds under stated op costs" if r_long else "does not hold",
+                "note": "per 4-pixel segment of a long span the method saves 6 of 12 mul and nothing else; that "
+                        f"is 8 % of the time when a div and a sqrt each cost ~{r_long or 0:.1f} mul (plausible for "
+                        "an FPU of the paper's era, not for this CPU"
+                        + (f", whose costs predict {(_cost(lim_b, costs['throughput']) / _cost(lim_p, costs['throughput']) - 1) * 100:+.1f} % by throughput and "
+                           f"{(_cost(lim_b, costs['latency']) / _cost(lim_p, costs['latency']) - 1) * 100:+.1f} % by latency" if costs else "")
+                        + ")"})
+
+    # 6. "meant for high-performance graphics"
+    if meas:
+        out.append({"claim": "the approach is meant for high-performance graphics",
+                    "paper": "faster than Phong",
+                    "measured": f"binary:k=2 {meas['binary:k=2']:.2f} ns/px vs fast phong {meas['phong']:.2f} "
+                                f"and phong-scalar {meas['phong-scalar']:.2f} ns/px (100-px triangles)",
+                    "verdict": "holds" if meas["binary:k=2"] < min(meas["phong"], meas["phong-scalar"]) else
+                    "does not hold",
+                    "note": "on a current CPU multiplications are FMA-fused and nearly free; the method's "
+                            "sqrt→div dependency per point, data-dependent loops and extra endpoints cost more "
+                            "than the multiplications it removes, and it cannot be vectorised like phong"})
+    else:
+        out.append({"claim": "the approach is meant for high-performance graphics", "paper": "faster than Phong",
+                    "measured": "not measured (--no-measure)", "verdict": "not measured", "note": counts_txt})
+    return out

@@ -1,0 +1,350 @@
+"""Exact operation counts of the renderer's own span code, run uncompiled with a counting number type.
+
+This module is the *child* side: `python -m shadelab.ops.counting` must run with `NUMBA_DISABLE_JIT=1` and
+`SHADELAB_COUNTING=1` (set by `shadelab.ops.count_many`, which starts it). It reads a JSON list of jobs
+`{"spec", "span", "vectors", "stages"?}` on stdin and writes a JSON list of results, one per job:
+`{stage: {op: count}}` for the stages interpolate, normalize, shade (and "other" if anything ran outside a
+staged kernel, which would be a bug).
+
+Every float the kernels touch is a `Counted`: a float32 value whose arithmetic dunders, comparisons and
+`__array_ufunc__` (np.sqrt, np.sin, ..., and numpy scalars operating on it) each add one to the counter of
+`shadelab._jit.current_stage()`. The G-buffer rows, the method's scratch and every float input (a0, da,
+uniforms, light constants) are object-dtype arrays of `Counted`, so values stay counted through stores and
+loads. The calls are exactly those `raster.kernel.render_bands` makes: `spans.dispatch.fill_span`, then
+`shading.lighting.normalize_range` when the method's kind is KIND_RAW, then `shading.lighting.shade_range`.
+"""
+from __future__ import annotations
+
+import json
+import os
+import sys
+from collections import defaultdict
+
+import numpy as np
+
+OPS = ("add", "mul", "div", "sqrt", "trig", "pow", "cmp")
+
+#: counts[stage][op]
+COUNTS: dict = defaultdict(lambda: defaultdict(int))
+_STACK: list = []  # shadelab._jit.STAGE_STACK once imported (current stage = last entry)
+
+_F32 = np.float32
+_new = object.__new__
+
+_UFUNC_OP = {
+    np.add: "add", np.subtract: "add", np.multiply: "mul", np.true_divide: "div", np.divide: "div",
+    np.sqrt: "sqrt", np.sin: "trig", np.cos: "trig", np.tan: "trig", np.arccos: "trig", np.arcsin: "trig",
+    np.arctan: "trig", np.arctan2: "trig", np.power: "pow", np.exp: "trig", np.log: "trig",
+    np.less: "cmp", np.less_equal: "cmp", np.greater: "cmp", np.greater_equal: "cmp", np.equal: "cmp",
+    np.not_equal: "cmp", np.maximum: "cmp", np.minimum: "cmp", np.fmax: "cmp", np.fmin: "cmp",
+    np.negative: "neg", np.absolute: "abs", np.hypot: "sqrt", np.reciprocal: "div",
+    np.floor: "round", np.ceil: "round", np.rint: "round", np.square: "mul",
+}
+
+
+def _count(op: str) -> None:
+    # = COUNTS[shadelab._jit.current_stage()][op] += 1, inlined for speed
+    COUNTS[_STACK[-1] if _STACK else "other"][op] += 1
+
+
+def _val(x):
+    return x.v if isinstance(x, Counted) else x
+
+
+def _wrap(r):
+    if isinstance(r, (bool, np.bool_)):
+        return bool(r)
+    return Counted(r)
+
+
+def _c(v):
+    """A Counted holding v, which is already an np.float32 (no conversion)."""
+    c = _new(Counted)
+    c.v = v
+    return c
+
+
+
+class Counted:
+    """A float32 that counts every operation done on it (see module doc)."""
+
+    __slots__ = ("v",)
+
+    def __init__(self, v):
+        self.v = _F32(v)
+
+    # arithmetic ------------------------------------------------------------------------------------
+    def __add__(self, o):
+        COUNTS[_STACK[-1] if _STACK else "other"]["add"] += 1
+        return _c(self.v + (o.v if type(o) is Counted else _F32(o)))
+
+    def __radd__(self, o):
+        COUNTS[_STACK[-1] if _STACK else "other"]["add"] += 1
+        return _c((o.v if type(o) is Counted else _F32(o)) + self.v)
+
+    def __sub__(self, o):
+        COUNTS[_STACK[-1] if _STACK else "other"]["add"] += 1
+        return _c(self.v - (o.v if type(o) is Counted else _F32(o)))
+
+    def __rsub__(self, o):
+        COUNTS[_STACK[-1] if _STACK else "other"]["add"] += 1
+        return _c((o.v if type(o) is Counted else _F32(o)) - self.v)
+
+    def __mul__(self, o):
+        COUNTS[_STACK[-1] if _STACK else "other"]["mul"] += 1
+        return _c(self.v * (o.v if type(o) is Counted else _F32(o)))
+
+    def __rmul__(self, o):
+        COUNTS[_STACK[-1] if _STACK else "other"]["mul"] += 1
+        return _c((o.v if type(o) is Counted else _F32(o)) * self.v)
+
+    def __truediv__(self, o):
+        COUNTS[_STACK[-1] if _STACK else "other"]["div"] += 1
+        return _c(self.v / (o.v if type(o) is Counted else _F32(o)))
+
+    def __rtruediv__(self, o):
+        COUNTS[_STACK[-1] if _STACK else "other"]["div"] += 1
+        return _c((o.v if type(o) is Counted else _F32(o)) / self.v)
+
+    def __pow__(self, o):
+        _count("pow")
+        return Counted(self.v ** _F32(_val(o)))
+
+    def __rpow__(self, o):
+        _count("pow")
+        return Counted(_F32(_val(o)) ** self.v)
+
+    def __neg__(self):
+        _count("neg")
+        return Counted(-self.v)
+
+    def __pos__(self):
+        return self
+
+    def __abs__(self):
+        _count("abs")
+        return Counted(abs(self.v))
+
+    # comparisons -----------------------------------------------------------------------------------
+    def _cmp(self, o, f):
+        _count("cmp")
+        return bool(f(self.v, _F32(_val(o))))
+
+    def __lt__(self, o): return self._cmp(o, lambda a, b: a < b)
+    def __le__(self, o): return self._cmp(o, lambda a, b: a <= b)
+    def __gt__(self, o): return self._cmp(o, lambda a, b: a > b)
+    def __ge__(self, o): return self._cmp(o, lambda a, b: a >= b)
+    def __eq__(self, o): return self._cmp(o, lambda a, b: a == b)
+    def __ne__(self, o): return self._cmp(o, lambda a, b: a != b)
+    __hash__ = None
+
+    def __bool__(self):
+        _count("cmp")
+        return bool(self.v != 0)
+
+    # conversions: a value leaving the counted world is recorded, so a lost count cannot go unnoticed -
+    def __float__(self):
+        _count("escape")
+        return float(self.v)
+
+    def __int__(self):
+        _count("escape")
+        return int(self.v)
+
+    def __repr__(self):
+        return f"Counted({self.v!r})"
+
+    # numpy -----------------------------------------------------------------------------------------
+    def __array_ufunc__(self, ufunc, method, *inputs, **kwargs):
+        if method != "__call__" or kwargs.get("out") is not None:
+            return NotImplemented
+        op = _UFUNC_OP.get(ufunc)
+        if op is None:
+            op = "other:" + ufunc.__name__
+        _count(op)
+        return _wrap(ufunc(*[_F32(_val(x)) for x in inputs]))
+
+
+class CountedArray(np.ndarray):
+    """Object-dtype array whose stores wrap plain numbers (module constants such as ZERO, ONE) as Counted,
+    so that a constant stored by a kernel and read back is counted when used, as compiled code executes it."""
+
+    def __setitem__(self, idx, value):
+        if type(value) is not Counted and not isinstance(value, np.ndarray):
+            value = Counted(value)
+        super().__setitem__(idx, value)
+
+
+def counted_array(a, shape=None) -> np.ndarray:
+    """An object array (CountedArray) of Counted with a's values (or zeros of `shape`)."""
+    if a is None:
+        out = np.empty(shape, dtype=object)
+        out.fill(UNWRITTEN)  # one shared zero: Counted values are never mutated in place
+        return out.view(CountedArray)
+    a = np.asarray(a, np.float32)
+    out = np.empty(a.size, dtype=object)
+    out[:] = [Counted(v) for v in a.reshape(-1)]
+    return out.reshape(a.shape).view(CountedArray)
+
+
+def plain(a: np.ndarray) -> np.ndarray:
+    """float32 values of an object array of Counted (no counting)."""
+    a = np.asarray(a)
+    return np.array([c.v if isinstance(c, Counted) else np.float32(c) for c in a.reshape(-1)],
+                    np.float32).reshape(a.shape)
+
+
+# the shading set-up of each `vectors` mode ---------------------------------------------------------
+SHININESS = 32  # integer: the shade stage uses exact repeated squaring (5 squarings + 1 multiply)
+_LDIR = np.array([0.3, 0.4, 0.866], np.float64)
+
+
+def shading_setup(vectors: str):
+    """Uniform arrays (float32 / int) for `vectors` "N" (directional light, infinite viewer) or "NLV"
+    (one point light, local viewer: L is vector 1, V vector 2 of the G-buffer)."""
+    uni = np.array([0.02, 0.01, 0.01, 0.56, 0.25, 0.14, 0.5, SHININESS], np.float32)
+    lcol = np.ones((1, 3), np.float32)
+    if vectors == "N":
+        d = _LDIR / np.linalg.norm(_LDIR)
+        return dict(nvec=1, lsrc=np.array([-1], np.int64), lconst=d.astype(np.float32).reshape(1, 3),
+                    lcol=lcol, vsrc=-1, vconst=np.array([0.0, 0.0, 1.0], np.float32), uni=uni, ipow=SHININESS)
+    if vectors == "NLV":
+        return dict(nvec=3, lsrc=np.array([1], np.int64), lconst=np.zeros((1, 3), np.float32), lcol=lcol,
+                    vsrc=2, vconst=np.zeros(3, np.float32), uni=uni, ipow=SHININESS)
+    raise ValueError(f"vectors must be 'N' or 'NLV', got {vectors!r}")
+
+
+def default_inputs(n: int, nvec: int, seed: int = 12345):
+    """Span end vectors for counting: one span of `n` pixels from span_vectors (angles up to 20°). L and V
+    get a positive z so the light is in front (N·L > 0 for most pixels: the specular branch runs)."""
+    from ..workload import span_vectors
+
+    a0, da = span_vectors(np.array([n]), nvec, seed=seed)
+    return a0[0], da[0]
+
+
+def run_pipeline(spec, n, vectors="N", a0=None, da=None, stages=("interpolate", "normalize", "shade"),
+                 counted=True, convert=True):
+    """Run fill_span (+ normalize_range for KIND_RAW) + shade_range on one span of n pixels.
+
+    With counted=True, the inputs are Counted object arrays (the counting mode); with counted=False the
+    same calls run on float32 arrays (compiled when JIT is on). Returns (g, acc) as float32 arrays."""
+    from ..spans.dispatch import fill_span
+    from ..spans.registry import KIND_RAW, parse_method
+    from ..shading.lighting import normalize_range, shade_range
+    from ..raster.kernel import MAX_K
+
+    ms = parse_method(spec)
+    u = shading_setup(vectors)
+    nvec = u["nvec"]
+    if a0 is None:
+        a0, da = default_inputs(n, nvec)
+    C = 3 * nvec
+    conv = counted_array if counted else (lambda a, shape=None: np.zeros(shape, np.float32) if a is None
+                                          else np.ascontiguousarray(a, np.float32))
+    pad = max(4, C)
+    a0p = np.zeros(pad, np.float32)
+    dap = np.zeros(pad, np.float32)
+    a0p[:C] = a0
+    dap[:C] = da
+    A0, DA = conv(a0p), conv(dap)
+    g = conv(None, (C, 1, n))
+    tmp = conv(None, (C, 1, n + (1 << MAX_K) + 2))
+    ip = ms.iparams
+    fill_span(ms.info.method_id, ip, n, A0, DA, nvec, g, 0, 0, tmp)
+    if counted:
+        missing = [i for i in range(n) if any(g[c, 0, i] is UNWRITTEN for c in range(C))]
+        if missing:
+            raise RuntimeError(f"{ms} wrote no value at {len(missing)} of {n} pixels (first {missing[0]}): "
+                               "is it routed in spans.dispatch.fill_span?")
+    acc = None
+    if "normalize" in stages or "shade" in stages:
+        if ms.info.kind == KIND_RAW:
+            normalize_range(g, nvec, 0, 0, n)
+    if "shade" in stages:
+        acc = conv(None, (3, n))
+        work = conv(None, (4, n))
+        shade_range(g, nvec, 0, 0, n, u["lsrc"], conv(u["lconst"]), conv(u["lcol"]), u["vsrc"],
+                    conv(u["vconst"]), conv(u["uni"]), u["ipow"], acc, work)
+    if counted and not convert:
+        return None, None
+    if counted:
+        return plain(g), (plain(acc) if acc is not None else None)
+    return g, acc
+
+
+def count_job(job: dict) -> dict:
+    COUNTS.clear()
+    stages = tuple(job.get("stages") or ("interpolate", "normalize", "shade"))
+    run_pipeline(job["spec"], int(job["span"]), job.get("vectors", "N"), stages=stages, convert=False)
+    return {s: dict(ops) for s, ops in COUNTS.items()}
+
+
+#: the shared zero that fresh arrays are filled with: a G-buffer pixel still holding it was never written
+UNWRITTEN = Counted(0.0)
+
+
+class _CountingNumpy:
+    """Stands in for `numpy` inside the kernel modules while counting: `np.float32(v)` (a number made from
+    an index or size, e.g. `ONE / np.float32(m)`) gives a Counted, so arithmetic between such numbers and
+    module constants is counted too, as compiled code executes it. Everything else is numpy's."""
+
+    @staticmethod
+    def float32(v=0.0):
+        if isinstance(v, np.ndarray):
+            return v.astype(np.float32)
+        return Counted(_val(v))
+
+    def __getattr__(self, name):
+        return getattr(np, name)
+
+
+def install_counting_numpy() -> None:
+    """Import the kernel modules and give them the counting `np` (module-level constants stay float32)."""
+    import importlib
+    import pkgutil
+
+    from .. import shading, spans
+
+    proxy = _CountingNumpy()
+    for pkg in (spans, shading):
+        for info in pkgutil.iter_modules(pkg.__path__):
+            mod = importlib.import_module(f"{pkg.__name__}.{info.name}")
+            if getattr(mod, "np", None) is np and info.name != "registry":
+                mod.np = proxy
+
+
+def main() -> int:
+    if os.environ.get("SHADELAB_COUNTING") != "1" or os.environ.get("NUMBA_DISABLE_JIT") != "1":
+        print("shadelab.ops.counting: run with SHADELAB_COUNTING=1 NUMBA_DISABLE_JIT=1", file=sys.stderr)
+        return 2
+    from .. import _jit
+
+    global _STACK
+    _STACK = _jit.STAGE_STACK
+    install_counting_numpy()
+    np.seterr(all="ignore")  # as compiled code: inf/nan results, no warnings
+    req = json.load(sys.stdin)
+    out = []
+    for job in req.get("jobs", []):
+        try:
+            out.append({"ok": True, "counts": count_job(job)})
+        except Exception as exc:  # reported per job, the parent raises
+            out.append({"ok": False, "error": f"{type(exc).__name__}: {exc}"})
+    res = {"jobs": out}
+    if req.get("compare"):
+        res["compare"] = [_values(j) for j in req["compare"]]
+    json.dump(res, sys.stdout)
+    return 0
+
+
+def _values(job):
+    """Counted-mode outputs of one span (for comparison with the compiled run)."""
+    a0 = np.asarray(job["a0"], np.float32)
+    da = np.asarray(job["da"], np.float32)
+    g, acc = run_pipeline(job["spec"], int(job["span"]), job.get("vectors", "N"), a0=a0, da=da)
+    return {"g": g.tolist(), "acc": acc.tolist()}
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,140 @@
+"""Exact op counts (shadelab.ops) against their closed forms, counting vs compiled outputs, and `shadelab ops`.
+
+Grid: X = 1..300 for phong-scalar, phong, slerp, equal-angle (k=0) and binary (k = 1..6, the paper's
+variant); binary tail=exact and divisor=shared on X = 1..300 for k = 1..3 and on the reduced set
+X = 1..130 plus {255, 256, 257, 300} for k = 4..6 (every remainder mod 2^k is still covered); both together
+and equal-angle:k=3 on the reduced set — to keep the file under 90 s on 2 cores. All counts come from one batched counting run.
+"""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from shadelab.ops import count_many, count_ops, run_child
+from shadelab.ops.forms import closed_form
+from shadelab.spans.registry import METHODS
+
+NORM = ("interpolate", "normalize")
+FULL = list(range(1, 301))
+SMALL = list(range(1, 131)) + [255, 256, 257, 300]
+
+
+def _grid():
+    g = []
+    for m in ("phong-scalar", "phong", "slerp", "equal-angle"):
+        g += [(m, X) for X in FULL]
+    g += [("equal-angle:k=3", X) for X in SMALL]
+    for k in range(1, 7):
+        g += [(f"binary:k={k}", X) for X in FULL]
+        for var in ("tail=exact", "divisor=shared"):
+            g += [(f"binary:k={k},{var}", X) for X in (FULL if k <= 3 else SMALL)]
+        g += [(f"binary:k={k},tail=exact,divisor=shared", X) for X in SMALL]
+    return g
+
+
+@pytest.fixture(scope="module")
+def counted():
+    grid = _grid()
+    res = count_many([(m, X, "N") for m, X in grid], stages=NORM)
+    return dict(zip(grid, res))
+
+
+def test_counts_equal_closed_forms(counted):
+    bad = []
+    for (m, X), r in counted.items():
+        f = closed_form(m, X, "N")
+        for s in NORM:
+            for op in set(f[s]) | set(r[s]):
+                if f[s].get(op, 0) != r[s].get(op, 0):
+                    bad.append((m, X, s, op, f[s].get(op, 0), r[s].get(op, 0)))
+        assert "other" not in r, (m, X, r["other"])
+    assert not bad, bad[:10]
+
+
+def test_nlv_and_shade_closed_forms():
+    jobs = [(m, X, v) for m in ("phong-scalar", "phong", "binary:k=2", "binary:k=3,tail=exact", "slerp",
+                                "equal-angle:k=2") for X in (1, 2, 5, 17, 40) for v in ("N", "NLV")]
+    for (m, X, v), r in zip(jobs, count_many(jobs)):
+        f = closed_form(m, X, v)
+        for s in ("interpolate", "normalize", "shade", "total"):
+            assert {op: r[s].get(op, 0) for op in f[s]} == f[s], (m, X, v, s)
+
+
+def test_count_ops_api_and_errors():
+    r = count_ops("phong-scalar", 10)
+    assert set(r) >= {"interpolate", "normalize", "shade", "total"}
+    assert r["normalize"]["div"] == 30 and r["normalize"]["mul"] == 30 and r["normalize"]["sqrt"] == 10
+    from shadelab.errors import MethodSpecError
+    for bad in (("nope", 10, "N"), ("phong", 0, "N"), ("phong", 10**7, "N"), ("phong", 5, "NL")):
+        with pytest.raises(MethodSpecError):
+            count_ops(*bad)
+
+
+@pytest.mark.parametrize("spec", ["phong-scalar", "phong", "binary:k=2", "binary:k=3,tail=exact",
+                                  "binary:k=2,divisor=shared", "slerp", "equal-angle", "equal-angle:k=2"])
+def test_counting_mode_matches_compiled(spec):
+    from shadelab.ops.counting import run_pipeline
+    from shadelab.workload import span_vectors
+
+    if spec.split(":")[0] not in METHODS:
+        pytest.skip("method not registered")
+    lengths = np.array([1, 2, 7, 23, 64])
+    for vectors, nvec in (("N", 1), ("NLV", 3)):
+        a0, da = span_vectors(lengths, nvec, seed=3)
+        jobs = [{"spec": spec, "span": int(n), "vectors": vectors, "a0": a0[i].tolist(), "da": da[i].tolist()}
+                for i, n in enumerate(lengths)]
+        res = run_child({"jobs": [], "compare": jobs})["compare"]
+        for i, n in enumerate(lengths):
+            g, acc = run_pipeline(spec, int(n), vectors, a0=a0[i], da=da[i], counted=False)
+            np.testing.assert_allclose(np.asarray(res[i]["g"]), g, atol=2e-5, err_msg=f"{spec} n={n} {vectors}")
+            np.testing.assert_allclose(np.asarray(res[i]["acc"]), acc, atol=1e-4)
+
+
+def _cli(args):
+    from typer.testing import CliRunner
+
+    import shadelab.cli.ops  # noqa: F401  (registers the command)
+    from shadelab.cli import _register, app
+
+    _register()  # all command groups, so `ops` is a subcommand as in the installed CLI
+
+    return CliRunner().invoke(app, args)
+
+
+def test_cli_table_json_schema():
+    r = _cli(["ops", "--span", "12", "--json"])
+    assert r.exit_code == 0, r.output
+    rows = json.loads(r.output)
+    keys = {"method", "vectors", "span_pixels", "stage", "add", "mul", "div", "sqrt", "trig"}
+    assert rows and all(keys <= set(row) for row in rows)
+    assert {row["stage"] for row in rows} == {"interpolate", "normalize", "shade", "total"}
+    assert "phong-scalar" in {row["method"] for row in rows}
+    r = _cli(["ops", "-m", "binary:k=2", "--triangle-pixels", "100", "--vectors", "NLV", "--json"])
+    assert r.exit_code == 0, r.output
+    assert all(keys <= set(row) for row in json.loads(r.output))
+
+
+@pytest.mark.parametrize("args", [["ops", "-m", "nope"], ["ops", "--span", "0"], ["ops", "--span", "2000000"],
+                                  ["ops", "--vectors", "X"], ["ops", "-m", "binary:k=99"]])
+def test_cli_bad_input(args):
+    r = _cli(args)
+    assert r.exit_code == 2
+    assert "error" in r.output and len(r.output.strip().splitlines()) == 1
+
+
+def test_cli_paper_json():
+    r = _cli(["ops", "--paper", "--json"])
+    assert r.exit_code == 0, r.output
+    claims = json.loads(r.output)
+    text = " ".join(c["claim"] for c in claims)
+    for needle in ("3 mul, 2 add, 1 sqrt, 3 div", "4 add, 3 div, 1 sqrt", "3(2^k − 2)", "three times",
+                   "8 %"):
+        assert needle in text, needle
+    for c in claims:
+        assert set(c) >= {"claim", "paper", "measured", "verdict", "note"}
+        assert all(c[k] not in (None, "") for k in ("claim", "paper", "measured", "verdict", "note")), c
+        assert c["verdict"] in ("holds", "does not hold", "holds under stated op costs")
+    by = {c["claim"][:20]: c for c in claims}
+    assert any("3(2^k − 2)" in c["claim"] and c["verdict"] == "holds" for c in claims), by
