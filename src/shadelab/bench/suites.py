@@ -1,0 +1,373 @@
+"""The benchmark suites as groups of cases for `runner.measure_group`.
+
+* normalization: span batches (seeded ~100-pixel triangles, and long spans of 64..512 px), small (in
+  cache, ~32K px) and large (out of cache, ~4M px); per method and k: only the per-pixel unit vectors
+  (N, and N+L+V), and the same with the lighting function. ns/pixel; ratios to phong-scalar and phong.
+* frame: scenes x methods through `shadelab.render` (mesh loaded once per scene); ms/frame, fps, MPix/s,
+  triangles/s and the stage split (setup, raster_shade).
+* threads: the frame cases at 1..all cores; speed-up against 1 thread.
+* peer: the same scenes drawn by the OpenGL backend (llvmpipe) and by shadelab's phong at the same thread
+  count; frame-rate ratio and PSNR between the two images.
+"""
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .runner import Case, Group, timed
+
+SUITES = ("normalization", "frame", "threads", "peer")
+
+#: Frame-suite methods when --methods is not given.
+FRAME_METHODS = ("gouraud", "phong", "phong-scalar", "binary:k=2", "binary:k=2,tail=exact", "slerp")
+#: The k values of the default normalization grid, per method (other parameters: every choice).
+NORMALIZATION_K = {"binary": (1, 2, 3, 4, 5), "equal-angle": (0, 2, 5)}
+BASELINES = ("phong-scalar", "phong")
+
+
+def shared_meshes_dir() -> Path:
+    """The `shared/meshes` folder beside the repository (…/shared/meshes next to …/main)."""
+    import shadelab
+
+    return (Path(shadelab.__file__).resolve().parents[2] / ".." / "shared" / "meshes").resolve()
+
+
+# --------------------------------------------------------------------------- methods
+
+
+def default_normalization_methods(quick: bool = False) -> list[str]:
+    """phong-scalar, phong, then slerp / binary / equal-angle over their grids, for the methods
+    registered in `shadelab.spans.METHODS` now (the others are skipped)."""
+    from ..spans.registry import ATTR_VECTORS, METHODS, parse_method
+
+    out = [m for m in BASELINES if m in METHODS]
+    for name, info in METHODS.items():
+        if name in BASELINES or info.attrs != ATTR_VECTORS:
+            continue
+        if quick:
+            out.append(str(parse_method(name)))
+            continue
+        grid: list[dict] = [{}]
+        for p in info.params:
+            if p.kind == "int":
+                vals = NORMALIZATION_K.get(name, (p.default,)) if p.name == "k" else (p.default,)
+                vals = [v for v in vals if (p.lo is None or v >= p.lo) and (p.hi is None or v <= p.hi)]
+            else:
+                vals = list(p.choices)
+            grid = [{**g, p.name: v} for g in grid for v in vals]
+        for g in grid:
+            spec = name + (":" + ",".join(f"{k}={v}" for k, v in g.items()) if g else "")
+            out.append(str(parse_method(spec)))
+    return out
+
+
+def parse_methods(specs: list[str] | None, default: list[str], need_vectors: bool = False) -> list[str]:
+    """Normalise user method specs (MethodSpecError on a bad one); None -> `default`."""
+    from ..errors import MethodSpecError
+    from ..spans.registry import ATTR_VECTORS, parse_method
+
+    if not specs:
+        return list(default)
+    out = []
+    for s in specs:
+        spec = parse_method(s)
+        if need_vectors and spec.info.attrs != ATTR_VECTORS:
+            raise MethodSpecError(f"{spec}: the normalization suite needs a method that interpolates vectors")
+        if str(spec) not in out:
+            out.append(str(spec))
+    return out
+
+
+# --------------------------------------------------------------------------- normalization suite
+
+
+@dataclass(frozen=True)
+class BatchSpec:
+    name: str      # short_small, long_big, ...
+    spans: str     # "short" (100-px triangles) | "long" (64..512 px)
+    pixels: int
+
+
+def batch_specs(quick: bool) -> list[BatchSpec]:
+    if quick:
+        return [BatchSpec("short_small", "short", 4096), BatchSpec("long_small", "long", 4096)]
+    return [BatchSpec("short_small", "short", 32768), BatchSpec("long_small", "long", 32768),
+            BatchSpec("short_big", "short", 4 << 20), BatchSpec("long_big", "long", 4 << 20)]
+
+
+_POOL: dict = {}
+
+
+def _short_pool(triangles: int, seed: int):
+    key = (triangles, seed)
+    if key not in _POOL:
+        from ..workload import triangle_spans
+
+        _POOL[key] = triangle_spans(triangles, pixels=100, seed=seed)
+    return _POOL[key]
+
+
+def batch_lengths(b: BatchSpec, seed: int, pool_triangles: int = 2048) -> np.ndarray:
+    """Span lengths of a batch, at least b.pixels pixels. Short spans: whole triangles from a pool of
+    seeded 100-px triangles (rasterising millions in Python would take minutes), drawn in random order."""
+    from .spanbatch import long_lengths
+
+    if b.spans == "long":
+        return long_lengths(b.pixels, seed=seed)
+    lengths, tri = _short_pool(min(pool_triangles, max(8, b.pixels // 90)), seed)
+    starts = np.searchsorted(tri, np.arange(tri.max() + 2))
+    per_tri = [lengths[starts[i]:starts[i + 1]] for i in range(len(starts) - 1)]
+    rng = np.random.default_rng(seed + 1)
+    out, total = [], 0
+    while total < b.pixels:
+        for i in rng.permutation(len(per_tri)):
+            out.append(per_tri[i])
+            total += int(per_tri[i].sum())
+            if total >= b.pixels:
+                break
+    return np.concatenate(out)
+
+
+def normalization_groups(methods: list[str], quick: bool, seed: int = 0):
+    """Yields (group, cleanup) lazily, so only one batch's arrays are alive at a time."""
+    from ..spans.registry import parse_method
+    from .spanbatch import SpanBatch
+
+    specs = [parse_method(m) for m in methods]
+    min_sample = 0.002 if quick else 0.015
+    for b in batch_specs(quick):
+        lengths = batch_lengths(b, seed)
+        for nvec in (1, 3):
+            batch = SpanBatch(b.name, lengths, nvec, seed=seed + nvec)
+            for shade in (False, True):
+                what = ("N" if nvec == 1 else "N+L+V") + (" +shade" if shade else "")
+                cases = []
+                for spec in specs:
+                    label = str(spec)
+                    unit_err = batch.check(spec)
+                    cases.append(Case(
+                        key=f"normalization/{b.name}/nvec{nvec}/{'shade' if shade else 'unit'}/{label}",
+                        label=label, fn=timed(lambda spec=spec, shade=shade, batch=batch: batch.run(spec, shade)),
+                        unit="ns/px", scale=1e9 / batch.pixels, min_sample_s=min_sample,
+                        meta={"method": label, "params": dict(spec.params), "batch": b.name, "spans": b.spans,
+                              "nvec": nvec, "vectors": "N" if nvec == 1 else "N+L+V", "shade": shade,
+                              "unit_error": unit_err, "valid": unit_err < 1e-2}))
+                yield Group("normalization", f"{b.name} {what}", cases, BASELINES,
+                            meta={"batch": batch.describe(), "shade": shade})
+            del batch
+
+
+# --------------------------------------------------------------------------- scenes
+
+
+def framed_scene_dict(mesh_path: Path, width: int, height: int, bounds, view=(0.0, 0.25, 1.0)) -> dict:
+    """A scene that frames the mesh's bounding box seen from direction `view` (from the box centre
+    towards the eye; Y up), with a point light up-left of the eye and a local viewer (N, L, V
+    interpolated: nvec = 3)."""
+    from ..scene import default_scene_dict
+
+    lo, hi = (np.asarray(v, np.float64) for v in bounds)
+    c = (lo + hi) / 2
+    r = float(np.linalg.norm(hi - lo) / 2) or 1.0
+    fov = 35.0
+    aspect = width / height
+    half = np.radians(fov / 2)
+    fit = min(np.tan(half), np.tan(half) * aspect)
+    dist = 0.9 * r / fit  # the bounding sphere is looser than the box: 0.9 still keeps the mesh inside
+    view = np.asarray(view, np.float64)
+    view /= np.linalg.norm(view)
+    eye = c + dist * view
+    right = np.cross([0.0, 1.0, 0.0], view)
+    right /= np.linalg.norm(right)
+    ldir = view - 0.6 * right + 0.7 * np.array([0.0, 1.0, 0.0])
+    light = c + 3.0 * dist * ldir / np.linalg.norm(ldir)
+    d = default_scene_dict()
+    d.update({
+        "mesh": {"path": str(mesh_path)},
+        "transform": {"scale": [1.0, 1.0, 1.0], "rotate_deg": [0.0, 0.0, 0.0], "translate": [0.0, 0.0, 0.0]},
+        "camera": {"eye": eye.tolist(), "target": c.tolist(), "up": [0.0, 1.0, 0.0], "fov_y_deg": fov,
+                   "near": max(dist - 1.5 * r, 1e-3 * dist), "far": dist + 1.5 * r},
+        "image": {"width": int(width), "height": int(height), "background": [0.05, 0.05, 0.08]},
+        "lights": [{"type": "point", "position": light.tolist(), "color": [1.0, 1.0, 1.0]}],
+    })
+    return d
+
+
+#: (name, folder/file under shared/meshes, width, height, view direction: spot and armadillo face -z)
+MESH_SCENES = (("spot", "spot/spot_triangulated.obj", 512, 512, (0.6, 0.25, -1.0)),
+               ("bunny", "bunny/bun_zipper.ply", 1024, 768, (0.0, 0.25, 1.0)),
+               ("armadillo", "armadillo/Armadillo.ply", 1024, 1024, (0.0, 0.15, -1.0)))
+
+
+def mesh_scene_view(name: str):
+    return next((v for n, _r, _w, _h, v in MESH_SCENES if n == name), (0.0, 0.25, 1.0))
+
+
+@dataclass
+class BenchScene:
+    name: str
+    scene: object
+    mesh: object
+
+    @property
+    def pixels(self) -> int:
+        return self.scene.image.width * self.scene.image.height
+
+    @property
+    def size(self) -> str:
+        return f"{self.scene.image.width}x{self.scene.image.height}"
+
+
+def load_scenes(quick: bool, meshes: Path | None = None, names: list[str] | None = None) -> tuple[list, list]:
+    """([BenchScene], [skipped reasons]). Quick: the built-in teapot at 128x128 only."""
+    from ..mesh import load_mesh
+    from ..mesh.loader import load_mesh_file
+    from ..scene import Scene, default_scene
+
+    out, skipped = [], []
+    if names is None or "teapot" in names:
+        sc = default_scene().with_image_size(128, 128) if quick else default_scene()
+        out.append(BenchScene("teapot", sc, load_mesh(sc.mesh, sc.normals)))
+    if quick:
+        return out, skipped
+    folder = Path(meshes) if meshes is not None else shared_meshes_dir()
+    for name, rel, w, h, view in MESH_SCENES:
+        if names is not None and name not in names:
+            continue
+        path = folder / rel
+        if not path.is_file():
+            skipped.append(f"{name}: {path} not found")
+            continue
+        mesh = load_mesh_file(path, "auto")
+        sc = Scene.from_dict(framed_scene_dict(path, w, h, mesh.bounds(), view))
+        out.append(BenchScene(name, sc, mesh))
+    return out, skipped
+
+
+def mesh_bytes(mesh) -> int:
+    return int(sum(a.nbytes for a in (mesh.positions, mesh.normals, mesh.faces)))
+
+
+def frame_bytes(frame) -> int:
+    return int(sum(a.nbytes for a in (frame.color, frame.depth, frame.mask, frame.normal)))
+
+
+# --------------------------------------------------------------------------- frame and threads suites
+
+
+def _frame_case(bs: BenchScene, method: str, threads: int | None, key: str, label: str, meta: dict) -> Case:
+    from ..renderer import render
+
+    def run(reps: int):
+        tot, setup, rs = 0.0, 0.0, 0.0
+        for _ in range(reps):
+            f = render(bs.scene, method, threads=threads, mesh=bs.mesh)
+            s = f.stats["seconds"]
+            tot += s["total"] - s["load"]
+            setup += s["setup"]
+            rs += s["raster_shade"]
+        return tot, {"setup_ms": setup / reps * 1e3, "raster_shade_ms": rs / reps * 1e3}
+
+    tri = int(bs.mesh.stats.get("faces_in", bs.mesh.faces.shape[0]))
+    return Case(key=key, label=label, fn=run, unit="ms/frame", scale=1e3,
+                meta={"scene": bs.name, "size": bs.size, "pixels": bs.pixels, "triangles": tri,
+                      "method": method, "threads": threads, **meta})
+
+
+def frame_groups(scenes: list[BenchScene], methods: list[str], threads: int | None):
+    for bs in scenes:
+        cases = [_frame_case(bs, m, threads, f"frame/{bs.name}/{m}", m, {}) for m in methods]
+        yield Group("frame", f"{bs.name} {bs.size}", cases, BASELINES)
+
+
+def thread_counts(max_threads: int | None = None) -> list[int]:
+    import numba
+
+    top = numba.config.NUMBA_NUM_THREADS if max_threads is None else max_threads
+    return list(range(1, top + 1))
+
+
+def threads_groups(scenes: list[BenchScene], methods: list[str], counts: list[int]):
+    for bs in scenes:
+        for m in methods:
+            cases = [_frame_case(bs, m, t, f"threads/{bs.name}/{m}/t{t}", f"t{t}", {"threads": t}) for t in counts]
+            yield Group("threads", f"{bs.name} {bs.size} {m}", cases, ("t1",))
+
+
+def finish_frame_results(results: list[dict]) -> None:
+    """fps, MPix/s and triangles/s from each case's median ms/frame (and per round)."""
+    for r in results:
+        if r.get("unit") != "ms/frame":
+            continue
+        med = r["median"] / 1e3
+        r["fps"] = 1.0 / med if med > 0 else None
+        r["mpix_per_s"] = r["pixels"] / med / 1e6 if med > 0 else None
+        if "triangles" in r:
+            r["triangles_per_s"] = r["triangles"] / med if med > 0 else None
+
+
+# --------------------------------------------------------------------------- peer suite
+
+
+def gl_status(threads: int) -> tuple[bool, str]:
+    """Is the OpenGL backend usable? Sets LP_NUM_THREADS first (llvmpipe reads it once, when the
+    process's first GL context is created), unless the environment already sets it."""
+    os.environ.setdefault("LP_NUM_THREADS", str(int(threads)))
+    try:
+        from .. import gl
+    except Exception as e:  # pragma: no cover
+        return False, f"shadelab.gl not importable: {e}"
+    try:
+        return gl.available()
+    except Exception as e:  # pragma: no cover
+        return False, f"{type(e).__name__}: {e}"
+
+
+def peer_groups(scenes: list[BenchScene], threads: int, out_extra: list):
+    """GL phong vs shadelab phong per scene. Appends {scene, psnr_db, ...} to out_extra."""
+    from .. import gl
+    from ..renderer import render
+
+    for bs in scenes:
+        g = gl.GLRenderer(bs.scene, mesh=bs.mesh, threads=threads)
+        f_gl = g.render("phong")
+        f_sl = render(bs.scene, "phong", threads=threads, mesh=bs.mesh)
+        agree = gl.agreement(f_sl, f_gl)
+        out_extra.append({"scene": bs.name, "size": bs.size, "gl_renderer": f_gl.stats.get("gl_renderer"),
+                          "gl_threads": f_gl.stats.get("threads"), "shadelab_threads": threads,
+                          **{k: (None if isinstance(v, float) and not np.isfinite(v) else v)
+                             for k, v in agree.items()}})
+
+        def run_gl(reps: int, g=g):
+            return float(sum(g.time_frames("phong", reps)))
+
+        tri = int(bs.mesh.stats.get("faces_in", bs.mesh.faces.shape[0]))
+        meta = {"scene": bs.name, "size": bs.size, "pixels": bs.pixels, "triangles": tri}
+        cases = [Case(f"peer/{bs.name}/opengl", "opengl:phong", run_gl, "ms/frame", 1e3,
+                      meta={**meta, "backend": "opengl", "method": "phong", "threads": f_gl.stats.get("threads"),
+                            "timing": "clear + draw + glFinish (upload and readback excluded)"}),
+                 _frame_case(bs, "phong", threads, f"peer/{bs.name}/shadelab", "shadelab:phong",
+                             {"backend": "shadelab", "timing": "render() total minus mesh load"})]
+        yield Group("peer", f"{bs.name} {bs.size}", cases, ("opengl:phong",), meta={"release": g.release})
+
+
+# --------------------------------------------------------------------------- memory probe
+
+
+def memory_probe(mesh_path: Path, width: int, height: int, method: str = "phong", threads: int | None = None,
+                 timeout: float = 600.0) -> dict:
+    """Render one frame in a fresh process (so earlier suites don't inflate the peak) and report its
+    peak RSS against the mesh's own arrays plus the frame buffers (see `shadelab.bench.memprobe`)."""
+    cmd = [sys.executable, "-m", "shadelab.bench.memprobe", str(mesh_path), str(width), str(height), method]
+    if threads is not None:
+        cmd.append(str(threads))
+    p = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
+    if p.returncode != 0:
+        return {"error": (p.stderr.strip().splitlines() or ["failed"])[-1]}
+    return json.loads(p.stdout.strip().splitlines()[-1])

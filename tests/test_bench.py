@@ -1,0 +1,120 @@
+"""shadelab bench: --quick runs, JSON schema, ratios recomputed from the stored rounds, plot written.
+
+No test asserts a speed."""
+from __future__ import annotations
+
+import json
+import random
+import statistics
+
+import pytest
+from typer.testing import CliRunner
+
+from shadelab.bench import SCHEMA, run_benchmarks
+from shadelab.bench.runner import Case, Group, measure_group, paired_ratios
+from shadelab.cli import _register, app
+
+MACHINE_KEYS = {"cpu_model", "cores", "numba_version", "numpy_version", "threading_layer", "date"}
+CASE_KEYS = {"median", "min", "max", "ratio", "ratios", "samples", "unit", "label", "group", "first_call_s"}
+METHODS = ["phong-scalar", "phong", "binary:k=2,tail=exact"]
+
+
+@pytest.fixture(scope="module")
+def cli_report(tmp_path_factory):
+    _register()
+    d = tmp_path_factory.mktemp("bench")
+    js, png = d / "bench.json", d / "bench.png"
+    res = CliRunner().invoke(app, ["bench", "--suite", "all", "--quick", "--rounds", "3", "--methods",
+                                   ",".join(METHODS), "--json", str(js), "--plot", str(png)])
+    assert res.exit_code == 0, res.output
+    return json.loads(js.read_text()), png, res.output
+
+
+def test_json_schema(cli_report):
+    rep, _png, _out = cli_report
+    assert rep["schema"] == SCHEMA
+    assert MACHINE_KEYS <= set(rep["machine"])
+    assert rep["machine"]["threading_layer"]  # known after the frame suite's parallel kernel ran
+    assert set(rep["suites"]) == {"normalization", "frame", "threads", "peer"}
+    n = 0
+    for name, suite in rep["suites"].items():
+        for case in suite["cases"]:
+            assert CASE_KEYS <= set(case), (name, set(case) ^ CASE_KEYS)
+            assert case["min"] <= case["median"] <= case["max"]
+            assert len(case["samples"]) == rep["config"]["rounds"]
+            n += 1
+    assert n > 0
+    assert "peak_rss_bytes" in rep["suites"]["frame"]
+
+
+def test_normalization_cases(cli_report):
+    rep, _png, _out = cli_report
+    cases = rep["suites"]["normalization"]["cases"]
+    assert {c["label"].partition(":")[0] for c in cases} == {"phong-scalar", "phong", "binary"}
+    assert {(c["nvec"], c["shade"]) for c in cases} == {(1, False), (1, True), (3, False), (3, True)}
+    assert all(c["unit"] == "ns/px" and c["valid"] for c in cases)
+    base = [c for c in cases if c["label"] == "phong-scalar"]
+    assert all(c["ratio"] == pytest.approx(1.0) for c in base)
+
+
+def test_ratios_recomputed_from_rounds(cli_report):
+    rep, _png, _out = cli_report
+    for suite in rep["suites"].values():
+        by = {(c["group"], c["label"]): c for c in suite["cases"]}
+        for c in suite["cases"]:
+            for base, r in c["ratios"].items():
+                b = by[(c["group"], base)]
+                per_round = [x / y for x, y in zip(b["samples"], c["samples"])]
+                assert r["samples"] == pytest.approx(per_round)
+                assert r["median"] == pytest.approx(statistics.median(per_round))
+            if c["ratio_to"]:
+                assert c["ratio"] == c["ratios"][c["ratio_to"]]["median"]
+
+
+def test_frame_fields_and_plot(cli_report):
+    rep, png, out = cli_report
+    for c in rep["suites"]["frame"]["cases"]:
+        assert c["fps"] == pytest.approx(1e3 / c["median"])
+        assert {"setup_ms", "raster_shade_ms"} <= set(c["extras"])
+    assert {c["threads"] for c in rep["suites"]["threads"]["cases"]} >= {1}
+    peer = rep["suites"]["peer"]
+    assert peer["cases"] or peer["skipped"]
+    assert png.is_file() and png.stat().st_size > 1000
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert "normalization" in out
+
+
+def test_runner_interleaves_and_pairs():
+    """Rounds are shuffled per round and ratios are paired by round."""
+    calls = []
+    t = {"a": 2.0, "b": 1.0}
+
+    def make(name):
+        def fn(reps):
+            calls.append(name)
+            return t[name] * reps
+        return fn
+
+    g = Group("x", "g", [Case("a", "a", make("a"), "s"), Case("b", "b", make("b"), "s")], ("a",))
+    res = measure_group(g, 6, random.Random(1))
+    assert len(calls) == 2 + 6 * 2  # warm-up, then one call per case per round
+    rounds = [tuple(calls[2 + 2 * i: 4 + 2 * i]) for i in range(6)]
+    assert set(rounds) == {("a", "b"), ("b", "a")}
+    b = res[1]
+    assert b["ratio"] == pytest.approx(2.0) and b["samples"] == [1.0] * 6
+    assert paired_ratios([2.0, 4.0], [1.0, 1.0]) == [2.0, 4.0]
+
+
+def test_bad_cli_input():
+    _register()
+    r = CliRunner().invoke(app, ["bench", "--suite", "nope", "--quick"])
+    assert r.exit_code == 2
+    with pytest.raises(ValueError):
+        run_benchmarks(["normalization"], quick=True, rounds=0)
+
+
+def test_split_methods():
+    from shadelab.cli.bench import split_methods
+
+    assert split_methods("phong,binary:k=2,tail=exact,slerp") == ["phong", "binary:k=2,tail=exact", "slerp"]
+    assert split_methods("binary:k=1;binary:k=3") == ["binary:k=1", "binary:k=3"]
