@@ -17,6 +17,11 @@ import os
 import numba
 
 FASTMATH = frozenset({"nsz", "arcp", "contract", "afn", "reassoc"})
+
+# LLVM's SLP (straight-line) vectoriser, off in numba by default: `spans.phong` writes 8-pixel chunks that
+# only it turns into vector stores. numba reads this flag whenever it compiles, so it applies to every
+# numba function compiled in this process after shadelab is imported (a speed setting, not a semantic one).
+numba.config.SLP_VECTORIZE = 1
 COUNTING = os.environ.get("SHADELAB_COUNTING") == "1"
 
 #: Stack of stage names while running in counting mode (innermost last).

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._jit import kernel
-from ..raster.kernel import MAX_K
+from ..raster.kernel import MAX_K, OVERSHOOT
 from ..shading.lighting import normalize_range, shade_range
 from ..spans.dispatch import fill_span
 from ..spans.registry import KIND_RAW
@@ -106,7 +106,7 @@ class SpanBatch:
         self.offsets, self.block = pack_blocks(self.lengths, block)
         C = 3 * self.nvec
         maxn = int(self.lengths.max()) if self.lengths.size else 1
-        self.out = np.zeros((C, 1, self.block), np.float32)
+        self.out = np.zeros((C, 1, self.block + OVERSHOOT), np.float32)  # span methods may overshoot
         self.tmp = np.zeros((C, 1, maxn + (1 << MAX_K) + 2), np.float32)
         self.acc = np.zeros((3, self.block), np.float32)
         self.work = np.zeros((4, self.block), np.float32)

@@ -232,7 +232,7 @@ def run_pipeline(spec, n, vectors="N", a0=None, da=None, stages=("interpolate", 
     from ..spans.dispatch import fill_span
     from ..spans.registry import KIND_RAW, parse_method
     from ..shading.lighting import normalize_range, shade_range
-    from ..raster.kernel import MAX_K
+    from ..raster.kernel import MAX_K, OVERSHOOT
 
     ms = parse_method(spec)
     u = shading_setup(vectors)
@@ -248,7 +248,7 @@ def run_pipeline(spec, n, vectors="N", a0=None, da=None, stages=("interpolate", 
     a0p[:C] = a0
     dap[:C] = da
     A0, DA = conv(a0p), conv(dap)
-    g = conv(None, (C, 1, n))
+    g = conv(None, (C, 1, n + OVERSHOOT))  # methods may write OVERSHOOT pixels past the span
     tmp = conv(None, (C, 1, n + (1 << MAX_K) + 2))
     ip = ms.iparams
     fill_span(ms.info.method_id, ip, n, A0, DA, nvec, g, 0, 0, tmp)

@@ -32,8 +32,10 @@ def _phong_scalar(X, p):
 
 
 def _phong(X, p):
-    # a + i*d per component and pixel; normalize_range: dot, d > 0, 1/sqrt (1 div), 3 mul
-    return _d(add=3 * X, mul=3 * X), _d(add=2 * X, mul=6 * X, div=X, sqrt=X, cmp=X)
+    # a + i*d per component for whole 8-pixel chunks (8*ceil(X/8) pixels: the vector stores write up to
+    # 7 past the span); normalize_range over the X span pixels: dot, d > 0, 1/sqrt (1 div), 3 mul
+    W = 8 * -(-X // 8)
+    return _d(add=3 * W, mul=3 * W), _d(add=2 * X, mul=6 * X, div=X, sqrt=X, cmp=X)
 
 
 def _add(a, b, times=1):

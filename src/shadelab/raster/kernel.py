@@ -5,10 +5,10 @@ does not depend on the thread count. Within a band:
 
 1. depth: every binned triangle, row by row, depth-tests its span (float32, LESS) and records the winning
    triangle per pixel (`owner`). Visibility is settled before any shading, so hidden pixels cost no lighting.
-2. spans: every triangle that won at least one pixel of a row hands that whole row span (first pixel,
-   pixel count, attribute values at the first pixel and per-pixel increments) to the span method, which
-   fills the band's G-buffer. A span that is only partly visible is filled into scratch and its visible
-   pixels copied, so methods always see whole spans (the paper's setting) and never a mask.
+2. spans: along each row, in x order, every run of pixels won by one triangle hands that triangle's whole
+   row span (first pixel, pixel count, attribute values at the first pixel and per-pixel increments) to
+   the span method, which fills the band's G-buffer. A span that is only partly visible is filled into
+   scratch and the run copied, so methods always see whole spans (the paper's setting) and never a mask.
 3. shade: per row, over the covered pixel range, normalise (methods that output raw vectors), light and
    write colour, normal and depth.
 """
@@ -22,6 +22,7 @@ from ..spans.registry import ATTR_COLOR, ATTR_FACE, ATTR_VECTORS, KIND_COLOR, KI
 from .edges import bary_at, column_range, row_range, row_span, triangle_edges
 
 MAX_K = 10  # span methods may extend a span by up to 2**MAX_K pixels in scratch
+OVERSHOOT = 8  # span methods may write this many pixels past a span's end (whole 8-lane chunks)
 
 
 @kernel(inline="always")
@@ -71,10 +72,6 @@ def render_bands(X, Y, Z, attr, tris, tri_face, face_color, offsets, items, widt
     nout = 3 * nvec if attrs == ATTR_VECTORS else 3
     c0 = 0 if attrs == ATTR_VECTORS else 3 * nvec
     nin = nout if attrs == ATTR_VECTORS else (4 if attrs == ATTR_COLOR else 3)
-    # visible[t] = 1 once t wins a pixel in some band: the span pass skips the other triangles without
-    # setting them up again. Another band may set it concurrently; that only changes what is skipped, since
-    # a span with no pixel won in this band is skipped by its own check anyway.
-    visible = np.zeros(tris.shape[0], np.uint8)
     for band in numba.prange(nb):
         y0 = band * band_h
         y1 = min(y0 + band_h, height)
@@ -104,61 +101,59 @@ def render_bands(X, Y, Z, attr, tris, tri_face, face_color, offsets, items, widt
             xa = width
             xb = 0
             for px in range(width):
-                t = orow[px]
-                if t >= 0:
-                    visible[t] = 1
+                if orow[px] >= 0:
                     xb = px + 1
                     if px < xa:
                         xa = px
             row_lo[j - y0] = xa
             row_hi[j - y0] = xb
 
-        g = np.zeros((nout, band_h, width), np.float32)
-        part = np.empty((nout, 1, width), np.float32)  # a partly hidden span is filled here first
+        # Spans, visited in x order along each row as runs of one winning triangle. A run that is the
+        # triangle's whole row span is filled straight into the G-buffer; otherwise the whole span is
+        # filled into `part` and the run copied. Methods may write up to OVERSHOOT pixels past a span's
+        # end: in x order those pixels are written again by the next run, or are not covered.
+        g = np.zeros((nout, band_h, width + OVERSHOOT), np.float32)
+        part = np.empty((nout, 1, width + OVERSHOOT), np.float32)
         tmp = np.empty((nout, 1, width + (1 << MAX_K) + 2), np.float32)  # the method's own scratch
         a0 = np.zeros(max(nin, 4), np.float32)
         da = np.zeros(max(nin, 4), np.float32)
-        for it in range(i0, i1):
-            t = items[it]
-            if visible[t] == 0:
-                continue
-            a, b, c = tris[t, 0], tris[t, 1], tris[t, 2]
-            area2 = triangle_edges(X, Y, a, b, c, e)
-            inv_area = 1.0 / abs(area2)
-            j0, j1 = row_range(Y, a, b, c, y1)
-            if j0 < y0:
-                j0 = y0
-            p0, p1 = column_range(X, a, b, c, width)
-            for j in range(j0, j1 + 1):
+        for j in range(y0, y1):
+            r = j - y0
+            orow = owner[j]
+            px = row_lo[r]
+            xb = row_hi[r]
+            while px < xb:
+                t = orow[px]
+                if t < 0:
+                    px += 1
+                    continue
+                q = px
+                while q + 1 < xb and orow[q + 1] == t:
+                    q += 1
+                a, b, c = tris[t, 0], tris[t, 1], tris[t, 2]
+                area2 = triangle_edges(X, Y, a, b, c, e)
+                p0, p1 = column_range(X, a, b, c, width)
                 lo, hi = row_span(e, j, width, p0, p1)
-                if lo > hi:
-                    continue
                 n = hi - lo + 1
-                own = 0
-                for px in range(lo, hi + 1):
-                    if owner[j, px] == t:
-                        own += 1
-                if own == 0:
-                    continue
                 if attrs == ATTR_FACE:
                     f = tri_face[t]
                     for k in range(3):
                         a0[k] = face_color[f, k]
                         da[k] = 0.0
                 else:
+                    inv_area = 1.0 / abs(area2)
                     w0, d0 = bary_at(e, 0, lo, j, inv_area)
                     w1, d1 = bary_at(e, 1, lo, j, inv_area)
                     w2, d2 = bary_at(e, 2, lo, j, inv_area)
                     _span_inputs(attr, a, b, c, w0, w1, w2, d0, d1, d2, c0, nin, a0, da)
-                r = j - y0
-                if own == n:
+                if lo == px and hi == q:
                     fill_span(method_id, ip, n, a0, da, nvec, g, r, lo, tmp)
                 else:
                     fill_span(method_id, ip, n, a0, da, nvec, part, 0, 0, tmp)
-                    for px in range(lo, hi + 1):
-                        if owner[j, px] == t:
-                            for k in range(nout):
-                                g[k, r, px] = part[k, 0, px - lo]
+                    for k in range(nout):
+                        for x in range(px, q + 1):
+                            g[k, r, x] = part[k, 0, x - lo]
+                px = q + 1
 
         acc = np.empty((3, width), np.float32)
         work = np.empty((4, width), np.float32)

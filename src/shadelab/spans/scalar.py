@@ -31,5 +31,7 @@ def step3(x, y, z, dx, dy, dz):
 
 @kernel(stage="interpolate", inline="always")
 def lerp_at(a, d, i):
-    """Value at pixel i of a span from its start and increment, without accumulation: 1 mul + 1 add."""
-    return a + np.float32(i) * d
+    """Value at pixel i of a span from its start and increment, without accumulation: 1 mul + 1 add.
+
+    i goes through int32 because AVX2 converts int32 (not int64) lanes to float32."""
+    return a + np.float32(np.int32(i)) * d
