@@ -12,7 +12,9 @@ arithmetic operation of the *same source* to its stage.
 from __future__ import annotations
 
 import functools
+import hashlib
 import os
+from pathlib import Path
 
 import numba
 
@@ -23,6 +25,27 @@ FASTMATH = frozenset({"nsz", "arcp", "contract", "afn", "reassoc"})
 # numba function compiled in this process after shadelab is imported (a speed setting, not a semantic one).
 numba.config.SLP_VECTORIZE = 1
 COUNTING = os.environ.get("SHADELAB_COUNTING") == "1"
+
+
+def _source_digest() -> str:
+    """Hash of every shadelab source file: numba's cache only checks the timestamp of a kernel's own
+    file, so a kernel whose callee changed (a span method under the band kernel) would load stale code."""
+    h = hashlib.sha1(numba.__version__.encode())
+    root = Path(__file__).resolve().parent
+    for path in sorted(root.rglob("*.py")):
+        h.update(str(path.relative_to(root)).encode())
+        h.update(path.read_bytes())
+    return h.hexdigest()[:16]
+
+
+def _cache_dir() -> str:
+    base = os.environ.get("SHADELAB_CACHE_DIR") or os.environ.get("NUMBA_CACHE_DIR") \
+        or os.path.join(os.environ.get("XDG_CACHE_HOME") or os.path.expanduser("~/.cache"), "shadelab")
+    return os.path.join(base, "numba-" + _source_digest())
+
+
+# Compiled kernels are cached per version of the whole source tree (see _source_digest).
+numba.config.CACHE_DIR = _cache_dir()
 
 #: Stack of stage names while running in counting mode (innermost last).
 STAGE_STACK: list[str] = []

@@ -20,24 +20,29 @@ TINY = np.float32(1e-18)  # powers below this are set to 0: invisible (<< 1/255)
 
 
 @kernel(stage="normalize")
+def normalize_planes(gx, gy, gz, n):
+    """Normalise n vectors stored as three planes, in place; a zero vector stays zero.
+
+    A function of its own (not inlined): inlined into the loop over vectors, LLVM stops vectorising it
+    (measured: 9 ns/px instead of 0.4 for three vectors)."""
+    for i in range(n):
+        vx = gx[i]
+        vy = gy[i]
+        vz = gz[i]
+        d = vx * vx + vy * vy + vz * vz
+        inv = ONE / np.sqrt(d) if d > ZERO else ZERO
+        gx[i] = vx * inv
+        gy[i] = vy * inv
+        gz[i] = vz * inv
+
+
+@kernel(stage="normalize")
 def normalize_range(g, nvec, row, xa, xb):
     """Normalise vectors 0..nvec-1 of g[:, row, xa:xb] in place; a zero vector stays zero."""
-    n = xb - xa
     for j in range(nvec):
-        # loops over views from index 0: numba's index wraparound for a possibly negative start
-        # would otherwise block vectorisation
-        gx = g[3 * j, row, xa:xb]
-        gy = g[3 * j + 1, row, xa:xb]
-        gz = g[3 * j + 2, row, xa:xb]
-        for i in range(n):
-            vx = gx[i]
-            vy = gy[i]
-            vz = gz[i]
-            d = vx * vx + vy * vy + vz * vz
-            inv = ONE / np.sqrt(d) if d > ZERO else ZERO
-            gx[i] = vx * inv
-            gy[i] = vy * inv
-            gz[i] = vz * inv
+        # views from index 0: numba's index wraparound for a possibly negative start would otherwise
+        # block vectorisation
+        normalize_planes(g[3 * j, row, xa:xb], g[3 * j + 1, row, xa:xb], g[3 * j + 2, row, xa:xb], xb - xa)
 
 
 @kernel(stage="shade")
