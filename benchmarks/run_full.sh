@@ -5,6 +5,6 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 mkdir -p benchmarks/results
 # numba compiles (or loads from its cache) before any timing; the first-call times are in the JSON.
-shadelab bench --suite all --rounds 9 --seed 0 \
+shadelab bench --suite all --rounds 5 --seed 0 \
     --json benchmarks/results/full.json --plot benchmarks/results/full.png \
     | tee benchmarks/results/full.txt

@@ -13,6 +13,15 @@ def __getattr__(name):
     if name in ("load_scene", "Scene", "default_scene"):
         from . import scene
         return getattr(scene, name)
+    if name == "compare":
+        from .metrics import compare
+        return compare
+    if name in ("compare_methods", "Comparison"):
+        from . import report
+        return getattr(report, name)
+    if name in ("ops", "scene", "mesh", "metrics", "report", "bench", "gl", "workload"):
+        import importlib
+        return importlib.import_module(f".{name}", __name__)
     if name in ("methods", "parse_method", "METHODS"):
         from .spans import registry
         return {"methods": registry.METHODS, "parse_method": registry.parse_method,
@@ -21,4 +30,4 @@ def __getattr__(name):
 
 
 __all__ = ["Frame", "MeshError", "MethodSpecError", "SceneError", "ShadelabError", "render", "load_scene",
-           "Scene", "default_scene", "parse_method"]
+           "Scene", "default_scene", "parse_method", "compare", "compare_methods", "Comparison"]

@@ -28,13 +28,17 @@ COUNTING = os.environ.get("SHADELAB_COUNTING") == "1"
 
 
 def _source_digest() -> str:
-    """Hash of every shadelab source file: numba's cache only checks the timestamp of a kernel's own
-    file, so a kernel whose callee changed (a span method under the band kernel) would load stale code."""
+    """Hash of every shadelab module that defines kernels or constants they freeze (the method registry).
+
+    numba's cache only checks the timestamp of a kernel's own file, so a kernel whose callee changed (a
+    span method under the band kernel) would otherwise load stale code."""
     h = hashlib.sha1(numba.__version__.encode())
     root = Path(__file__).resolve().parent
     for path in sorted(root.rglob("*.py")):
-        h.update(str(path.relative_to(root)).encode())
-        h.update(path.read_bytes())
+        text = path.read_bytes()
+        if path.name in ("_jit.py", "registry.py") or b"_jit import" in text or b"import numba" in text:
+            h.update(str(path.relative_to(root)).encode())
+            h.update(text)
     return h.hexdigest()[:16]
 
 

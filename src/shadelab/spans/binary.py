@@ -48,23 +48,63 @@ def _raw_at(rx, ry, rz, dx, dy, dz, i):
 
 
 @kernel(stage="normalize", inline="always")
-def bisect_segment(out, c, row, x0, L0, kk, mlast, ax, ay, az, bx, by, bz, tmp, shared,
-                   rx, ry, rz, dx, dy, dz):
+def _bisect_small(out, c, row, xs, kk, mlast, ax, ay, az, bx, by, bz, d1sq, shared):
+    """Segments of 2 and 4 pixels (k <= 2, the paper's setting) in straight-line code: the same points,
+    formulas and pruning as the level loop of `bisect_segment`, with every value kept in registers."""
+    d = np.sqrt(d1sq)
+    if shared:
+        inv = ONE / d
+        mx, my, mz = (ax + bx) * inv, (ay + by) * inv, (az + bz) * inv
+    else:
+        mx, my, mz = (ax + bx) / d, (ay + by) / d, (az + bz) / d
+    h = 1 << (kk - 1)  # the midpoint's offset
+    if h <= mlast:
+        out[c, row, xs + h] = mx
+        out[c + 1, row, xs + h] = my
+        out[c + 2, row, xs + h] = mz
+    if kk == 1:
+        return
+    # level 2: quarter points at offsets 1 and 3 (3 only when it lies in the span)
+    if shared:
+        d2 = np.sqrt(TWO + d)
+        inv = ONE / d2
+        px, py, pz = (ax + mx) * inv, (ay + my) * inv, (az + mz) * inv
+        if mlast >= 3:
+            sx, sy, sz = (mx + bx) * inv, (my + by) * inv, (mz + bz) * inv
+    else:
+        dq = np.sqrt(TWO + d)
+        px, py, pz = (ax + mx) / dq, (ay + my) / dq, (az + mz) / dq
+        if mlast >= 3:
+            dr = np.sqrt(TWO + d)
+            sx, sy, sz = (mx + bx) / dr, (my + by) / dr, (mz + bz) / dr
+    out[c, row, xs + 1] = px
+    out[c + 1, row, xs + 1] = py
+    out[c + 2, row, xs + 1] = pz
+    if mlast >= 3:
+        out[c, row, xs + 3] = sx
+        out[c + 1, row, xs + 3] = sy
+        out[c + 2, row, xs + 3] = sz
+
+
+@kernel(stage="normalize")
+def bisect_segment(out, c, row, x0, L0, kk, mlast, ax, ay, az, bx, by, bz, d1sq, zero_end, fallback, tmp,
+                   shared, rx, ry, rz, dx, dy, dz):
     """Fill the interior pixels of one segment of S = 2^kk pixels by level-order bisection.
 
+    The general path (k >= 3, and the fallbacks at any k); segments of k <= 2 take `_bisect_small`. It is
+    called, not inlined: inlined, it made the paper's k = 2 setting ~20 % slower on 6-pixel spans (17.6
+    against 14.9 ns/px), at a cost of ~15 % for k = 5 on long spans (4.5 against 3.9 ns/px).
+
     The segment starts at span pixel L0 (out x = x0 + L0); its unit ends A (offset 0) and B (offset S) are
-    given, and A is already in `out`, as is B when mlast == S. mlast is the segment's last offset inside the
-    span (1..S); offsets past it are not written, and of those only the parents of in-span pixels are computed.
-    Per-point divisors are kept in tmp[c, 0, L0 + offset]. (rx.., dx..): the span's raw start and increment,
-    for the antiparallel fallback.
+    given, and A is already in `out`, as is B when mlast == S; d1sq = 2 + 2 A.B, `fallback` whether it is
+    too small to trust or an end is zero. mlast is the segment's last offset inside the span (1..S);
+    offsets past it are not written, and of those only the parents of in-span pixels are computed.
+    Per-point divisors are kept in tmp[c, 0, L0 + offset]. (rx.., dx..): the span's raw start and
+    increment, for the antiparallel fallback.
     """
     S = 1 << kk
     xs = x0 + L0
-    cs = ax * bx + ay * by + az * bz
-    d0 = cs + cs
-    d1sq = TWO + d0
-    zero_end = (ax == ZERO and ay == ZERO and az == ZERO) or (bx == ZERO and by == ZERO and bz == ZERO)
-    if d1sq < STABLE_D1SQ or zero_end:
+    if fallback:
         sx, sy, sz = ax + bx, ay + by, az + bz
         d1sq = sx * sx + sy * sy + sz * sz
         if d1sq < DEGEN_D1SQ or zero_end:
@@ -198,7 +238,15 @@ def fill_binary(n, a0, da, nvec, out, row, x0, tmp, k, tail, divisor):
                 out[c + 1, row, x0 + L0 + size] = by
                 out[c + 2, row, x0 + L0 + size] = bz
             if kk > 0:
-                bisect_segment(out, c, row, x0, L0, kk, mlast, ax, ay, az, bx, by, bz, tmp, shared,
-                               rx, ry, rz, dx, dy, dz)
+                cs = ax * bx + ay * by + az * bz
+                d0 = cs + cs
+                d1sq = TWO + d0
+                zero_end = (ax == ZERO and ay == ZERO and az == ZERO) or (bx == ZERO and by == ZERO and bz == ZERO)
+                fallback = d1sq < STABLE_D1SQ or zero_end
+                if kk <= 2 and not fallback:
+                    _bisect_small(out, c, row, x0 + L0, kk, mlast, ax, ay, az, bx, by, bz, d1sq, shared)
+                else:
+                    bisect_segment(out, c, row, x0, L0, kk, mlast, ax, ay, az, bx, by, bz, d1sq, zero_end,
+                                   fallback, tmp, shared, rx, ry, rz, dx, dy, dz)
             ax, ay, az = bx, by, bz
             L0 += size
