@@ -13,7 +13,7 @@ Distribution of `random_triangles(count, pixels, seed, min_angle_deg)` (the pape
   varies from triangle to triangle.
 
 `span_lengths(tri)` rasterises one triangle with the renderer's own rules: the vertices snap to 1/256 pixel
-(`geometry.setup.SUBPIXEL`), then `raster.edges.triangle_edges`/`row_range`/`row_span` give each row's span
+(`geometry.setup.SUBPIXEL`), then `raster.edges.triangle_edges`/`pixel_range`/`row_span` give each row's span
 (pixel centres, top-left tie rule), exactly as `raster.kernel.render_bands` does. The number of covered
 pixels is therefore close to, but not exactly, the triangle's area.
 
@@ -88,13 +88,11 @@ def span_lengths(tri: np.ndarray) -> np.ndarray:
     area2 = _edges.triangle_edges(X, Y, 0, 1, 2, e)
     if area2 == 0:
         return np.zeros(0, np.int64)
-    j0, j1 = _edges.row_range(Y, 0, 1, 2, _BIG)
-    box = ()
-    if hasattr(_edges, "column_range"):  # row_span(e, j, width, px0, px1) since the narrow-triangle scan
-        box = _edges.column_range(X, 0, 1, 2, _BIG)
+    j0, j1 = _edges.pixel_range(Y, 0, 1, 2, _BIG)
+    p0, p1 = _edges.pixel_range(X, 0, 1, 2, _BIG)
     out = []
     for j in range(j0, j1 + 1):
-        lo, hi = _edges.row_span(e, j, _BIG, *box)
+        lo, hi = _edges.row_span(e, j, _BIG, p0, p1)
         if lo <= hi:
             out.append(hi - lo + 1)
     return np.asarray(out, np.int64)

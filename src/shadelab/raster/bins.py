@@ -3,7 +3,7 @@ import numba
 import numpy as np
 
 from .._jit import kernel
-from .edges import SUB, row_range
+from .edges import SUB, pixel_range
 
 
 @kernel(parallel=True)
@@ -20,7 +20,7 @@ def _band_ranges(X, Y, tris, width, height, band_h, first, last):
         xmax = max(X[i0], max(X[i1], X[i2]))
         if xmax < 0 or xmin > SUB * width:
             continue
-        j0, j1 = row_range(Y, i0, i1, i2, height)
+        j0, j1 = pixel_range(Y, i0, i1, i2, height)
         if j0 > j1:
             continue
         first[t] = j0 // band_h

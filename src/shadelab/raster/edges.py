@@ -101,31 +101,18 @@ def row_span(e, j, width, px0, px1):
 
 
 @kernel(inline="always")
-def column_range(X, i0, i1, i2, width):
-    """Pixel columns whose centres lie within the triangle's horizontal extent, clamped to the image."""
-    xmin = min(X[i0], min(X[i1], X[i2]))
-    xmax = max(X[i0], max(X[i1], X[i2]))
-    p0 = -((HALF - xmin) // SUB)
-    p1 = (xmax - HALF) // SUB
+def pixel_range(V, i0, i1, i2, size):
+    """Pixel indices whose centres lie within the triangle's extent along one axis (V = X for columns,
+    Y for rows), clamped to 0..size-1."""
+    vmin = min(V[i0], min(V[i1], V[i2]))
+    vmax = max(V[i0], max(V[i1], V[i2]))
+    p0 = -((HALF - vmin) // SUB)  # ceil((vmin - 128) / 256)
+    p1 = (vmax - HALF) // SUB
     if p0 < 0:
         p0 = 0
-    if p1 > width - 1:
-        p1 = width - 1
+    if p1 > size - 1:
+        p1 = size - 1
     return p0, p1
-
-
-@kernel(inline="always")
-def row_range(Y, i0, i1, i2, height):
-    """Rows whose centres lie within the triangle's vertical extent, clamped to the image."""
-    ymin = min(Y[i0], min(Y[i1], Y[i2]))
-    ymax = max(Y[i0], max(Y[i1], Y[i2]))
-    j0 = -((HALF - ymin) // SUB)  # ceil((ymin - 128) / 256)
-    j1 = (ymax - HALF) // SUB
-    if j0 < 0:
-        j0 = 0
-    if j1 > height - 1:
-        j1 = height - 1
-    return j0, j1
 
 
 @kernel(inline="always")

@@ -19,7 +19,7 @@ from .._jit import kernel
 from ..shading.lighting import normalize_range, shade_range
 from ..spans.dispatch import fill_span
 from ..spans.registry import ATTR_COLOR, ATTR_FACE, ATTR_VECTORS, KIND_COLOR, KIND_RAW
-from .edges import bary_at, column_range, row_range, row_span, triangle_edges
+from .edges import bary_at, pixel_range, row_span, triangle_edges
 
 MAX_K = 10  # span methods may extend a span by up to 2**MAX_K pixels in scratch
 OVERSHOOT = 8  # span methods may write this many pixels past a span's end (whole 8-lane chunks)
@@ -32,10 +32,10 @@ def _depth_band(X, Y, Z, tris, items, i0, i1, y0, y1, width, depth, owner, e):
         a, b, c = tris[t, 0], tris[t, 1], tris[t, 2]
         area2 = triangle_edges(X, Y, a, b, c, e)
         inv_area = 1.0 / abs(area2)
-        j0, j1 = row_range(Y, a, b, c, y1)
+        j0, j1 = pixel_range(Y, a, b, c, y1)
         if j0 < y0:
             j0 = y0
-        p0, p1 = column_range(X, a, b, c, width)
+        p0, p1 = pixel_range(X, a, b, c, width)
         for j in range(j0, j1 + 1):
             lo, hi = row_span(e, j, width, p0, p1)
             if lo > hi:
@@ -132,7 +132,7 @@ def render_bands(X, Y, Z, attr, tris, tri_face, face_color, offsets, items, widt
                     q += 1
                 a, b, c = tris[t, 0], tris[t, 1], tris[t, 2]
                 area2 = triangle_edges(X, Y, a, b, c, e)
-                p0, p1 = column_range(X, a, b, c, width)
+                p0, p1 = pixel_range(X, a, b, c, width)
                 lo, hi = row_span(e, j, width, p0, p1)
                 n = hi - lo + 1
                 if attrs == ATTR_FACE:

@@ -30,7 +30,7 @@ Fallbacks (docs/methods.md):
 import numpy as np
 
 from .._jit import kernel
-from .scalar import ONE, TWO, ZERO, lerp_at, normalize3, step3
+from .scalar import ONE, TWO, ZERO, lerp_at, normalize3, span_vector, step3, store3
 
 STABLE_D1SQ = np.float32(0.0625)  # d_1 < 0.25
 DEGEN_D1SQ = np.float32(1e-6)     # |A + B| < 1e-3
@@ -48,20 +48,24 @@ def _raw_at(rx, ry, rz, dx, dy, dz, i):
 
 
 @kernel(stage="normalize", inline="always")
-def _bisect_small(out, c, row, xs, kk, mlast, ax, ay, az, bx, by, bz, d1sq, shared):
-    """Segments of 2 and 4 pixels (k <= 2, the paper's setting) in straight-line code: the same points,
-    formulas and pruning as the level loop of `bisect_segment`, with every value kept in registers."""
+def _midpoint(ax, ay, az, bx, by, bz, d1sq, shared):
+    """Level 1 of a segment: d_1 = sqrt(d1sq) and the midpoint (A + B) / d_1 (one reciprocal and 3
+    multiplications with a shared divisor, 3 divisions per point otherwise)."""
     d = np.sqrt(d1sq)
     if shared:
         inv = ONE / d
-        mx, my, mz = (ax + bx) * inv, (ay + by) * inv, (az + bz) * inv
-    else:
-        mx, my, mz = (ax + bx) / d, (ay + by) / d, (az + bz) / d
+        return d, (ax + bx) * inv, (ay + by) * inv, (az + bz) * inv
+    return d, (ax + bx) / d, (ay + by) / d, (az + bz) / d
+
+
+@kernel(stage="normalize", inline="always")
+def _bisect_small(out, c, row, xs, kk, mlast, ax, ay, az, bx, by, bz, d1sq, shared):
+    """Segments of 2 and 4 pixels (k <= 2, the paper's setting) in straight-line code: the same points,
+    formulas and pruning as the level loop of `bisect_segment`, with every value kept in registers."""
+    d, mx, my, mz = _midpoint(ax, ay, az, bx, by, bz, d1sq, shared)
     h = 1 << (kk - 1)  # the midpoint's offset
     if h <= mlast:
-        out[c, row, xs + h] = mx
-        out[c + 1, row, xs + h] = my
-        out[c + 2, row, xs + h] = mz
+        store3(out, c, row, xs + h, mx, my, mz)
     if kk == 1:
         return
     # level 2: quarter points at offsets 1 and 3 (3 only when it lies in the span)
@@ -77,13 +81,9 @@ def _bisect_small(out, c, row, xs, kk, mlast, ax, ay, az, bx, by, bz, d1sq, shar
         if mlast >= 3:
             dr = np.sqrt(TWO + d)
             sx, sy, sz = (mx + bx) / dr, (my + by) / dr, (mz + bz) / dr
-    out[c, row, xs + 1] = px
-    out[c + 1, row, xs + 1] = py
-    out[c + 2, row, xs + 1] = pz
+    store3(out, c, row, xs + 1, px, py, pz)
     if mlast >= 3:
-        out[c, row, xs + 3] = sx
-        out[c + 1, row, xs + 3] = sy
-        out[c + 2, row, xs + 3] = sz
+        store3(out, c, row, xs + 3, sx, sy, sz)
 
 
 @kernel(stage="normalize")
@@ -112,25 +112,16 @@ def bisect_segment(out, c, row, x0, L0, kk, mlast, ax, ay, az, bx, by, bz, d1sq,
             for m in range(1, top + 1):
                 px, py, pz = _raw_at(rx, ry, rz, dx, dy, dz, L0 + m)
                 ux, uy, uz = normalize3(px, py, pz)
-                out[c, row, xs + m] = ux
-                out[c + 1, row, xs + m] = uy
-                out[c + 2, row, xs + m] = uz
+                store3(out, c, row, xs + m, ux, uy, uz)
             return
     # beyond-the-span point needed as the right parent of the straddling interval (registers)
     qx, qy, qz = bx, by, bz
     # level 1
     h = S >> 1
-    d = np.sqrt(d1sq)
-    if shared:
-        inv = ONE / d
-        mx, my, mz = (ax + bx) * inv, (ay + by) * inv, (az + bz) * inv
-    else:
-        mx, my, mz = (ax + bx) / d, (ay + by) / d, (az + bz) / d
+    d, mx, my, mz = _midpoint(ax, ay, az, bx, by, bz, d1sq, shared)
     qd = d
     if h <= mlast:
-        out[c, row, xs + h] = mx
-        out[c + 1, row, xs + h] = my
-        out[c + 2, row, xs + h] = mz
+        store3(out, c, row, xs + h, mx, my, mz)
         tmp[c, 0, L0 + h] = d
     else:
         qx, qy, qz = mx, my, mz
@@ -152,12 +143,8 @@ def bisect_segment(out, c, row, x0, L0, kk, mlast, ax, ay, az, bx, by, bz, d1sq,
             if kk > 2:
                 tmp[c, 0, L0 + h2] = dq
                 tmp[c, 0, L0 + h + h2] = dr
-        out[c, row, xs + h2] = px
-        out[c + 1, row, xs + h2] = py
-        out[c + 2, row, xs + h2] = pz
-        out[c, row, xs + h + h2] = sx
-        out[c + 1, row, xs + h + h2] = sy
-        out[c + 2, row, xs + h + h2] = sz
+        store3(out, c, row, xs + h2, px, py, pz)
+        store3(out, c, row, xs + h + h2, sx, sy, sz)
         j0 = 3
     for j in range(j0, kk + 1):
         h = S >> j
@@ -187,9 +174,7 @@ def bisect_segment(out, c, row, x0, L0, kk, mlast, ax, ay, az, bx, by, bz, d1sq,
                 d = np.sqrt(TWO + dp)
                 mx, my, mz = (lx + vx) / d, (ly + vy) / d, (lz + vz) / d
             if m <= mlast:
-                out[c, row, xs + m] = mx
-                out[c + 1, row, xs + m] = my
-                out[c + 2, row, xs + m] = mz
+                store3(out, c, row, xs + m, mx, my, mz)
                 if not shared:
                     tmp[c, 0, L0 + m] = d
             else:
@@ -205,12 +190,9 @@ def fill_binary(n, a0, da, nvec, out, row, x0, tmp, k, tail, divisor):
     shared = divisor == 1
     for j in range(nvec):
         c = 3 * j
-        rx, ry, rz = a0[c], a0[c + 1], a0[c + 2]
-        dx, dy, dz = da[c], da[c + 1], da[c + 2]
+        rx, ry, rz, dx, dy, dz = span_vector(a0, da, c)
         ax, ay, az = normalize3(rx, ry, rz)
-        out[c, row, x0] = ax
-        out[c + 1, row, x0] = ay
-        out[c + 2, row, x0] = az
+        store3(out, c, row, x0, ax, ay, az)
         if n == 1:
             continue
         Dx, Dy, Dz = scale3(dx, dy, dz, fS)
@@ -234,9 +216,7 @@ def fill_binary(n, a0, da, nvec, out, row, x0, tmp, k, tail, divisor):
             mlast = last - L0
             if mlast >= size:
                 mlast = size
-                out[c, row, x0 + L0 + size] = bx
-                out[c + 1, row, x0 + L0 + size] = by
-                out[c + 2, row, x0 + L0 + size] = bz
+                store3(out, c, row, x0 + L0 + size, bx, by, bz)
             if kk > 0:
                 cs = ax * bx + ay * by + az * bz
                 d0 = cs + cs

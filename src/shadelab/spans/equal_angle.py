@@ -24,7 +24,7 @@ zero vector where that is 0.
 import numpy as np
 
 from .._jit import kernel
-from .scalar import HALF, ZERO, lerp_at, normalize3
+from .scalar import HALF, ZERO, lerp_at, normalize3, span_vector, store3
 
 FOUR = np.float32(4.0)
 ANTI_ANGLE = np.float32(np.pi - 1e-3)
@@ -48,9 +48,7 @@ def equal_angle_segment(out, c, row, x0, L0, m, ax, ay, az, bx, by, bz, rx, ry, 
         for i in range(1, m):
             px, py, pz = _raw_at(rx, ry, rz, dx, dy, dz, L0 + i)
             ux, uy, uz = normalize3(px, py, pz)
-            out[c, row, xs + i] = ux
-            out[c + 1, row, xs + i] = uy
-            out[c + 2, row, xs + i] = uz
+            store3(out, c, row, xs + i, ux, uy, uz)
         return
     ex, ey, ez = bx - ax, by - ay, bz - az
     p = ex * ax + ey * ay + ez * az
@@ -70,9 +68,7 @@ def equal_angle_segment(out, c, row, x0, L0, m, ax, ay, az, bx, by, bz, rx, ry, 
         vx += ux
         vy += uy
         vz += uz
-        out[c, row, xs + i] = vx
-        out[c + 1, row, xs + i] = vy
-        out[c + 2, row, xs + i] = vz
+        store3(out, c, row, xs + i, vx, vy, vz)
 
 
 @kernel(stage="normalize")
@@ -81,12 +77,9 @@ def fill_equal_angle(n, a0, da, nvec, out, row, x0, k):
     S = last if k == 0 else 1 << k
     for j in range(nvec):
         c = 3 * j
-        rx, ry, rz = a0[c], a0[c + 1], a0[c + 2]
-        dx, dy, dz = da[c], da[c + 1], da[c + 2]
+        rx, ry, rz, dx, dy, dz = span_vector(a0, da, c)
         ax, ay, az = normalize3(rx, ry, rz)
-        out[c, row, x0] = ax
-        out[c + 1, row, x0] = ay
-        out[c + 2, row, x0] = az
+        store3(out, c, row, x0, ax, ay, az)
         L0 = 0
         while L0 < last:
             m = last - L0
@@ -95,9 +88,7 @@ def fill_equal_angle(n, a0, da, nvec, out, row, x0, k):
             L1 = L0 + m
             px, py, pz = _raw_at(rx, ry, rz, dx, dy, dz, L1)
             bx, by, bz = normalize3(px, py, pz)
-            out[c, row, x0 + L1] = bx
-            out[c + 1, row, x0 + L1] = by
-            out[c + 2, row, x0 + L1] = bz
+            store3(out, c, row, x0 + L1, bx, by, bz)
             if m > 1:
                 equal_angle_segment(out, c, row, x0, L0, m, ax, ay, az, bx, by, bz, rx, ry, rz, dx, dy, dz)
             ax, ay, az = bx, by, bz

@@ -4,7 +4,7 @@ Per vector and pixel: N += dN (3 additions), then sqrt and 3 divisions (plus the
 multiplications and 2 additions). Kept beside the fast `phong` so comparisons with the paper are like for like.
 """
 from .._jit import kernel
-from .scalar import normalize3, step3
+from .scalar import normalize3, step3, store3
 
 
 @kernel(stage="normalize")
@@ -17,6 +17,4 @@ def fill_phong_scalar(n, a0, da, nvec, out, row, x0):
             if i > 0:
                 x, y, z = step3(x, y, z, dx, dy, dz)
             ux, uy, uz = normalize3(x, y, z)
-            out[c, row, x0 + i] = ux
-            out[c + 1, row, x0 + i] = uy
-            out[c + 2, row, x0 + i] = uz
+            store3(out, c, row, x0 + i, ux, uy, uz)

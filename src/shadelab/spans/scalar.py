@@ -35,3 +35,17 @@ def lerp_at(a, d, i):
 
     i goes through int32 because AVX2 converts int32 (not int64) lanes to float32."""
     return a + np.float32(np.int32(i)) * d
+
+
+@kernel(inline="always")
+def store3(out, c, row, x, vx, vy, vz):
+    """Write one vector into planes c..c+2 of `out` at pixel x of `row`."""
+    out[c, row, x] = vx
+    out[c + 1, row, x] = vy
+    out[c + 2, row, x] = vz
+
+
+@kernel(inline="always")
+def span_vector(a0, da, c):
+    """Start value and per-pixel increment of the span's vector whose components begin at c."""
+    return a0[c], a0[c + 1], a0[c + 2], da[c], da[c + 1], da[c + 2]

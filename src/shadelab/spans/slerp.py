@@ -18,7 +18,7 @@ Fallbacks (docs/methods.md):
 import numpy as np
 
 from .._jit import kernel
-from .scalar import ONE, ZERO, lerp_at, normalize3
+from .scalar import ONE, ZERO, lerp_at, normalize3, store3
 
 TINY_ANGLE = np.float32(1e-9)
 ANTI_MARGIN = 1e-3
@@ -34,9 +34,7 @@ def fill_slerp(n, a0, da, nvec, out, row, x0):
         dx, dy, dz = da[c], da[c + 1], da[c + 2]
         ax, ay, az = normalize3(rx, ry, rz)
         if n == 1:
-            out[c, row, x0] = ax
-            out[c + 1, row, x0] = ay
-            out[c + 2, row, x0] = az
+            store3(out, c, row, x0, ax, ay, az)
             continue
         m = n - 1
         bx, by, bz = normalize3(lerp_at(rx, dx, m), lerp_at(ry, dy, m), lerp_at(rz, dz, m))
@@ -51,17 +49,13 @@ def fill_slerp(n, a0, da, nvec, out, row, x0):
         if th > ANTI_ANGLE or zero_end:
             for i in range(n):
                 ux, uy, uz = normalize3(lerp_at(rx, dx, i), lerp_at(ry, dy, i), lerp_at(rz, dz, i))
-                out[c, row, x0 + i] = ux
-                out[c + 1, row, x0 + i] = uy
-                out[c + 2, row, x0 + i] = uz
+                store3(out, c, row, x0 + i, ux, uy, uz)
         elif th < TINY_ANGLE:
             ex, ey, ez = bx - ax, by - ay, bz - az
             for i in range(n):
                 w = np.float32(i) * inv_m
                 ux, uy, uz = normalize3(ax + w * ex, ay + w * ey, az + w * ez)
-                out[c, row, x0 + i] = ux
-                out[c + 1, row, x0 + i] = uy
-                out[c + 2, row, x0 + i] = uz
+                store3(out, c, row, x0 + i, ux, uy, uz)
         else:
             # sin of an angle near π loses its small value to the rounding of the angle; so an angle
             # x > π/2 is taken as π - x, built from δ = π - θ (accurate from atan2) and the other weight's angle
@@ -72,6 +66,4 @@ def fill_slerp(n, a0, da, nvec, out, row, x0):
                 xa = np.float32(m - i) * inv_m * th
                 wa = np.sin(xa if xa <= HALF_PI else dl + xb) * s
                 wb = np.sin(xb if xb <= HALF_PI else dl + xa) * s
-                out[c, row, x0 + i] = wa * ax + wb * bx
-                out[c + 1, row, x0 + i] = wa * ay + wb * by
-                out[c + 2, row, x0 + i] = wa * az + wb * bz
+                store3(out, c, row, x0 + i, wa * ax + wb * bx, wa * ay + wb * by, wa * az + wb * bz)
