@@ -1,7 +1,8 @@
 """The normalization suite's workload: a batch of spans run through a method exactly as the renderer runs it.
 
 `run_span_batch` is one numba kernel. It walks the batch in blocks of about `BLOCK` pixels (so the block
-stays in L1/L2); for each span it calls `spans.dispatch.fill_span`, writing into a contiguous SoA block
+stays in L1/L2); for each block it calls `spans.dispatch.fill_spans` (the spans of the block, as the
+renderer hands a row's runs), writing into a contiguous SoA block
 `out` of shape (3*nvec, 1, block); then, for KIND_RAW methods, `shading.lighting.normalize_range` over the
 block, and when `shade` is true `shade_range` over it (it writes `acc`). These are the functions
 `raster.kernel.render_bands` calls, with the same arguments, so the timed cost is the method's whole cost
@@ -19,7 +20,7 @@ import numpy as np
 from .._jit import kernel
 from ..raster.kernel import MAX_K, OVERSHOOT
 from ..shading.lighting import normalize_range, shade_range
-from ..spans.dispatch import fill_span
+from ..spans.dispatch import fill_spans
 from ..spans.registry import KIND_RAW
 
 BLOCK = 2048  # pixels per block: 9 planes x 2048 x 4 B = 72 KiB of G-buffer, in L2
@@ -32,12 +33,19 @@ def run_span_batch(method_id, ip, kind, nvec, lengths, offsets, a0, da, out, tmp
     (KIND_RAW) and shade (if `shade`) the block. Returns a float64 checksum of the outputs."""
     check = 0.0
     nb = offsets.shape[0] - 1
+    S = lengths.shape[0]
+    xs = np.empty(S, np.int64)
+    rows = np.zeros(S, np.int64)
+    a0v = np.empty(a0.shape[1], a0.dtype)
+    dav = np.empty(a0.shape[1], a0.dtype)
     for b in range(nb):
+        s0, s1 = offsets[b], offsets[b + 1]
         x = 0
-        for s in range(offsets[b], offsets[b + 1]):
-            n = lengths[s]
-            fill_span(method_id, ip, n, a0[s], da[s], nvec, out, 0, x, tmp)
-            x += n
+        for s in range(s0, s1):
+            xs[s] = x
+            x += lengths[s]
+        fill_spans(method_id, ip, s1 - s0, lengths[s0:s1], xs[s0:s1], rows[s0:s1], a0[s0:s1], da[s0:s1],
+                   nvec, out, tmp, a0v, dav)
         if x == 0:
             continue
         if kind == KIND_RAW:

@@ -17,7 +17,7 @@ import numpy as np
 
 from .._jit import kernel
 from ..shading.lighting import normalize_range, shade_range
-from ..spans.dispatch import fill_span
+from ..spans.dispatch import fill_spans
 from ..spans.registry import ATTR_COLOR, ATTR_FACE, ATTR_VECTORS, KIND_COLOR, KIND_RAW
 from .edges import bary_at, pixel_range, row_span, triangle_edges
 
@@ -60,6 +60,20 @@ def _span_inputs(attr, a, b, c, w0, w1, w2, d0, d1, d2, c0, nc, a0, da):
         cc = attr[c, c0 + k]
         a0[k] = np.float32(w0 * ca + w1 * cb + w2 * cc)
         da[k] = np.float32(d0 * ca + d1 * cb + d2 * cc)
+
+
+@kernel(inline="always")
+def _flush_partial(method_id, ip, npart, pn, pxo, prow, pa0, pda, nvec, part, tmp, a0, da, g, r,
+                   run0, run1, runlo, nout):
+    """Fill the partly hidden spans into `part`, then copy each one's visible run into row r of g."""
+    if npart == 0:
+        return
+    fill_spans(method_id, ip, npart, pn, pxo, prow, pa0, pda, nvec, part, tmp, a0, da)
+    for s in range(npart):
+        off = pxo[s] - runlo[s]
+        for k in range(nout):
+            for x in range(run0[s], run1[s] + 1):
+                g[k, r, x] = part[k, 0, x + off]
 
 
 @kernel(parallel=True)
@@ -111,17 +125,36 @@ def render_bands(X, Y, Z, attr, tris, tri_face, face_color, offsets, items, widt
         # Spans, visited in x order along each row as runs of one winning triangle. A run that is the
         # triangle's whole row span is filled straight into the G-buffer; otherwise the whole span is
         # filled into `part` and the run copied. Methods may write up to OVERSHOOT pixels past a span's
-        # end: in x order those pixels are written again by the next run, or are not covered.
+        # end: in x order those pixels are written again by the next run, or are not covered. A row's
+        # runs are handed to the method as two batches (whole spans, partly hidden spans).
         g = np.zeros((nout, band_h, width + OVERSHOOT), np.float32)
-        part = np.empty((nout, 1, width + OVERSHOOT), np.float32)
+        cap = 2 * width + 2 * OVERSHOOT
+        part = np.empty((nout, 1, cap + OVERSHOOT), np.float32)
         tmp = np.empty((nout, 1, width + (1 << MAX_K) + 2), np.float32)  # the method's own scratch
-        a0 = np.zeros(max(nin, 4), np.float32)
-        da = np.zeros(max(nin, 4), np.float32)
+        na = max(nin, 4)
+        a0 = np.zeros(na, np.float32)
+        da = np.zeros(na, np.float32)
+        fa0 = np.zeros((width, na), np.float32)  # whole spans of the row: inputs, lengths, first pixels
+        fda = np.zeros((width, na), np.float32)
+        fn = np.empty(width, np.int64)
+        fx = np.empty(width, np.int64)
+        frow = np.empty(width, np.int64)
+        pa0 = np.zeros((width, na), np.float32)  # partly hidden spans: inputs, lengths, offsets in part
+        pda = np.zeros((width, na), np.float32)
+        pn = np.empty(width, np.int64)
+        pxo = np.empty(width, np.int64)
+        prow = np.zeros(width, np.int64)
+        run0 = np.empty(width, np.int64)  # the visible run of each partly hidden span, and its span start
+        run1 = np.empty(width, np.int64)
+        runlo = np.empty(width, np.int64)
         for j in range(y0, y1):
             r = j - y0
             orow = owner[j]
             px = row_lo[r]
             xb = row_hi[r]
+            nf = 0
+            npart = 0
+            pcur = 0
             while px < xb:
                 t = orow[px]
                 if t < 0:
@@ -147,13 +180,33 @@ def render_bands(X, Y, Z, attr, tris, tri_face, face_color, offsets, items, widt
                     w2, d2 = bary_at(e, 2, lo, j, inv_area)
                     _span_inputs(attr, a, b, c, w0, w1, w2, d0, d1, d2, c0, nin, a0, da)
                 if lo == px and hi == q:
-                    fill_span(method_id, ip, n, a0, da, nvec, g, r, lo, tmp)
+                    fn[nf] = n
+                    fx[nf] = lo
+                    frow[nf] = r
+                    fa0[nf] = a0
+                    fda[nf] = da
+                    nf += 1
                 else:
-                    fill_span(method_id, ip, n, a0, da, nvec, part, 0, 0, tmp)
-                    for k in range(nout):
-                        for x in range(px, q + 1):
-                            g[k, r, x] = part[k, 0, x - lo]
+                    if pcur + n + OVERSHOOT > cap:  # part is full: flush both batches, in x order
+                        fill_spans(method_id, ip, nf, fn, fx, frow, fa0, fda, nvec, g, tmp, a0, da)
+                        nf = 0
+                        _flush_partial(method_id, ip, npart, pn, pxo, prow, pa0, pda, nvec, part, tmp, a0,
+                                       da, g, r, run0, run1, runlo, nout)
+                        npart = 0
+                        pcur = 0
+                    pn[npart] = n
+                    pxo[npart] = pcur
+                    pa0[npart] = a0
+                    pda[npart] = da
+                    run0[npart] = px
+                    run1[npart] = q
+                    runlo[npart] = lo
+                    npart += 1
+                    pcur += n + OVERSHOOT
                 px = q + 1
+            fill_spans(method_id, ip, nf, fn, fx, frow, fa0, fda, nvec, g, tmp, a0, da)
+            _flush_partial(method_id, ip, npart, pn, pxo, prow, pa0, pda, nvec, part, tmp, a0, da, g, r,
+                           run0, run1, runlo, nout)
 
         acc = np.empty((3, width), np.float32)
         work = np.empty((4, width), np.float32)

@@ -182,7 +182,7 @@ def bisect_segment(out, c, row, x0, L0, kk, mlast, ax, ay, az, bx, by, bz, d1sq,
                 qd = d
 
 
-@kernel(stage="normalize")
+@kernel(stage="normalize", inline="always")
 def fill_binary(n, a0, da, nvec, out, row, x0, tmp, k, tail, divisor):
     """One span by combined linear + binary interpolation; see the module docstring."""
     S = 1 << k

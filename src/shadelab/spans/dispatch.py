@@ -1,35 +1,105 @@
-"""Routes a span to its method's kernel by id: the only place that knows every method's signature.
+"""Routes spans to their method's kernel by id: the only place that knows every method's signature.
 
-This function is inlined into its callers (the band kernel, the benchmark's span batch), the method
-kernels are not: inlining them all as well measured 2.5 instead of 8.9 ns/px for `phong` on 6-pixel
-spans, but made the band kernel take 245 s instead of 49 s to compile. A call per span that passes arrays
-is a fixed cost (tens of ns) that every method pays alike; docs/design.md has the measurements.
+The rasterizer and the benchmark hand methods spans in batches (a row's runs, a block of spans): one call
+per batch picks the method, and that method's batch loop has its span kernel inlined. A call per span
+that passes arrays costs more than a short span's work (measured on 6-pixel spans: `phong` 8.9 ns/px
+called per span against 2.5 inlined), and one function with every method inlined took 245 s to compile;
+one small batch loop per method does neither.
 """
+import numpy as np
+
 from .._jit import kernel
+from .binary import fill_binary
+from .equal_angle import fill_equal_angle
 from .gouraud import fill_flat, fill_gouraud
 from .phong import fill_phong
 from .phong_scalar import fill_phong_scalar
-from .binary import fill_binary
-from .equal_angle import fill_equal_angle
 from .registry import BINARY, EQUAL_ANGLE, FLAT, GOURAUD, PHONG, PHONG_SCALAR, SLERP
 from .slerp import fill_slerp
 
 
 @kernel(inline="always")
-def fill_span(method_id, ip, n, a0, da, nvec, out, row, x0, tmp):
-    """Fill pixels x0..x0+n-1 of `out[:, row]` for one span. `ip`: the method's int parameters,
-    `tmp`: per-thread scratch of shape (C, 1, >= n + 2**10 + 2) a method may use freely."""
+def _load(A0, DA, s, a0, da):
+    """Span s's inputs into the per-thread vectors a0, da (a copy, not a view: no reference counting)."""
+    for c in range(A0.shape[1]):
+        a0[c] = A0[s, c]
+        da[c] = DA[s, c]
+
+
+# One batch loop per method (the same four lines each): see the module docstring for why.
+
+@kernel
+def _phong_spans(count, ns, xs, rows, A0, DA, nvec, out, a0, da):
+    for s in range(count):
+        _load(A0, DA, s, a0, da)
+        fill_phong(ns[s], a0, da, nvec, out, rows[s], xs[s])
+
+
+@kernel
+def _phong_scalar_spans(count, ns, xs, rows, A0, DA, nvec, out, a0, da):
+    for s in range(count):
+        _load(A0, DA, s, a0, da)
+        fill_phong_scalar(ns[s], a0, da, nvec, out, rows[s], xs[s])
+
+
+@kernel
+def _gouraud_spans(count, ns, xs, rows, A0, DA, out, a0, da):
+    for s in range(count):
+        _load(A0, DA, s, a0, da)
+        fill_gouraud(ns[s], a0, da, out, rows[s], xs[s])
+
+
+@kernel
+def _flat_spans(count, ns, xs, rows, A0, DA, out, a0, da):
+    for s in range(count):
+        _load(A0, DA, s, a0, da)
+        fill_flat(ns[s], a0, out, rows[s], xs[s])
+
+
+@kernel
+def _slerp_spans(count, ns, xs, rows, A0, DA, nvec, out, a0, da):
+    for s in range(count):
+        _load(A0, DA, s, a0, da)
+        fill_slerp(ns[s], a0, da, nvec, out, rows[s], xs[s])
+
+
+@kernel
+def _binary_spans(count, ns, xs, rows, A0, DA, nvec, out, tmp, a0, da, k, tail, divisor):
+    for s in range(count):
+        _load(A0, DA, s, a0, da)
+        fill_binary(ns[s], a0, da, nvec, out, rows[s], xs[s], tmp, k, tail, divisor)
+
+
+@kernel
+def _equal_angle_spans(count, ns, xs, rows, A0, DA, nvec, out, a0, da, k):
+    for s in range(count):
+        _load(A0, DA, s, a0, da)
+        fill_equal_angle(ns[s], a0, da, nvec, out, rows[s], xs[s], k)
+
+
+@kernel
+def fill_spans(method_id, ip, count, ns, xs, rows, A0, DA, nvec, out, tmp, a0, da):
+    """Fill spans 0..count-1: span s covers pixels xs[s]..xs[s]+ns[s]-1 of `out[:, rows[s]]`, with inputs
+    A0[s], DA[s]. `ip`: the method's int parameters; `tmp`: scratch of shape (C, 1, >= n + 2**10 + 2) a
+    method may use freely; a0, da: per-thread vectors of length >= A0.shape[1]."""
     if method_id == PHONG:
-        fill_phong(n, a0, da, nvec, out, row, x0)
+        _phong_spans(count, ns, xs, rows, A0, DA, nvec, out, a0, da)
     elif method_id == PHONG_SCALAR:
-        fill_phong_scalar(n, a0, da, nvec, out, row, x0)
+        _phong_scalar_spans(count, ns, xs, rows, A0, DA, nvec, out, a0, da)
     elif method_id == GOURAUD:
-        fill_gouraud(n, a0, da, out, row, x0)
+        _gouraud_spans(count, ns, xs, rows, A0, DA, out, a0, da)
     elif method_id == FLAT:
-        fill_flat(n, a0, out, row, x0)
+        _flat_spans(count, ns, xs, rows, A0, DA, out, a0, da)
     elif method_id == SLERP:
-        fill_slerp(n, a0, da, nvec, out, row, x0)
+        _slerp_spans(count, ns, xs, rows, A0, DA, nvec, out, a0, da)
     elif method_id == BINARY:
-        fill_binary(n, a0, da, nvec, out, row, x0, tmp, ip[0], ip[1], ip[2])
+        _binary_spans(count, ns, xs, rows, A0, DA, nvec, out, tmp, a0, da, ip[0], ip[1], ip[2])
     elif method_id == EQUAL_ANGLE:
-        fill_equal_angle(n, a0, da, nvec, out, row, x0, ip[0])
+        _equal_angle_spans(count, ns, xs, rows, A0, DA, nvec, out, a0, da, ip[0])
+
+
+def fill_span(method_id, ip, n, a0, da, nvec, out, row, x0, tmp):
+    """One span (a batch of one): for tests and operation counting, which run it uncompiled too."""
+    one = np.ones(1, np.int64)
+    fill_spans(method_id, ip, 1, one * n, one * x0, one * row, a0.reshape(1, -1), da.reshape(1, -1), nvec,
+               out, tmp, a0.copy(), da.copy())

@@ -71,7 +71,7 @@ def equal_angle_segment(out, c, row, x0, L0, m, ax, ay, az, bx, by, bz, rx, ry, 
         store3(out, c, row, xs + i, vx, vy, vz)
 
 
-@kernel(stage="normalize")
+@kernel(stage="normalize", inline="always")
 def fill_equal_angle(n, a0, da, nvec, out, row, x0, k):
     last = n - 1
     S = last if k == 0 else 1 << k

@@ -15,7 +15,7 @@ from .scalar import lerp_at
 LANES = 8
 
 
-@kernel(stage="interpolate")
+@kernel(stage="interpolate", inline="always")
 def fill_phong(n, a0, da, nvec, out, row, x0):
     for c in range(3 * nvec):
         a = a0[c]

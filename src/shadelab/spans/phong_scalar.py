@@ -7,7 +7,7 @@ from .._jit import kernel
 from .scalar import normalize3, step3, store3
 
 
-@kernel(stage="normalize")
+@kernel(stage="normalize", inline="always")
 def fill_phong_scalar(n, a0, da, nvec, out, row, x0):
     for j in range(nvec):
         c = 3 * j

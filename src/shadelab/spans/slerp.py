@@ -26,7 +26,7 @@ ANTI_ANGLE = np.float32(np.pi - ANTI_MARGIN)
 HALF_PI = np.float32(np.pi / 2)
 
 
-@kernel(stage="normalize")
+@kernel(stage="normalize", inline="always")
 def fill_slerp(n, a0, da, nvec, out, row, x0):
     for j in range(nvec):
         c = 3 * j
