@@ -86,6 +86,23 @@ def _bisect_small(out, c, row, xs, kk, mlast, ax, ay, az, bx, by, bz, d1sq, shar
         store3(out, c, row, xs + 3, sx, sy, sz)
 
 
+@kernel(stage="normalize", inline="always")
+def _fallback(out, c, row, xs, L0, S, mlast, ax, ay, az, bx, by, bz, zero_end, rx, ry, rz, dx, dy, dz):
+    """A segment whose d1^2 = 2 + 2 cos θ is too small to trust, or with a zero end (module docstring):
+    returns (True, _) after filling its interior by Phong when the ends are antiparallel or zero, else
+    (False, d1^2 recomputed as |A + B|^2)."""
+    sx, sy, sz = ax + bx, ay + by, az + bz
+    d1sq = sx * sx + sy * sy + sz * sz
+    if d1sq < DEGEN_D1SQ or zero_end:
+        top = S - 1 if mlast >= S else mlast
+        for m in range(1, top + 1):
+            px, py, pz = _raw_at(rx, ry, rz, dx, dy, dz, L0 + m)
+            ux, uy, uz = normalize3(px, py, pz)
+            store3(out, c, row, xs + m, ux, uy, uz)
+        return True, d1sq
+    return False, d1sq
+
+
 @kernel(stage="normalize")
 def bisect_segment(out, c, row, x0, L0, kk, mlast, ax, ay, az, bx, by, bz, d1sq, zero_end, fallback, tmp,
                    shared, rx, ry, rz, dx, dy, dz):
@@ -105,14 +122,9 @@ def bisect_segment(out, c, row, x0, L0, kk, mlast, ax, ay, az, bx, by, bz, d1sq,
     S = 1 << kk
     xs = x0 + L0
     if fallback:
-        sx, sy, sz = ax + bx, ay + by, az + bz
-        d1sq = sx * sx + sy * sy + sz * sz
-        if d1sq < DEGEN_D1SQ or zero_end:
-            top = S - 1 if mlast >= S else mlast
-            for m in range(1, top + 1):
-                px, py, pz = _raw_at(rx, ry, rz, dx, dy, dz, L0 + m)
-                ux, uy, uz = normalize3(px, py, pz)
-                store3(out, c, row, xs + m, ux, uy, uz)
+        done, d1sq = _fallback(out, c, row, xs, L0, S, mlast, ax, ay, az, bx, by, bz, zero_end,
+                               rx, ry, rz, dx, dy, dz)
+        if done:
             return
     # beyond-the-span point needed as the right parent of the straddling interval (registers)
     qx, qy, qz = bx, by, bz
@@ -183,6 +195,21 @@ def bisect_segment(out, c, row, x0, L0, kk, mlast, ax, ay, az, bx, by, bz, d1sq,
 
 
 @kernel(stage="normalize", inline="always")
+def _plan_segment(L0, last, S, k, tail, dx, dy, dz, Dx, Dy, Dz):
+    """Depth, size and DDA step of the segment starting at L0: S = 2^k pixels, or with the exact tail the
+    largest power of two that fits in what is left of the span."""
+    if L0 + S > last and tail != 0:
+        size = 1
+        kk = 0
+        while size + size <= last - L0:
+            size += size
+            kk += 1
+        ex, ey, ez = scale3(dx, dy, dz, np.float32(size))
+        return kk, size, ex, ey, ez
+    return k, S, Dx, Dy, Dz
+
+
+@kernel(stage="normalize", inline="always")
 def fill_binary(n, a0, da, nvec, out, row, x0, tmp, k, tail, divisor):
     """One span by combined linear + binary interpolation; see the module docstring."""
     S = 1 << k
@@ -200,17 +227,7 @@ def fill_binary(n, a0, da, nvec, out, row, x0, tmp, k, tail, divisor):
         last = n - 1
         L0 = 0
         while L0 < last:
-            kk = k
-            size = S
-            ex, ey, ez = Dx, Dy, Dz
-            if L0 + S > last and tail != 0:
-                # exact tail: the largest power of two that fits in what is left
-                size = 1
-                kk = 0
-                while size + size <= last - L0:
-                    size += size
-                    kk += 1
-                ex, ey, ez = scale3(dx, dy, dz, np.float32(size))
+            kk, size, ex, ey, ez = _plan_segment(L0, last, S, k, tail, dx, dy, dz, Dx, Dy, Dz)
             x, y, z = step3(x, y, z, ex, ey, ez)
             bx, by, bz = normalize3(x, y, z)
             mlast = last - L0
@@ -230,3 +247,4 @@ def fill_binary(n, a0, da, nvec, out, row, x0, tmp, k, tail, divisor):
                                    fallback, tmp, shared, rx, ry, rz, dx, dy, dz)
             ax, ay, az = bx, by, bz
             L0 += size
+
