@@ -138,3 +138,14 @@ def test_cli_paper_json():
         assert c["verdict"] in ("holds", "does not hold", "holds under stated op costs")
     by = {c["claim"][:20]: c for c in claims}
     assert any("3(2^k − 2)" in c["claim"] and c["verdict"] == "holds" for c in claims), by
+
+
+def test_colour_methods_count_their_span_work_only():
+    # gouraud per pixel: q and 3 colour lerps (4 mul + 4 add), 1 division, 3 multiplications by 1/q;
+    # flat writes a constant: no arithmetic. Neither has a per-pixel normalise or shade stage.
+    from shadelab.ops import count_ops
+
+    for vectors in ("N", "NLV"):
+        g = count_ops("gouraud", 10, vectors)
+        assert (g["total"]["add"], g["total"]["mul"], g["total"]["div"], g["total"]["sqrt"]) == (40, 70, 10, 0)
+        assert sum(count_ops("flat", 10, vectors)["total"].values()) == 0

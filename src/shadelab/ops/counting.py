@@ -230,23 +230,29 @@ def run_pipeline(spec, n, vectors="N", a0=None, da=None, stages=("interpolate", 
     With counted=True, the inputs are Counted object arrays (the counting mode); with counted=False the
     same calls run on float32 arrays (compiled when JIT is on). Returns (g, acc) as float32 arrays."""
     from ..spans.dispatch import fill_span
-    from ..spans.registry import KIND_RAW, parse_method
+    from ..spans.registry import KIND_COLOR, KIND_RAW, parse_method
     from ..shading.lighting import normalize_range, shade_range
     from ..raster.kernel import MAX_K, OVERSHOOT
 
     ms = parse_method(spec)
     u = shading_setup(vectors)
     nvec = u["nvec"]
+    colour = ms.info.kind == KIND_COLOR  # gouraud, flat: the span's output is the final colour
     if a0 is None:
-        a0, da = default_inputs(n, nvec)
-    C = 3 * nvec
+        if colour:
+            # Gouraud gets colour x q and q; flat the face colour (its increments are unused)
+            a0 = np.array([0.4, 0.5, 0.6, 1.0], np.float32)
+            da = np.array([0.001, -0.002, 0.001, 0.0], np.float32)
+        else:
+            a0, da = default_inputs(n, nvec)
+    C = 3 if colour else 3 * nvec
     conv = counted_array if counted else (lambda a, shape=None: np.zeros(shape, np.float32) if a is None
                                           else np.ascontiguousarray(a, np.float32))
     pad = max(4, C)
     a0p = np.zeros(pad, np.float32)
     dap = np.zeros(pad, np.float32)
-    a0p[:C] = a0
-    dap[:C] = da
+    a0p[:len(a0)] = a0
+    dap[:len(da)] = da
     A0, DA = conv(a0p), conv(dap)
     g = conv(None, (C, 1, n + OVERSHOOT))  # methods may write OVERSHOOT pixels past the span
     tmp = conv(None, (C, 1, n + (1 << MAX_K) + 2))
@@ -258,10 +264,11 @@ def run_pipeline(spec, n, vectors="N", a0=None, da=None, stages=("interpolate", 
             raise RuntimeError(f"{ms} wrote no value at {len(missing)} of {n} pixels (first {missing[0]}): "
                                "is it routed in spans.dispatch.fill_span?")
     acc = None
-    if "normalize" in stages or "shade" in stages:
+    # colour methods' spans are written to the frame as they are: no normalise or shade stage per pixel
+    if not colour and ("normalize" in stages or "shade" in stages):
         if ms.info.kind == KIND_RAW:
             normalize_range(g, nvec, 0, 0, n)
-    if "shade" in stages:
+    if not colour and "shade" in stages:
         acc = conv(None, (3, n))
         work = conv(None, (4, n))
         shade_range(g, nvec, 0, 0, n, u["lsrc"], conv(u["lconst"]), conv(u["lcol"]), u["vsrc"],
