@@ -216,3 +216,39 @@ def test_cli_methods_and_scene_default():
     r = run_cli("scene", "--default")
     d = json.loads(r.stdout)
     assert Scene.from_dict(d) == shadelab.scene.default_scene()
+
+
+def test_many_partly_hidden_spans_in_one_row(tmp_path):
+    # twelve wide triangles whose planes are tangent to z = 0.05 x^2, so along every row each one is the
+    # nearest on its own stretch: a row holds twelve partly hidden spans, more than the span pass's scratch
+    # holds at once. Each pixel must get the colour of the triangle nearest there, found by rendering
+    # each triangle alone.
+    tris = []
+    for xi in np.linspace(-5.0, 5.0, 12):
+        z = lambda x: 0.05 * xi * xi + 0.1 * xi * (x - xi)  # noqa: E731
+        tris.append([(-6.0, -3.0, z(-6.0)), (6.0, -3.0, z(6.0)), (0.0, 6.0, z(0.0))])
+    base = dict(viewer="infinite", image={"width": 64, "height": 24},
+                lights=[{"type": "directional", "direction": [0.3, -0.4, -1.0]}],
+                material={"color": [0.9, 0.6, 0.3], "ka": 0.1, "kd": 0.7, "ks": 0.4, "shininess": 8},
+                camera={"eye": [0, 0, 12], "target": [0, 0, 0], "fov_y_deg": 40})
+
+    def write(name, ids):  # the triangles `ids`, each with a normal of its own
+        verts = [v for i in ids for v in tris[i]]
+        normals = [(0.3 * i - 1.6, 0.2, 1.0) for i in ids for _ in range(3)]
+        return write_obj(tmp_path / name, verts, [(3 * k, 3 * k + 1, 3 * k + 2) for k in range(len(ids))], normals)
+
+    for method in ("phong", "binary:k=2", "gouraud"):
+        full = shadelab.render(scene({"path": write("all.obj", range(len(tris)))}, **base), method)
+        best = np.full(full.depth.shape, 2.0, np.float32)
+        want = np.zeros_like(full.color)
+        runs = np.zeros(full.depth.shape, int)
+        for i in range(len(tris)):
+            one = shadelab.render(scene({"path": write(f"t{i}.obj", [i])}, **base), method)
+            nearer = one.mask & (one.depth < best)
+            best[nearer] = one.depth[nearer]
+            want[nearer] = one.color[nearer]
+            runs += one.mask
+        covered = best < 2.0
+        assert runs.max() >= 10  # many overlapping spans per pixel row
+        assert np.array_equal(covered, full.mask)
+        assert np.allclose(full.color[covered], want[covered], atol=1e-6), method

@@ -132,8 +132,10 @@ def render_bands(X, Y, Z, attr, tris, tri_face, face_color, offsets, items, widt
         part = np.empty((nout, 1, cap + OVERSHOOT), np.float32)
         tmp = np.empty((nout, 1, width + (1 << MAX_K) + 2), np.float32)  # the method's own scratch
         na = max(nin, 4)
-        a0 = np.zeros(na, np.float32)
+        a0 = np.zeros(na, np.float32)  # the current run's span inputs
         da = np.zeros(na, np.float32)
+        la0 = np.zeros(na, np.float32)  # fill_spans' own copy of each span's inputs
+        lda = np.zeros(na, np.float32)
         fa0 = np.zeros((width, na), np.float32)  # whole spans of the row: inputs, lengths, first pixels
         fda = np.zeros((width, na), np.float32)
         fn = np.empty(width, np.int64)
@@ -188,10 +190,10 @@ def render_bands(X, Y, Z, attr, tris, tri_face, face_color, offsets, items, widt
                     nf += 1
                 else:
                     if pcur + n + OVERSHOOT > cap:  # part is full: flush both batches, in x order
-                        fill_spans(method_id, ip, nf, fn, fx, frow, fa0, fda, nvec, g, tmp, a0, da)
+                        fill_spans(method_id, ip, nf, fn, fx, frow, fa0, fda, nvec, g, tmp, la0, lda)
                         nf = 0
-                        _flush_partial(method_id, ip, npart, pn, pxo, prow, pa0, pda, nvec, part, tmp, a0,
-                                       da, g, r, run0, run1, runlo, nout)
+                        _flush_partial(method_id, ip, npart, pn, pxo, prow, pa0, pda, nvec, part, tmp, la0,
+                                       lda, g, r, run0, run1, runlo, nout)
                         npart = 0
                         pcur = 0
                     pn[npart] = n
@@ -204,8 +206,8 @@ def render_bands(X, Y, Z, attr, tris, tri_face, face_color, offsets, items, widt
                     npart += 1
                     pcur += n + OVERSHOOT
                 px = q + 1
-            fill_spans(method_id, ip, nf, fn, fx, frow, fa0, fda, nvec, g, tmp, a0, da)
-            _flush_partial(method_id, ip, npart, pn, pxo, prow, pa0, pda, nvec, part, tmp, a0, da, g, r,
+            fill_spans(method_id, ip, nf, fn, fx, frow, fa0, fda, nvec, g, tmp, la0, lda)
+            _flush_partial(method_id, ip, npart, pn, pxo, prow, pa0, pda, nvec, part, tmp, la0, lda, g, r,
                            run0, run1, runlo, nout)
 
         acc = np.empty((3, width), np.float32)
