@@ -91,7 +91,7 @@ def run_benchmarks(suites=("normalization",), quick: bool = False, rounds: int |
             groups.append({"name": g.name, **g.meta})
         report["suites"]["normalization"] = {
             "unit": "ns/px", "methods": norm_methods, "groups": groups, "cases": res,
-            "note": "single thread; one span batch per group, run through spans.dispatch.fill_span, "
+            "note": "single thread; one span batch per group, run through spans.dispatch.fill_spans, "
                     "normalize_range (KIND_RAW) and, with shade, shade_range, in blocks of ~2048 px"}
     if "frame" in suites:
         res = []

@@ -1,8 +1,8 @@
 """Span methods by name: their parameters, what they output, and the spec strings `NAME[:key=value,...]`.
 
-A method is described here once; `dispatch.fill_span` routes a span to its kernel by `method_id`. Adding a
-method means a kernel module, one `MethodInfo` below and one branch in `dispatch.py`, never a change to the
-rasterizer.
+A method is described here once; `dispatch.fill_spans` routes a batch of spans to its kernel by
+`method_id`. Adding a method means a kernel module, one `MethodInfo` below and its batch loop and branch in
+`dispatch.py`, never a change to the rasterizer.
 """
 from __future__ import annotations
 
