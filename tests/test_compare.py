@@ -12,7 +12,7 @@ import pytest
 from PIL import Image
 from typer.testing import CliRunner
 
-from shadelab.report import Comparison, compare_methods, safe_name, split_methods
+from shadelab.report import compare_methods, safe_name, split_methods
 from shadelab.report.comparison import ACCURACY_KEYS
 from shadelab.report.grid import FRAME_RGB
 from shadelab.scene import default_scene, default_scene_dict

@@ -1,6 +1,5 @@
 """Coverage rules of SCENE.md: pixel centres, top-left rule in image terms, watertight shared edges."""
 import numpy as np
-import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 

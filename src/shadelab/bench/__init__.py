@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Callable
 
 from .machine import machine_info, peak_rss_bytes, threading_layer
-from .runner import Case, Group, group_ticks, measure_group, paired_ratios
+from .runner import Case, Group, measure_group, paired_ratios
 from .suites import SUITES
 
 SCHEMA = "shadelab-bench/1"
@@ -34,7 +34,6 @@ def run_benchmarks(suites=("normalization",), quick: bool = False, rounds: int |
     `memory`: run the armadillo memory probe (default: in full runs with the frame suite)."""
     import numba
 
-    from ..spans.registry import parse_method  # noqa: F401  (registers methods)
     from . import suites as S
 
     suites = list(dict.fromkeys("normalization frame threads peer".split() if "all" in suites else suites))

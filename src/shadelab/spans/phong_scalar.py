@@ -4,15 +4,14 @@ Per vector and pixel: N += dN (3 additions), then sqrt and 3 divisions (plus the
 multiplications and 2 additions). Kept beside the fast `phong` so comparisons with the paper are like for like.
 """
 from .._jit import kernel
-from .scalar import normalize3, step3, store3
+from .scalar import normalize3, span_vector, step3, store3
 
 
 @kernel(stage="normalize", inline="always")
 def fill_phong_scalar(n, a0, da, nvec, out, row, x0):
     for j in range(nvec):
         c = 3 * j
-        x, y, z = a0[c], a0[c + 1], a0[c + 2]
-        dx, dy, dz = da[c], da[c + 1], da[c + 2]
+        x, y, z, dx, dy, dz = span_vector(a0, da, c)
         for i in range(n):
             if i > 0:
                 x, y, z = step3(x, y, z, dx, dy, dz)

@@ -18,7 +18,7 @@ Fallbacks (docs/methods.md):
 import numpy as np
 
 from .._jit import kernel
-from .scalar import ONE, ZERO, lerp_at, normalize3, store3
+from .scalar import ONE, ZERO, lerp_at, normalize3, span_vector, store3
 
 TINY_ANGLE = np.float32(1e-9)
 ANTI_MARGIN = 1e-3
@@ -30,8 +30,7 @@ HALF_PI = np.float32(np.pi / 2)
 def fill_slerp(n, a0, da, nvec, out, row, x0):
     for j in range(nvec):
         c = 3 * j
-        rx, ry, rz = a0[c], a0[c + 1], a0[c + 2]
-        dx, dy, dz = da[c], da[c + 1], da[c + 2]
+        rx, ry, rz, dx, dy, dz = span_vector(a0, da, c)
         ax, ay, az = normalize3(rx, ry, rz)
         if n == 1:
             store3(out, c, row, x0, ax, ay, az)
