@@ -10,6 +10,7 @@ import numpy as np
 from .errors import ShadelabError
 from .frame import Frame
 from .geometry.setup import setup_geometry
+from .mesh.order import draw_mesh
 from .raster.bins import bin_triangles
 from .raster.kernel import render_bands
 from .spans.registry import parse_method
@@ -61,7 +62,7 @@ def render(scene=None, method="phong", threads: int | None = None, mesh=None) ->
     W, H = scene.image.width, scene.image.height
 
     t0 = time.perf_counter()
-    geo = setup_geometry(scene, mesh, info.attrs)
+    geo = setup_geometry(scene, draw_mesh(mesh), info.attrs)
     offsets, items = bin_triangles(geo.X, geo.Y, geo.tris, W, H, BAND_H)
     color = np.empty((H, W, 3), np.float32)
     normal = np.empty((H, W, 3), np.float32)

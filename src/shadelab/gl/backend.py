@@ -54,6 +54,7 @@ import numpy as np
 
 from ..errors import MethodSpecError, ShadelabError
 from ..frame import Frame, to_rgb8
+from ..mesh.order import draw_mesh
 
 #: The methods this backend draws.
 GL_METHODS = ("phong", "gouraud")
@@ -400,9 +401,10 @@ class GLRenderer:
 
             mesh = load_mesh(scene.mesh, scene.normals)
         self.mesh = mesh
-        pos = np.asarray(mesh.positions, dtype=np.float64)
-        nrm = np.asarray(mesh.normals, dtype=np.float64)
-        faces = np.ascontiguousarray(np.asarray(mesh.faces), dtype=np.int32)
+        drawn = draw_mesh(mesh)  # the software renderer's draw order, so depth ties resolve alike
+        pos = drawn.positions
+        nrm = drawn.normals
+        faces = np.ascontiguousarray(drawn.faces, dtype=np.int32)
         self.triangles = int(faces.shape[0])
         self._objects: list[Any] = []
         self._programs: dict[str, Any] = {}

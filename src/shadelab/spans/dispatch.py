@@ -26,13 +26,14 @@ def _load(A0, DA, s, a0, da):
         da[c] = DA[s, c]
 
 
-# One batch loop per method (the same four lines each): see the module docstring for why.
+# One batch loop per method: see the module docstring for why.
 
 @kernel
 def _phong_spans(count, ns, xs, rows, A0, DA, nvec, out, a0, da):
-    for s in range(count):
-        _load(A0, DA, s, a0, da)
-        fill_phong(ns[s], a0, da, nvec, out, rows[s], xs[s])
+    # vector by vector over the whole batch, so the span loop handles one vector (see spans.phong)
+    for j in range(nvec):
+        for s in range(count):
+            fill_phong(ns[s], A0, DA, s, 3 * j, out, rows[s], xs[s])
 
 
 @kernel
