@@ -90,17 +90,21 @@ def _outcode(clip, v, guard):
 
 @kernel(parallel=True)
 def _classify(clip, faces, guard):
-    """Per face: output triangle count and new-vertex count (0 new: passes through unclipped)."""
+    """Per face: output triangle count and new-vertex count (0 new: passes through unclipped); and how
+    many faces are not passed through as they are."""
     nv = clip.shape[0]
     nf = faces.shape[0]
     codes = np.empty(nv, np.int64)
     for v in numba.prange(nv):
         codes[v] = _outcode(clip, v, guard)
-    ntri = np.zeros(nf, np.int64)
-    nnew = np.zeros(nf, np.int64)
+    ntri = np.empty(nf, np.int64)  # every element written below (no zero-fill pass)
+    nnew = np.empty(nf, np.int64)
+    changed = 0
     for fi in numba.prange(nf):
         f = faces[fi]
         a, b, c = codes[f[0]], codes[f[1]], codes[f[2]]
+        ntri[fi] = 0
+        nnew[fi] = 0
         if (a | b | c) == 0:
             ntri[fi] = 1
         elif (a & b & c) == 0:
@@ -109,7 +113,9 @@ def _classify(clip, faces, guard):
             if n >= 3:
                 ntri[fi] = n - 2
                 nnew[fi] = n
-    return ntri, nnew
+        if ntri[fi] != 1 or nnew[fi] != 0:
+            changed += 1
+    return ntri, nnew, changed
 
 
 @kernel
@@ -159,8 +165,8 @@ def clip_triangles(clip, faces, guard):
 
     Vertices 0..V-1 are the originals; vertex V+k is sum_m new_w[k,m] * original vertex faces[new_face[k], m].
     """
-    ntri, nnew = _classify(clip, faces, guard)
-    if not nnew.any() and ntri.all():  # nothing clipped or culled: the faces themselves
+    ntri, nnew, changed = _classify(clip, faces, guard)
+    if changed == 0:  # nothing clipped or culled: the faces themselves
         return faces, np.arange(faces.shape[0], dtype=np.int64), np.zeros(0, np.int64), np.zeros((0, 3))
     return _emit(clip, faces, guard, ntri, nnew)
 

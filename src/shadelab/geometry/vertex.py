@@ -42,15 +42,21 @@ def screen_vertices(P, N, clip, vert_color, light_pos, eye, local_viewer, perspe
     nl = light_pos.shape[0]
     nvec = 1 + nl + (1 if local_viewer else 0)
     na = 3 * nvec + 4
-    X = np.zeros(V, np.int64)
-    Y = np.zeros(V, np.int64)
-    Z = np.zeros(V)
-    attr = np.zeros((V, na), np.float32)
+    # np.empty, every element written below: zero-filling 9 MB first cost ~1 ms on the armadillo
+    X = np.empty(V, np.int64)
+    Y = np.empty(V, np.int64)
+    Z = np.empty(V)
+    attr = np.empty((V, na), np.float32)
     hw = width / 2.0
     hh = height / 2.0
     for v in numba.prange(V):
         w = clip[v, 3]
         if w <= 0.0:
+            X[v] = 0
+            Y[v] = 0
+            Z[v] = 0.0
+            for k in range(na):
+                attr[v, k] = 0.0
             continue
         iw = 1.0 / w
         X[v] = np.int64(np.rint((clip[v, 0] * iw + 1.0) * hw * subpixel))

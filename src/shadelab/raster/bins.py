@@ -6,47 +6,72 @@ from .._jit import kernel
 from .edges import SUB, pixel_range
 
 
+CHUNK = 4096  # triangles per chunk of the parallel count and scatter
+
+
+@kernel(inline="always")
+def _band_of(j, band_h, inv_h):
+    """j // band_h by a multiply (an integer division here measured 0.7 ms of 2.1 for 346K triangles)."""
+    q = np.int64(j * inv_h)
+    if q * band_h > j:
+        q -= 1
+    elif (q + 1) * band_h <= j:
+        q += 1
+    return q
+
+
+@kernel(inline="always")
+def _band_range(X, Y, tris, t, width, height, band_h, inv_h):
+    """First and last band of triangle t (first > last: left out: zero area or outside the image)."""
+    i0, i1, i2 = tris[t, 0], tris[t, 1], tris[t, 2]
+    area2 = (X[i1] - X[i0]) * (Y[i2] - Y[i0]) - (Y[i1] - Y[i0]) * (X[i2] - X[i0])
+    if area2 == 0:
+        return 1, 0
+    xmin = min(X[i0], min(X[i1], X[i2]))
+    xmax = max(X[i0], max(X[i1], X[i2]))
+    if xmax < 0 or xmin > SUB * width:
+        return 1, 0
+    j0, j1 = pixel_range(Y, i0, i1, i2, height)
+    if j0 > j1:
+        return 1, 0
+    return _band_of(j0, band_h, inv_h), _band_of(j1, band_h, inv_h)
+
+
 @kernel(parallel=True)
-def _band_ranges(X, Y, tris, width, height, band_h, first, last):
-    """First and last band of each triangle (first > last: left out), in parallel."""
-    for t in numba.prange(tris.shape[0]):
-        i0, i1, i2 = tris[t, 0], tris[t, 1], tris[t, 2]
-        first[t] = 1
-        last[t] = 0
-        area2 = (X[i1] - X[i0]) * (Y[i2] - Y[i0]) - (Y[i1] - Y[i0]) * (X[i2] - X[i0])
-        if area2 == 0:
-            continue
-        xmin = min(X[i0], min(X[i1], X[i2]))
-        xmax = max(X[i0], max(X[i1], X[i2]))
-        if xmax < 0 or xmin > SUB * width:
-            continue
-        j0, j1 = pixel_range(Y, i0, i1, i2, height)
-        if j0 > j1:
-            continue
-        first[t] = j0 // band_h
-        last[t] = j1 // band_h
-
-
-@kernel
 def bin_triangles(X, Y, tris, width, height, band_h):
     """Returns (offsets (nb+1,), items): the triangles overlapping each band, in order.
 
-    Triangles with zero area, or entirely outside the image, are left out."""
+    Triangles with zero area, or entirely outside the image, are left out. A parallel counting sort:
+    chunks of triangles count per band, a prefix sum over (band, chunk) gives each chunk its slots, and
+    each chunk scatters its triangles there, so every band keeps submission order."""
     T = tris.shape[0]
     nb = (height + band_h - 1) // band_h
+    nchunk = (T + CHUNK - 1) // CHUNK
+    inv_h = 1.0 / band_h
     first = np.empty(T, np.int64)
     last = np.empty(T, np.int64)
-    _band_ranges(X, Y, tris, width, height, band_h, first, last)
-    counts = np.zeros(nb + 1, np.int64)
-    for t in range(T):
-        for b in range(first[t], last[t] + 1):
-            counts[b + 1] += 1
+    counts = np.zeros((nchunk, nb), np.int64)
+    for ch in numba.prange(nchunk):
+        for t in range(ch * CHUNK, min(T, (ch + 1) * CHUNK)):
+            b0, b1 = _band_range(X, Y, tris, t, width, height, band_h, inv_h)
+            first[t] = b0
+            last[t] = b1
+            for b in range(b0, b1 + 1):
+                counts[ch, b] += 1
+    offsets = np.zeros(nb + 1, np.int64)
+    start = np.empty((nchunk, nb), np.int64)
+    pos = 0
     for b in range(nb):
-        counts[b + 1] += counts[b]
-    items = np.empty(counts[nb], np.int64)
-    fill = counts[:nb].copy()
-    for t in range(T):
-        for b in range(first[t], last[t] + 1):
-            items[fill[b]] = t
-            fill[b] += 1
-    return counts, items
+        offsets[b] = pos
+        for ch in range(nchunk):
+            start[ch, b] = pos
+            pos += counts[ch, b]
+    offsets[nb] = pos
+    items = np.empty(pos, np.int64)
+    for ch in numba.prange(nchunk):
+        fill = start[ch].copy()
+        for t in range(ch * CHUNK, min(T, (ch + 1) * CHUNK)):
+            for b in range(first[t], last[t] + 1):
+                items[fill[b]] = t
+                fill[b] += 1
+    return offsets, items
