@@ -481,3 +481,42 @@ def test_render_sphere_binary_exact_close_to_phong_gouraud_worse():
     assert g["level_max"] >= 10 * max(b["level_max"], 1)
     assert g["frac_over_1"] >= 0.1
     assert g["level_mean"] >= 50 * b["level_mean"]
+
+
+# ----------------------------------------------------------------------------- phong's batch layout
+
+@pytest.mark.parametrize("nvec", [1, 3])
+def test_phong_batch_writes_every_span_exactly(nvec):
+    """`phong` through the batch call the renderer makes: spans of 1..80 pixels (both the 8-pixel chunk
+    path, up to spans.phong.LONG, and the plain loop beyond) laid end to end in one row, in x order, so
+    each span's overshoot lands on the next span's pixels: every pixel must still be its own span's
+    a0 + i*da (to float32 rounding: the compiled code fuses the multiply-add), and nothing may be written
+    more than OVERSHOOT past the last span."""
+    from shadelab.raster.kernel import OVERSHOOT
+    from shadelab.spans.dispatch import fill_spans
+    from shadelab.spans.phong import LONG
+    from shadelab.spans.registry import PHONG
+
+    rng = np.random.default_rng(3)
+    ns = np.concatenate([np.arange(1, 81), rng.integers(1, 2 * LONG, 40)]).astype(np.int64)
+    rng.shuffle(ns)
+    xs = np.concatenate([[0], np.cumsum(ns)[:-1]]).astype(np.int64)
+    rows = np.zeros_like(ns)
+    C = 3 * nvec
+    A0 = rng.normal(size=(len(ns), C)).astype(np.float32)
+    DA = (rng.normal(size=(len(ns), C)) * 0.05).astype(np.float32)
+    total = int(ns.sum())
+    out = np.full((C, 1, total + OVERSHOOT + 4), np.nan, np.float32)
+    tmp = np.zeros((C, 1, 2), np.float32)
+    fill_spans(PHONG, np.zeros(3, np.int64), len(ns), ns, xs, rows, A0, DA, nvec, out, tmp,
+               np.zeros(C, np.float32), np.zeros(C, np.float32))
+    want = np.empty((C, total))
+    scale = np.empty((C, total))
+    for s, (n, x) in enumerate(zip(ns, xs)):
+        i = np.arange(n, dtype=np.float64)
+        a, d = A0[s].astype(np.float64)[:, None], DA[s].astype(np.float64)[:, None]
+        want[:, x:x + n] = a + i[None, :] * d
+        scale[:, x:x + n] = np.abs(a) + i[None, :] * np.abs(d)
+    # a neighbour's value would be off by far more than two float32 roundings
+    assert (np.abs(out[:, 0, :total] - want) <= 1.2e-7 * scale + 1e-30).all()
+    assert np.isnan(out[:, 0, total + OVERSHOOT:]).all()

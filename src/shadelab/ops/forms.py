@@ -32,9 +32,10 @@ def _phong_scalar(X, p):
 
 
 def _phong(X, p):
-    # a + i*d per component for whole 8-pixel chunks (8*ceil(X/8) pixels: the vector stores write up to
-    # 7 past the span); normalize_range over the X span pixels: dot, d > 0, 1/sqrt (1 div), 3 mul
-    W = 8 * -(-X // 8)
+    # a + i*d per component: up to 32 pixels in whole 8-pixel chunks (8*ceil(X/8) pixels: the vector stores
+    # write up to 7 past the span), longer spans exactly X; normalize_range over the X span pixels: dot,
+    # d > 0, 1/sqrt (1 div), 3 mul
+    W = 8 * -(-X // 8) if X <= 32 else X
     return _d(add=3 * W, mul=3 * W), _d(add=2 * X, mul=6 * X, div=X, sqrt=X, cmp=X)
 
 

@@ -12,7 +12,8 @@ from .._jit import kernel
 from .binary import fill_binary
 from .equal_angle import fill_equal_angle
 from .gouraud import fill_flat, fill_gouraud
-from .phong import fill_phong
+from .phong import LONG as PHONG_LONG
+from .phong import fill_phong, fill_phong_long
 from .phong_scalar import fill_phong_scalar
 from .registry import BINARY, EQUAL_ANGLE, FLAT, GOURAUD, PHONG, PHONG_SCALAR, SLERP
 from .slerp import fill_slerp
@@ -33,7 +34,10 @@ def _phong_spans(count, ns, xs, rows, A0, DA, nvec, out, a0, da):
     # vector by vector over the whole batch, so the span loop handles one vector (see spans.phong)
     for j in range(nvec):
         for s in range(count):
-            fill_phong(ns[s], A0, DA, s, 3 * j, out, rows[s], xs[s])
+            if ns[s] <= PHONG_LONG:
+                fill_phong(ns[s], A0, DA, s, 3 * j, out, rows[s], xs[s])
+            else:
+                fill_phong_long(ns[s], A0, DA, s, 3 * j, out, rows[s], xs[s])
 
 
 @kernel

@@ -1,11 +1,13 @@
 """`phong`: exact Phong along the span, its fastest layout.
 
 The span's vectors are written unnormalised as a0 + i*da (independent per pixel, so no error accumulates
-along long spans), in whole chunks of 8 pixels: with numba's SLP vectoriser on (see `shadelab._jit`) a
-chunk is one vector multiply-add and one store per component, where a loop over a span of ~6 pixels would
-run entirely in its scalar remainder. The up to 7 pixels written past the span are allowed by the span
-contract (the next span in x order overwrites them). The shade stage then normalises a whole row of the
-band in one vectorised rsqrt loop and lights it: the blocked two-pass layout of the span prototype.
+along long spans). Spans of up to LONG pixels (nearly all of a 100-pixel triangle's) are written in whole
+chunks of 8 pixels: with numba's SLP vectoriser on (see `shadelab._jit`) a chunk is one vector multiply-add
+and one store per component, where a loop over a span of ~6 pixels would run entirely in its scalar
+remainder. The up to 7 pixels written past the span are allowed by the span contract (the next span in x
+order overwrites them). Longer spans take a plain loop that LLVM's loop vectoriser unrolls. The shade
+stage then normalises a whole row of the band in one vectorised rsqrt loop and lights it: the blocked
+two-pass layout of the span prototype.
 """
 import numba
 
@@ -13,16 +15,34 @@ from .._jit import kernel
 from .scalar import lerp_at
 
 LANES = 8
+LONG = 32  # spans longer than this take the plain loop of `fill_phong_long`
+
+
+@kernel(stage="interpolate")
+def fill_phong_long(n, A0, DA, s, c0, out, row, x0):
+    """A plain loop over exactly n pixels, which LLVM's loop vectoriser unrolls: on 64..512-pixel spans
+    0.86 -> 0.44 ns/px against the chunk loop (its chunks kept spilling registers). Called, not inlined:
+    inlined it made the short path 20 % slower."""
+    for c3 in range(3):
+        c = c0 + c3
+        a = A0[s, c]
+        d = DA[s, c]
+        o = out[c, row, x0:x0 + n]
+        for i in range(n):
+            o[i] = lerp_at(a, d, i)
 
 
 @kernel(stage="interpolate", inline="always")
 def fill_phong(n, A0, DA, s, c0, out, row, x0):
-    """Write span s's vector whose components are c0..c0+2, from A0[s], DA[s] (one vector: its 3 component
-    loops have a constant trip count, which measured 1.5x faster on 6-pixel spans than a loop over all
-    3*nvec components; reading A0[s, c] directly, not through a row view, measured 10 % faster again).
+    """Write span s's vector whose components are c0..c0+2, from A0[s], DA[s], for spans of up to LONG
+    pixels (longer ones: `fill_phong_long`; the batch loop picks, because numba does not inline a function
+    that calls another, and a call per short span cost 5x).
 
-    The first chunk is written unconditionally (a span has at least one pixel): the loop branch of spans of
-    1..8 pixels, most of a 100-pixel triangle's, is then always predicted (1.7 -> 1.2 ns/px measured)."""
+    One vector at a time: its 3 component loops have a constant trip count, which measured 1.5x faster on
+    6-pixel spans than a loop over all 3*nvec components; reading A0[s, c] directly, not through a row view,
+    10 % faster again. Whole 8-pixel chunks; the first is written unconditionally (a span has at least one
+    pixel), so the loop branch of spans of 1..8 pixels, most of a 100-pixel triangle's, is always predicted
+    (1.7 -> 1.2 ns/px measured)."""
     for c3 in range(3):
         c = c0 + c3
         a = A0[s, c]
