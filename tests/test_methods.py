@@ -65,12 +65,12 @@ def run(name, n, a0, da, **params):
     out = np.full((3, 1, n + 3), np.float32(7.0))  # 7: sentinel past the span must stay untouched
     tmp = np.zeros((3, 1, n + 2**10 + 2), np.float32)
     if name == "binary":
-        fill_binary(n, a0, da, 1, out, 0, 0, tmp, params.get("k", 2), TAILS[params.get("tail", "extend")],
+        fill_binary(n, a0, da, 0, out, 0, 0, tmp, params.get("k", 2), TAILS[params.get("tail", "extend")],
                     DIVS[params.get("divisor", "per-point")])
     elif name == "slerp":
-        fill_slerp(n, a0, da, 1, out, 0, 0)
+        fill_slerp(n, a0, da, 0, out, 0, 0)
     elif name == "equal-angle":
-        fill_equal_angle(n, a0, da, 1, out, 0, 0, params.get("k", 0))
+        fill_equal_angle(n, a0, da, 0, out, 0, 0, params.get("k", 0))
     assert np.all(out[:, 0, n:] == 7.0), "wrote past the span"
     return out[:, 0, :n].T.copy()
 
@@ -366,10 +366,11 @@ def test_several_vectors():
                             ("equal-angle", fill_equal_angle, (2,))):
         out = np.zeros((9, 1, n), np.float32)
         tmp = np.zeros((9, 1, n + 1026), np.float32)
-        if name == "binary":
-            fn(n, a0, da, 3, out, 0, 0, tmp, *extra)
-        else:
-            fn(n, a0, da, 3, out, 0, 0, *extra)
+        for c in (0, 3, 6):  # one vector per call, as the batch loops of spans.dispatch call it
+            if name == "binary":
+                fn(n, a0, da, c, out, 0, 0, tmp, *extra)
+            else:
+                fn(n, a0, da, c, out, 0, 0, *extra)
         for j in range(3):
             kw = {"binary": {"k": 3}, "slerp": {}, "equal-angle": {"k": 2}}[name]
             one = run(name, n, a0[3 * j:3 * j + 3], da[3 * j:3 * j + 3], **kw)
@@ -401,13 +402,13 @@ _UNCOMPILED = textwrap.dedent("""
             out = np.zeros((3, 1, n), object if obj else np.float32)
             tmp = np.zeros((3, 1, n + 1026), object if obj else np.float32)
             if name == "b-ext":
-                fill_binary(n, A0, DA, 1, out, 0, 0, tmp, 2, 0, 0)
+                fill_binary(n, A0, DA, 0, out, 0, 0, tmp, 2, 0, 0)
             elif name == "b-exact-shared":
-                fill_binary(n, A0, DA, 1, out, 0, 0, tmp, 2, 1, 1)
+                fill_binary(n, A0, DA, 0, out, 0, 0, tmp, 2, 1, 1)
             elif name == "slerp":
-                fill_slerp(n, A0, DA, 1, out, 0, 0)
+                fill_slerp(n, A0, DA, 0, out, 0, 0)
             else:
-                fill_equal_angle(n, A0, DA, 1, out, 0, 0, 2)
+                fill_equal_angle(n, A0, DA, 0, out, 0, 0, 2)
             if obj:
                 assert all(type(v) is np.float32 for v in out.ravel()), set(type(v) for v in out.ravel())
             res[name + ("-obj" if obj else "")] = np.asarray(out, np.float64).ravel().tolist()

@@ -61,17 +61,17 @@ def render(scene=None, method="phong", threads: int | None = None, mesh=None) ->
     info = spec.info
     W, H = scene.image.width, scene.image.height
 
-    t0 = time.perf_counter()
-    geo = setup_geometry(scene, draw_mesh(mesh), info.attrs)
-    offsets, items = bin_triangles(geo.X, geo.Y, geo.tris, W, H, BAND_H)
-    color = np.empty((H, W, 3), np.float32)
-    normal = np.empty((H, W, 3), np.float32)
-    depth = np.empty((H, W), np.float32)
-    owner = np.empty((H, W), np.int32)
-    t_setup = time.perf_counter() - t0
+    with _threads(threads) as nthreads:  # the setup kernels are parallel too: one thread count for all
+        t0 = time.perf_counter()
+        geo = setup_geometry(scene, draw_mesh(mesh), info.attrs)
+        offsets, items = bin_triangles(geo.X, geo.Y, geo.tris, W, H, BAND_H)
+        color = np.empty((H, W, 3), np.float32)
+        normal = np.empty((H, W, 3), np.float32)
+        depth = np.empty((H, W), np.float32)
+        owner = np.empty((H, W), np.int32)
+        t_setup = time.perf_counter() - t0
 
-    u = geo.uniforms
-    with _threads(threads) as nthreads:
+        u = geo.uniforms
         t0 = time.perf_counter()
         render_bands(geo.X, geo.Y, geo.Z, geo.attr, geo.tris, geo.tri_face, geo.face_color, offsets, items,
                      W, H, BAND_H, info.method_id, spec.iparams, info.kind, info.attrs, u.nvec, u.lsrc,

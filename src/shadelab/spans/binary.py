@@ -210,41 +210,39 @@ def _plan_segment(L0, last, S, k, tail, dx, dy, dz, Dx, Dy, Dz):
 
 
 @kernel(stage="normalize", inline="always")
-def fill_binary(n, a0, da, nvec, out, row, x0, tmp, k, tail, divisor):
-    """One span by combined linear + binary interpolation; see the module docstring."""
+def fill_binary(n, a0, da, c, out, row, x0, tmp, k, tail, divisor):
+    """The vector whose components start at c of one span, by combined linear + binary interpolation; see
+    the module docstring."""
     S = 1 << k
     fS = np.float32(S)
     shared = divisor == 1
-    for j in range(nvec):
-        c = 3 * j
-        rx, ry, rz, dx, dy, dz = span_vector(a0, da, c)
-        ax, ay, az = normalize3(rx, ry, rz)
-        store3(out, c, row, x0, ax, ay, az)
-        if n == 1:
-            continue
-        Dx, Dy, Dz = scale3(dx, dy, dz, fS)
-        x, y, z = rx, ry, rz
-        last = n - 1
-        L0 = 0
-        while L0 < last:
-            kk, size, ex, ey, ez = _plan_segment(L0, last, S, k, tail, dx, dy, dz, Dx, Dy, Dz)
-            x, y, z = step3(x, y, z, ex, ey, ez)
-            bx, by, bz = normalize3(x, y, z)
-            mlast = last - L0
-            if mlast >= size:
-                mlast = size
-                store3(out, c, row, x0 + L0 + size, bx, by, bz)
-            if kk > 0:
-                cs = ax * bx + ay * by + az * bz
-                d0 = cs + cs
-                d1sq = TWO + d0
-                zero_end = (ax == ZERO and ay == ZERO and az == ZERO) or (bx == ZERO and by == ZERO and bz == ZERO)
-                fallback = d1sq < STABLE_D1SQ or zero_end
-                if kk <= 2 and not fallback:
-                    _bisect_small(out, c, row, x0 + L0, kk, mlast, ax, ay, az, bx, by, bz, d1sq, shared)
-                else:
-                    bisect_segment(out, c, row, x0, L0, kk, mlast, ax, ay, az, bx, by, bz, d1sq, zero_end,
-                                   fallback, tmp, shared, rx, ry, rz, dx, dy, dz)
-            ax, ay, az = bx, by, bz
-            L0 += size
-
+    rx, ry, rz, dx, dy, dz = span_vector(a0, da, c)
+    ax, ay, az = normalize3(rx, ry, rz)
+    store3(out, c, row, x0, ax, ay, az)
+    if n == 1:
+        return
+    Dx, Dy, Dz = scale3(dx, dy, dz, fS)
+    x, y, z = rx, ry, rz
+    last = n - 1
+    L0 = 0
+    while L0 < last:
+        kk, size, ex, ey, ez = _plan_segment(L0, last, S, k, tail, dx, dy, dz, Dx, Dy, Dz)
+        x, y, z = step3(x, y, z, ex, ey, ez)
+        bx, by, bz = normalize3(x, y, z)
+        mlast = last - L0
+        if mlast >= size:
+            mlast = size
+            store3(out, c, row, x0 + L0 + size, bx, by, bz)
+        if kk > 0:
+            cs = ax * bx + ay * by + az * bz
+            d0 = cs + cs
+            d1sq = TWO + d0
+            zero_end = (ax == ZERO and ay == ZERO and az == ZERO) or (bx == ZERO and by == ZERO and bz == ZERO)
+            fallback = d1sq < STABLE_D1SQ or zero_end
+            if kk <= 2 and not fallback:
+                _bisect_small(out, c, row, x0 + L0, kk, mlast, ax, ay, az, bx, by, bz, d1sq, shared)
+            else:
+                bisect_segment(out, c, row, x0, L0, kk, mlast, ax, ay, az, bx, by, bz, d1sq, zero_end,
+                               fallback, tmp, shared, rx, ry, rz, dx, dy, dz)
+        ax, ay, az = bx, by, bz
+        L0 += size

@@ -1,7 +1,12 @@
 """Routes spans to their method's kernel by id: the only place that knows every method's signature.
 
 The rasterizer and the benchmark hand methods spans in batches (a row's runs, a block of spans): one call
-per batch picks the method, and that method's batch loop has its span kernel inlined. A call per span
+per batch picks the method, and that method's batch loop has its span kernel inlined. A span kernel fills
+one vector (3 components from c) of one span. With one vector (the normal alone) the batch loop calls it
+once per span with c = 0, a loop without a vector loop inside (measured on 6-pixel spans: binary:k=2 14.0
+-> 10.5 ns/px against a vector loop of one trip); with several, the vectors of a span are filled one after
+the other inside the span loop, where their independent work overlaps (vector by vector over the whole
+batch measured 5-20 % slower for N+L+V). `phong` goes vector by vector (spans.phong says why). A call per span
 that passes arrays costs more than a short span's work (measured on 6-pixel spans: `phong` 8.9 ns/px
 called per span against 2.5 inlined), and one function with every method inlined took 245 s to compile;
 one small batch loop per method does neither.
@@ -42,9 +47,15 @@ def _phong_spans(count, ns, xs, rows, A0, DA, nvec, out, a0, da):
 
 @kernel
 def _phong_scalar_spans(count, ns, xs, rows, A0, DA, nvec, out, a0, da):
-    for s in range(count):
-        _load(A0, DA, s, a0, da)
-        fill_phong_scalar(ns[s], a0, da, nvec, out, rows[s], xs[s])
+    if nvec == 1:
+        for s in range(count):
+            _load(A0, DA, s, a0, da)
+            fill_phong_scalar(ns[s], a0, da, 0, out, rows[s], xs[s])
+    else:
+        for s in range(count):
+            _load(A0, DA, s, a0, da)
+            for j in range(nvec):
+                fill_phong_scalar(ns[s], a0, da, 3 * j, out, rows[s], xs[s])
 
 
 @kernel
@@ -63,23 +74,41 @@ def _flat_spans(count, ns, xs, rows, A0, DA, out, a0, da):
 
 @kernel
 def _slerp_spans(count, ns, xs, rows, A0, DA, nvec, out, a0, da):
-    for s in range(count):
-        _load(A0, DA, s, a0, da)
-        fill_slerp(ns[s], a0, da, nvec, out, rows[s], xs[s])
+    if nvec == 1:
+        for s in range(count):
+            _load(A0, DA, s, a0, da)
+            fill_slerp(ns[s], a0, da, 0, out, rows[s], xs[s])
+    else:
+        for s in range(count):
+            _load(A0, DA, s, a0, da)
+            for j in range(nvec):
+                fill_slerp(ns[s], a0, da, 3 * j, out, rows[s], xs[s])
 
 
 @kernel
 def _binary_spans(count, ns, xs, rows, A0, DA, nvec, out, tmp, a0, da, k, tail, divisor):
-    for s in range(count):
-        _load(A0, DA, s, a0, da)
-        fill_binary(ns[s], a0, da, nvec, out, rows[s], xs[s], tmp, k, tail, divisor)
+    if nvec == 1:
+        for s in range(count):
+            _load(A0, DA, s, a0, da)
+            fill_binary(ns[s], a0, da, 0, out, rows[s], xs[s], tmp, k, tail, divisor)
+    else:
+        for s in range(count):
+            _load(A0, DA, s, a0, da)
+            for j in range(nvec):
+                fill_binary(ns[s], a0, da, 3 * j, out, rows[s], xs[s], tmp, k, tail, divisor)
 
 
 @kernel
 def _equal_angle_spans(count, ns, xs, rows, A0, DA, nvec, out, a0, da, k):
-    for s in range(count):
-        _load(A0, DA, s, a0, da)
-        fill_equal_angle(ns[s], a0, da, nvec, out, rows[s], xs[s], k)
+    if nvec == 1:
+        for s in range(count):
+            _load(A0, DA, s, a0, da)
+            fill_equal_angle(ns[s], a0, da, 0, out, rows[s], xs[s], k)
+    else:
+        for s in range(count):
+            _load(A0, DA, s, a0, da)
+            for j in range(nvec):
+                fill_equal_angle(ns[s], a0, da, 3 * j, out, rows[s], xs[s], k)
 
 
 @kernel

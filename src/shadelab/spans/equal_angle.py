@@ -72,24 +72,22 @@ def equal_angle_segment(out, c, row, x0, L0, m, ax, ay, az, bx, by, bz, rx, ry, 
 
 
 @kernel(stage="normalize", inline="always")
-def fill_equal_angle(n, a0, da, nvec, out, row, x0, k):
+def fill_equal_angle(n, a0, da, c, out, row, x0, k):
     last = n - 1
     S = last if k == 0 else 1 << k
-    for j in range(nvec):
-        c = 3 * j
-        rx, ry, rz, dx, dy, dz = span_vector(a0, da, c)
-        ax, ay, az = normalize3(rx, ry, rz)
-        store3(out, c, row, x0, ax, ay, az)
-        L0 = 0
-        while L0 < last:
-            m = last - L0
-            if m > S:
-                m = S
-            L1 = L0 + m
-            px, py, pz = _raw_at(rx, ry, rz, dx, dy, dz, L1)
-            bx, by, bz = normalize3(px, py, pz)
-            store3(out, c, row, x0 + L1, bx, by, bz)
-            if m > 1:
-                equal_angle_segment(out, c, row, x0, L0, m, ax, ay, az, bx, by, bz, rx, ry, rz, dx, dy, dz)
-            ax, ay, az = bx, by, bz
-            L0 = L1
+    rx, ry, rz, dx, dy, dz = span_vector(a0, da, c)
+    ax, ay, az = normalize3(rx, ry, rz)
+    store3(out, c, row, x0, ax, ay, az)
+    L0 = 0
+    while L0 < last:
+        m = last - L0
+        if m > S:
+            m = S
+        L1 = L0 + m
+        px, py, pz = _raw_at(rx, ry, rz, dx, dy, dz, L1)
+        bx, by, bz = normalize3(px, py, pz)
+        store3(out, c, row, x0 + L1, bx, by, bz)
+        if m > 1:
+            equal_angle_segment(out, c, row, x0, L0, m, ax, ay, az, bx, by, bz, rx, ry, rz, dx, dy, dz)
+        ax, ay, az = bx, by, bz
+        L0 = L1

@@ -8,12 +8,10 @@ from .scalar import normalize3, span_vector, step3, store3
 
 
 @kernel(stage="normalize", inline="always")
-def fill_phong_scalar(n, a0, da, nvec, out, row, x0):
-    for j in range(nvec):
-        c = 3 * j
-        x, y, z, dx, dy, dz = span_vector(a0, da, c)
-        for i in range(n):
-            if i > 0:
-                x, y, z = step3(x, y, z, dx, dy, dz)
-            ux, uy, uz = normalize3(x, y, z)
-            store3(out, c, row, x0 + i, ux, uy, uz)
+def fill_phong_scalar(n, a0, da, c, out, row, x0):
+    x, y, z, dx, dy, dz = span_vector(a0, da, c)
+    for i in range(n):
+        if i > 0:
+            x, y, z = step3(x, y, z, dx, dy, dz)
+        ux, uy, uz = normalize3(x, y, z)
+        store3(out, c, row, x0 + i, ux, uy, uz)

@@ -27,42 +27,40 @@ HALF_PI = np.float32(np.pi / 2)
 
 
 @kernel(stage="normalize", inline="always")
-def fill_slerp(n, a0, da, nvec, out, row, x0):
-    for j in range(nvec):
-        c = 3 * j
-        rx, ry, rz, dx, dy, dz = span_vector(a0, da, c)
-        ax, ay, az = normalize3(rx, ry, rz)
-        if n == 1:
-            store3(out, c, row, x0, ax, ay, az)
-            continue
-        m = n - 1
-        bx, by, bz = normalize3(lerp_at(rx, dx, m), lerp_at(ry, dy, m), lerp_at(rz, dz, m))
-        cx = ay * bz - az * by
-        cy = az * bx - ax * bz
-        cz = ax * by - ay * bx
-        sn = np.sqrt(cx * cx + cy * cy + cz * cz)
-        cs = ax * bx + ay * by + az * bz
-        th = np.arctan2(sn, cs)
-        inv_m = ONE / np.float32(m)
-        zero_end = (ax == ZERO and ay == ZERO and az == ZERO) or (bx == ZERO and by == ZERO and bz == ZERO)
-        if th > ANTI_ANGLE or zero_end:
-            for i in range(n):
-                ux, uy, uz = normalize3(lerp_at(rx, dx, i), lerp_at(ry, dy, i), lerp_at(rz, dz, i))
-                store3(out, c, row, x0 + i, ux, uy, uz)
-        elif th < TINY_ANGLE:
-            ex, ey, ez = bx - ax, by - ay, bz - az
-            for i in range(n):
-                w = np.float32(i) * inv_m
-                ux, uy, uz = normalize3(ax + w * ex, ay + w * ey, az + w * ez)
-                store3(out, c, row, x0 + i, ux, uy, uz)
-        else:
-            # sin of an angle near π loses its small value to the rounding of the angle; so an angle
-            # x > π/2 is taken as π - x, built from δ = π - θ (accurate from atan2) and the other weight's angle
-            dl = np.arctan2(sn, -cs)
-            s = ONE / np.sin(dl if th > HALF_PI else th)
-            for i in range(n):
-                xb = np.float32(i) * inv_m * th
-                xa = np.float32(m - i) * inv_m * th
-                wa = np.sin(xa if xa <= HALF_PI else dl + xb) * s
-                wb = np.sin(xb if xb <= HALF_PI else dl + xa) * s
-                store3(out, c, row, x0 + i, wa * ax + wb * bx, wa * ay + wb * by, wa * az + wb * bz)
+def fill_slerp(n, a0, da, c, out, row, x0):
+    rx, ry, rz, dx, dy, dz = span_vector(a0, da, c)
+    ax, ay, az = normalize3(rx, ry, rz)
+    if n == 1:
+        store3(out, c, row, x0, ax, ay, az)
+        return
+    m = n - 1
+    bx, by, bz = normalize3(lerp_at(rx, dx, m), lerp_at(ry, dy, m), lerp_at(rz, dz, m))
+    cx = ay * bz - az * by
+    cy = az * bx - ax * bz
+    cz = ax * by - ay * bx
+    sn = np.sqrt(cx * cx + cy * cy + cz * cz)
+    cs = ax * bx + ay * by + az * bz
+    th = np.arctan2(sn, cs)
+    inv_m = ONE / np.float32(m)
+    zero_end = (ax == ZERO and ay == ZERO and az == ZERO) or (bx == ZERO and by == ZERO and bz == ZERO)
+    if th > ANTI_ANGLE or zero_end:
+        for i in range(n):
+            ux, uy, uz = normalize3(lerp_at(rx, dx, i), lerp_at(ry, dy, i), lerp_at(rz, dz, i))
+            store3(out, c, row, x0 + i, ux, uy, uz)
+    elif th < TINY_ANGLE:
+        ex, ey, ez = bx - ax, by - ay, bz - az
+        for i in range(n):
+            w = np.float32(i) * inv_m
+            ux, uy, uz = normalize3(ax + w * ex, ay + w * ey, az + w * ez)
+            store3(out, c, row, x0 + i, ux, uy, uz)
+    else:
+        # sin of an angle near π loses its small value to the rounding of the angle; so an angle
+        # x > π/2 is taken as π - x, built from δ = π - θ (accurate from atan2) and the other weight's angle
+        dl = np.arctan2(sn, -cs)
+        s = ONE / np.sin(dl if th > HALF_PI else th)
+        for i in range(n):
+            xb = np.float32(i) * inv_m * th
+            xa = np.float32(m - i) * inv_m * th
+            wa = np.sin(xa if xa <= HALF_PI else dl + xb) * s
+            wb = np.sin(xb if xb <= HALF_PI else dl + xa) * s
+            store3(out, c, row, x0 + i, wa * ax + wb * bx, wa * ay + wb * by, wa * az + wb * bz)
