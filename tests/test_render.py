@@ -95,6 +95,36 @@ def test_lighting_matches_hand_computed_values(tmp_path):
     assert np.allclose(shadelab.render(sb).color[64, 64], 0.0)
 
 
+
+def test_flat_lights_each_face_at_its_centroid(tmp_path):
+    # two tilted triangles, point light and local viewer: each face's pixels carry Blinn-Phong evaluated at
+    # the face centroid with the face normal (float64 reference here), clamped
+    verts = [(-1.0, -1.0, 0.0), (1.0, -1.0, 0.3), (0.0, 1.0, -0.2), (1.2, 1.0, 0.4)]
+    faces = [(0, 1, 2), (1, 3, 2)]
+    path = write_obj(tmp_path / "t.obj", verts, faces)
+    light = np.array([0.5, 1.5, 2.0])
+    s = scene({"path": path}, viewer="local", ambient=[0.2, 0.2, 0.2],
+              lights=[{"type": "point", "position": list(light), "color": [1.0, 0.9, 0.7]}],
+              material={"color": [0.6, 0.5, 0.9], "ka": 0.3, "kd": 0.6, "ks": 0.5, "shininess": 16})
+    f = shadelab.render(s, "flat")
+    P = np.array(verts)
+    color, lc, eye = np.array([0.6, 0.5, 0.9]), np.array([1.0, 0.9, 0.7]), np.array([0.0, 0.0, 3.0])
+    want = []
+    for a, b, c in faces:
+        cen = (P[a] + P[b] + P[c]) / 3
+        n = np.cross(P[b] - P[a], P[c] - P[a])
+        n /= np.linalg.norm(n)
+        L = (light - cen) / np.linalg.norm(light - cen)
+        V = (eye - cen) / np.linalg.norm(eye - cen)
+        H = (L + V) / np.linalg.norm(L + V)
+        ndl = n @ L
+        spec = 0.5 * max(n @ H, 0) ** 16 if ndl > 0 else 0.0
+        want.append(np.clip(0.3 * 0.2 * color + lc * (0.6 * color * max(ndl, 0) + spec), 0, 1))
+    got = {tuple(np.round(c, 5)) for c in f.color[f.mask]}
+    assert len(got) == 2
+    for w in want:
+        assert min(np.abs(np.array(g) - w).max() for g in got) < 2e-5
+
 def test_gouraud_clamps_at_vertices(tmp_path):
     # a strip lit at x=-1 far above 1 and black at x=+1: gouraud interpolates the CLAMPED vertex colours
     verts = [(-1, -1, 0), (1, -1, 0), (1, 1, 0), (-1, 1, 0)]

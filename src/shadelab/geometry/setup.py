@@ -15,7 +15,7 @@ import numpy as np
 from .. import camera as cam
 from ..shading.lighting import normalize_range, shade_range
 from .clip import clip_guard, clip_triangles
-from .vertex import screen_vertices, transform_vertices
+from .vertex import face_points, point_vectors, screen_vertices, transform_vertices
 
 SUBPIXEL = 256  # vertex positions snap to 1/256 pixel, as GPUs and llvmpipe do
 
@@ -80,15 +80,9 @@ def make_uniforms(scene) -> Uniforms:
                     uni, ipow)
 
 
-def varying_vectors(scene, P: np.ndarray, N: np.ndarray) -> np.ndarray:
-    """(n, 3*nvec) float64: N, L = light - P per point light, V = eye - P (local viewer)."""
-    cols = [N]
-    for light in scene.lights:
-        if light.type == "point":
-            cols.append(np.asarray(light.position, np.float64) - P)
-    if scene.viewer == "local":
-        cols.append(np.asarray(scene.camera.eye, np.float64) - P)
-    return np.concatenate(cols, axis=1)
+def point_light_positions(scene) -> np.ndarray:
+    """(L, 3) float64 positions of the point lights, in scene order (the order of the L vectors)."""
+    return np.asarray([l.position for l in scene.lights if l.type == "point"], np.float64).reshape(-1, 3)
 
 
 def light_points(scene, u: Uniforms, P: np.ndarray, N: np.ndarray) -> np.ndarray:
@@ -96,7 +90,9 @@ def light_points(scene, u: Uniforms, P: np.ndarray, N: np.ndarray) -> np.ndarray
 
     Runs the same normalise and shade kernels as the per-pixel path, on a one-row buffer."""
     n = P.shape[0]
-    g = np.ascontiguousarray(varying_vectors(scene, P, N).T.astype(np.float32).reshape(3 * u.nvec, 1, n))
+    g = point_vectors(np.ascontiguousarray(P, np.float64), np.ascontiguousarray(N, np.float64),
+                      point_light_positions(scene), np.asarray(scene.camera.eye, np.float64),
+                      scene.viewer == "local")
     normalize_range(g, u.nvec, 0, 0, n)
     acc = np.empty((3, n), np.float32)
     work = np.empty((4, n), np.float32)
@@ -125,9 +121,8 @@ def setup_geometry(scene, mesh, attrs: int) -> ScreenGeometry:
         vert_color = light_points(scene, u, P, N)
     face_color = np.zeros((faces.shape[0], 3), np.float32)
     if attrs == ATTR_FACE:
-        fp = P[faces]
-        fn = np.cross(fp[:, 1] - fp[:, 0], fp[:, 2] - fp[:, 0])
-        face_color = light_points(scene, u, fp.mean(axis=1), fn)
+        centroid, fn = face_points(P, faces)
+        face_color = light_points(scene, u, centroid, fn)
 
     tris, tri_face, new_face, new_w = clip_triangles(np.ascontiguousarray(clip), faces, clip_guard(W, H))
     if new_face.shape[0]:
@@ -138,9 +133,7 @@ def setup_geometry(scene, mesh, attrs: int) -> ScreenGeometry:
 
         P, N, clip = extend(P), extend(N), extend(clip)
         vert_color = extend(vert_color.astype(np.float64)).astype(np.float32)
-    point = [l.position for l in scene.lights if l.type == "point"]
-    X, Y, Z, attr = screen_vertices(P, N, clip, np.ascontiguousarray(vert_color),
-                                    np.asarray(point, np.float64).reshape(-1, 3),
+    X, Y, Z, attr = screen_vertices(P, N, clip, np.ascontiguousarray(vert_color), point_light_positions(scene),
                                     np.asarray(c.eye, np.float64), scene.viewer == "local",
                                     scene.interpolation == "perspective", W, H, float(SUBPIXEL))
     return ScreenGeometry(X, Y, Z, attr, tris, tri_face,

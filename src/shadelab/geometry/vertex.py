@@ -75,3 +75,43 @@ def screen_vertices(P, N, clip, vert_color, light_pos, eye, local_viewer, perspe
             attr[v, 3 * nvec + k] = vert_color[v, k] * q
         attr[v, 3 * nvec + 3] = q
     return X, Y, Z, attr
+
+
+@kernel(parallel=True)
+def point_vectors(P, N, light_pos, eye, local_viewer):
+    """The shade stage's vectors at n points as a one-row G-buffer (3*nvec, 1, n) float32: N, then
+    L = light - P per point light, then V = eye - P with a local viewer (unnormalised; the order of
+    `geometry.setup.make_uniforms`). For lighting vertices (Gouraud) and face centroids (flat)."""
+    n = P.shape[0]
+    nl = light_pos.shape[0]
+    nvec = 1 + nl + (1 if local_viewer else 0)
+    g = np.empty((3 * nvec, 1, n), np.float32)
+    for v in numba.prange(n):
+        for k in range(3):
+            g[k, 0, v] = N[v, k]
+        for li in range(nl):
+            for k in range(3):
+                g[3 + 3 * li + k, 0, v] = light_pos[li, k] - P[v, k]
+        if local_viewer:
+            for k in range(3):
+                g[3 + 3 * nl + k, 0, v] = eye[k] - P[v, k]
+    return g
+
+
+@kernel(parallel=True)
+def face_points(P, faces):
+    """Centroid and (unnormalised, area-weighted) normal (P1 - P0) x (P2 - P0) of each face: where `flat`
+    lights a face."""
+    F = faces.shape[0]
+    cen = np.empty((F, 3))
+    nrm = np.empty((F, 3))
+    for f in numba.prange(F):
+        a, b, c = faces[f, 0], faces[f, 1], faces[f, 2]
+        ux, uy, uz = P[b, 0] - P[a, 0], P[b, 1] - P[a, 1], P[b, 2] - P[a, 2]
+        vx, vy, vz = P[c, 0] - P[a, 0], P[c, 1] - P[a, 1], P[c, 2] - P[a, 2]
+        nrm[f, 0] = uy * vz - uz * vy
+        nrm[f, 1] = uz * vx - ux * vz
+        nrm[f, 2] = ux * vy - uy * vx
+        for k in range(3):
+            cen[f, k] = (P[a, k] + P[b, k] + P[c, k]) / 3.0
+    return cen, nrm
