@@ -149,3 +149,24 @@ def test_colour_methods_count_their_span_work_only():
         g = count_ops("gouraud", 10, vectors)
         assert (g["total"]["add"], g["total"]["mul"], g["total"]["div"], g["total"]["sqrt"]) == (40, 70, 10, 0)
         assert sum(count_ops("flat", 10, vectors)["total"].values()) == 0
+
+
+@pytest.mark.parametrize("op", ["add", "mul", "div", "sqrt"])
+def test_opcost_kernels_stay_scalar_after_shadelab_turned_slp_on(op):
+    """The op-cost microbenchmark times scalar operations: its kernels must not be vectorised even though
+    importing the renderer (shadelab._jit) turns LLVM's SLP vectoriser on for the process."""
+    import re
+
+    import numba
+
+    import shadelab._jit  # noqa: F401  (sets numba.config.SLP_VECTORIZE = 1)
+    from shadelab.ops.opcost import _get
+
+    assert numba.config.SLP_VECTORIZE == 1
+    for kind in ("lat", "tp"):
+        for dtype, suffix in (("float32", "ps"), ("float64", "pd")):
+            f = _get(kind, op, dtype)
+            asm = f.inspect_asm(f.signatures[0])
+            name = {"add": "add", "mul": "mul", "div": "div", "sqrt": "sqrt"}[op]
+            assert not re.search(rf"\bv?{name}{suffix}\b", asm), (kind, dtype, op)
+    assert numba.config.SLP_VECTORIZE == 1  # restored

@@ -23,7 +23,9 @@ import numpy as np
 
 ADD_LATENCY_CYCLES = 3.0
 OPS = ("add", "mul", "div", "sqrt")
-_opts = dict(fastmath=False, error_model="numpy", cache=True, nogil=True)
+# cache off: these kernels must be compiled with LLVM's SLP vectoriser off (see _get), and numba's cache key
+# does not record that setting; they are tiny, compiling all 16 takes about a second
+_opts = dict(fastmath=False, error_model="numpy", cache=False, nogil=True)
 
 
 def _lat_kernel(op):
@@ -90,7 +92,15 @@ def _get(kind, op, dtype):
     if key not in _KERNELS:
         py = (_lat_kernel if kind == "lat" else _tp_kernel)(op)
         nb = numba.float32 if dtype == "float32" else numba.float64
-        _KERNELS[key] = numba.njit(nb(nb, nb, numba.int64), **_opts)(py)
+        # Scalar on purpose: the SLP vectoriser, which shadelab turns on for its own kernels (shadelab._jit),
+        # packs the 8 independent chains of a throughput kernel into one vector instruction (it measured
+        # div at 0.38 instead of 1.05 ns in a process that had imported the renderer).
+        old = numba.config.SLP_VECTORIZE
+        numba.config.SLP_VECTORIZE = 0
+        try:
+            _KERNELS[key] = numba.njit(nb(nb, nb, numba.int64), **_opts)(py)
+        finally:
+            numba.config.SLP_VECTORIZE = old
     return _KERNELS[key]
 
 
