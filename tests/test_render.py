@@ -282,3 +282,30 @@ def test_many_partly_hidden_spans_in_one_row(tmp_path):
         assert runs.max() >= 10  # many overlapping spans per pixel row
         assert np.array_equal(covered, full.mask)
         assert np.allclose(full.color[covered], want[covered], atol=1e-6), method
+
+
+def test_first_run_notice(tmp_path, monkeypatch):
+    """`shadelab render` says when it is about to compile the kernels (an empty cache for this version)."""
+    import numba
+    from typer.testing import CliRunner
+
+    from shadelab import _jit
+    from shadelab.cli import _register, app
+
+    with monkeypatch.context() as m:  # only for kernels_cached(): the renders below use the real cache
+        m.setattr(numba.config, "CACHE_DIR", str(tmp_path / "cache"))
+        assert not _jit.kernels_cached()
+        (tmp_path / "cache" / "x").mkdir(parents=True)
+        assert not _jit.kernels_cached()
+        (tmp_path / "cache" / "x" / "k.nbi").write_bytes(b"")
+        assert _jit.kernels_cached()
+
+    _register()
+
+    monkeypatch.setattr(_jit, "kernels_cached", lambda: False)
+    r = CliRunner().invoke(app, ["render", "--width", "32", "--height", "32", "-o", str(tmp_path / "a.png")])
+    assert r.exit_code == 0, r.output
+    assert "compiling the kernels" in r.output and "including the kernels' compilation" in r.output
+    monkeypatch.setattr(_jit, "kernels_cached", lambda: True)
+    r = CliRunner().invoke(app, ["render", "--width", "32", "--height", "32", "-o", str(tmp_path / "a.png")])
+    assert r.exit_code == 0 and "compil" not in r.output

@@ -51,6 +51,13 @@ def _cache_dir() -> str:
 # Compiled kernels are cached per version of the whole source tree (see _source_digest).
 numba.config.CACHE_DIR = _cache_dir()
 
+
+def kernels_cached() -> bool:
+    """Whether numba's cache for this version of the kernels holds anything yet (False: the next render
+    compiles them, which takes a minute or two)."""
+    root = Path(numba.config.CACHE_DIR)
+    return root.is_dir() and any(root.rglob("*.nbi"))
+
 #: Stack of stage names while running in counting mode (innermost last).
 STAGE_STACK: list[str] = []
 

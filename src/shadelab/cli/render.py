@@ -9,6 +9,7 @@ from typing import Optional
 
 import typer
 
+from .. import _jit
 from . import app, fail
 
 
@@ -47,6 +48,10 @@ def render(
     t0 = time.perf_counter()
     mesh = load_mesh(sc.mesh, sc.normals)
     t_load = time.perf_counter() - t0
+    cold = backend == "software" and not _jit.kernels_cached()
+    if cold:
+        typer.echo("first run of this shadelab version: compiling the kernels (1-2 minutes on 2 cores; "
+                   "cached afterwards)", err=True)
     if backend == "opengl":
         from ..gl import GLRenderer
 
@@ -68,6 +73,8 @@ def render(
     line = (f"{s['method']} [{backend}]: {frame.width}x{frame.height}, {s.get('triangles', '?')} triangles, "
             f"{s.get('pixels_shaded', int(frame.mask.sum()))} pixels shaded, "
             f"{s['seconds']['total'] * 1e3:.1f} ms")
+    if cold:
+        line += " (including the kernels' compilation)"
     if times:
         line += f"; median of {repeat}: {s['frame_seconds_median'] * 1e3:.1f} ms ({s['frames_per_second']:.1f} fps)"
     typer.echo(f"{line} -> {output}")
