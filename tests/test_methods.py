@@ -486,7 +486,7 @@ def test_render_sphere_binary_exact_close_to_phong_gouraud_worse():
 
 # ----------------------------------------------------------------------------- phong's batch layout
 
-@pytest.mark.parametrize("nvec", [1, 3])
+@pytest.mark.parametrize("nvec", [1, 2, 3, 4, 7])  # one vector; in threes and one by one (spans.dispatch)
 def test_phong_batch_writes_every_span_exactly(nvec):
     """`phong` through the batch call the renderer makes: spans of 1..80 pixels (both the 8-pixel chunk
     path, up to spans.phong.LONG, and the plain loop beyond) laid end to end in one row, in x order, so

@@ -40,9 +40,31 @@ def _phong_spans(count, ns, xs, rows, A0, DA, nvec, out, a0, da):
     for j in range(nvec):
         for s in range(count):
             if ns[s] <= PHONG_LONG:
-                fill_phong(ns[s], A0, DA, s, 3 * j, out, rows[s], xs[s])
+                fill_phong(ns[s], A0, DA, s, 3 * j, 3, out, rows[s], xs[s])
             else:
                 fill_phong_long(ns[s], A0, DA, s, 3 * j, out, rows[s], xs[s])
+
+
+@kernel
+def _phong_spans_3(count, ns, xs, rows, A0, DA, nvec, out, a0, da):
+    # nvec >= 3: three vectors (9 components) per pass over the batch, then the rest one by one. A function
+    # of its own: in `_phong_spans` the extra loop made the single-vector case 10 % slower
+    j = 0
+    while j + 3 <= nvec:
+        for s in range(count):
+            if ns[s] <= PHONG_LONG:
+                fill_phong(ns[s], A0, DA, s, 3 * j, 9, out, rows[s], xs[s])
+            else:
+                for q in range(3):
+                    fill_phong_long(ns[s], A0, DA, s, 3 * (j + q), out, rows[s], xs[s])
+        j += 3
+    while j < nvec:
+        for s in range(count):
+            if ns[s] <= PHONG_LONG:
+                fill_phong(ns[s], A0, DA, s, 3 * j, 3, out, rows[s], xs[s])
+            else:
+                fill_phong_long(ns[s], A0, DA, s, 3 * j, out, rows[s], xs[s])
+        j += 1
 
 
 @kernel
@@ -117,7 +139,10 @@ def fill_spans(method_id, ip, count, ns, xs, rows, A0, DA, nvec, out, tmp, a0, d
     A0[s], DA[s]. `ip`: the method's int parameters; `tmp`: scratch of shape (C, 1, >= n + 2**10 + 2) a
     method may use freely; a0, da: per-thread vectors of length >= A0.shape[1]."""
     if method_id == PHONG:
-        _phong_spans(count, ns, xs, rows, A0, DA, nvec, out, a0, da)
+        if nvec >= 3:
+            _phong_spans_3(count, ns, xs, rows, A0, DA, nvec, out, a0, da)
+        else:
+            _phong_spans(count, ns, xs, rows, A0, DA, nvec, out, a0, da)
     elif method_id == PHONG_SCALAR:
         _phong_scalar_spans(count, ns, xs, rows, A0, DA, nvec, out, a0, da)
     elif method_id == GOURAUD:

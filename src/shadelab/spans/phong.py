@@ -33,18 +33,18 @@ def fill_phong_long(n, A0, DA, s, c0, out, row, x0):
 
 
 @kernel(stage="interpolate", inline="always")
-def fill_phong(n, A0, DA, s, c0, out, row, x0):
-    """Write span s's vector whose components are c0..c0+2, from A0[s], DA[s], for spans of up to LONG
-    pixels (longer ones: `fill_phong_long`; the batch loop picks, because numba does not inline a function
-    that calls another, and a call per short span cost 5x).
+def fill_phong(n, A0, DA, s, c0, nc, out, row, x0):
+    """Write components c0..c0+nc-1 of span s (nc = 3: one vector; 9: three) from A0[s], DA[s], for spans of
+    up to LONG pixels (longer ones: `fill_phong_long`; the batch loop picks, because numba does not inline
+    a function that calls another, and a call per short span cost 5x).
 
-    One vector at a time: its 3 component loops have a constant trip count, which measured 1.5x faster on
-    6-pixel spans than a loop over all 3*nvec components; reading A0[s, c] directly, not through a row view,
-    10 % faster again. Whole 8-pixel chunks; the first is written unconditionally (a span has at least one
+    Callers pass nc as a literal, so the component loop has a constant trip count once inlined: 1.5x faster
+    on 6-pixel spans than a loop over a run-time 3*nvec components; reading A0[s, c] directly, not through a
+    row view, 10 % faster again. Whole 8-pixel chunks; the first is written unconditionally (a span has at least one
     pixel), so the loop branch of spans of 1..8 pixels, most of a 100-pixel triangle's, is always predicted
     (1.7 -> 1.2 ns/px measured)."""
-    for c3 in range(3):
-        c = c0 + c3
+    for cc in range(nc):
+        c = c0 + cc
         a = A0[s, c]
         d = DA[s, c]
         for lane in range(LANES):
