@@ -33,18 +33,22 @@ def run_span_batch(method_id, ip, kind, nvec, lengths, offsets, a0, da, out, tmp
     (KIND_RAW) and shade (if `shade`) the block. Returns a float64 checksum of the outputs."""
     check = 0.0
     nb = offsets.shape[0] - 1
-    S = lengths.shape[0]
-    xs = np.empty(S, np.int64)
-    rows = np.zeros(S, np.int64)
+    most = 1
+    for b in range(nb):
+        most = max(most, offsets[b + 1] - offsets[b])
+    # first pixels and rows of one block's spans: block-sized scratch, as the renderer's per-row arrays
+    # (full-length arrays would add ~16 bytes of memory traffic per span that the renderer never has)
+    xs = np.empty(most, np.int64)
+    rows = np.zeros(most, np.int64)
     a0v = np.empty(a0.shape[1], a0.dtype)
     dav = np.empty(a0.shape[1], a0.dtype)
     for b in range(nb):
         s0, s1 = offsets[b], offsets[b + 1]
         x = 0
         for s in range(s0, s1):
-            xs[s] = x
+            xs[s - s0] = x
             x += lengths[s]
-        fill_spans(method_id, ip, s1 - s0, lengths[s0:s1], xs[s0:s1], rows[s0:s1], a0[s0:s1], da[s0:s1],
+        fill_spans(method_id, ip, s1 - s0, lengths[s0:s1], xs, rows, a0[s0:s1], da[s0:s1],
                    nvec, out, tmp, a0v, dav)
         if x == 0:
             continue
