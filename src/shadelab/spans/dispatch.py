@@ -6,10 +6,10 @@ one vector (3 components from c) of one span. With one vector (the normal alone)
 once per span with c = 0, a loop without a vector loop inside (measured on 6-pixel spans: binary:k=2 14.0
 -> 10.5 ns/px against a vector loop of one trip); with several, the vectors of a span are filled one after
 the other inside the span loop, where their independent work overlaps (vector by vector over the whole
-batch measured 5-20 % slower for N+L+V). `phong` goes vector by vector (spans.phong says why). A call per span
-that passes arrays costs more than a short span's work (measured on 6-pixel spans: `phong` 8.9 ns/px
-called per span against 2.5 inlined), and one function with every method inlined took 245 s to compile;
-one small batch loop per method does neither.
+batch measured 5-20 % slower for N+L+V). `phong` goes by one vector, or three, per pass over the batch
+(spans.phong and the comments below say why). A call per span that passes arrays costs more than a short
+span's work (measured on 6-pixel spans: `phong` 8.9 ns/px called per span against 2.5 inlined), and one
+function with every method inlined took 245 s to compile; one small batch loop per method does neither.
 """
 import numpy as np
 
