@@ -35,9 +35,9 @@ def _load(A0, DA, s, a0, da):
 # One batch loop per method: see the module docstring for why.
 
 @kernel
-def _phong_spans(count, ns, xs, rows, A0, DA, nvec, out, a0, da):
-    # vector by vector over the whole batch, so the span loop handles one vector (see spans.phong)
-    for j in range(nvec):
+def _phong_spans(count, ns, xs, rows, A0, DA, nvec, out, j0):
+    # vectors j0..nvec-1 one by one over the whole batch, so the span loop handles one vector (see spans.phong)
+    for j in range(j0, nvec):
         for s in range(count):
             if ns[s] <= PHONG_LONG:
                 fill_phong(ns[s], A0, DA, s, 3 * j, 3, out, rows[s], xs[s])
@@ -46,7 +46,7 @@ def _phong_spans(count, ns, xs, rows, A0, DA, nvec, out, a0, da):
 
 
 @kernel
-def _phong_spans_3(count, ns, xs, rows, A0, DA, nvec, out, a0, da):
+def _phong_spans_3(count, ns, xs, rows, A0, DA, nvec, out):
     # nvec >= 3: three vectors (9 components) per pass over the batch, then the rest one by one. A function
     # of its own: in `_phong_spans` the extra loop made the single-vector case 10 % slower
     j = 0
@@ -58,13 +58,8 @@ def _phong_spans_3(count, ns, xs, rows, A0, DA, nvec, out, a0, da):
                 for q in range(3):
                     fill_phong_long(ns[s], A0, DA, s, 3 * (j + q), out, rows[s], xs[s])
         j += 3
-    while j < nvec:
-        for s in range(count):
-            if ns[s] <= PHONG_LONG:
-                fill_phong(ns[s], A0, DA, s, 3 * j, 3, out, rows[s], xs[s])
-            else:
-                fill_phong_long(ns[s], A0, DA, s, 3 * j, out, rows[s], xs[s])
-        j += 1
+    if j < nvec:
+        _phong_spans(count, ns, xs, rows, A0, DA, nvec, out, j)
 
 
 @kernel
@@ -140,9 +135,9 @@ def fill_spans(method_id, ip, count, ns, xs, rows, A0, DA, nvec, out, tmp, a0, d
     method may use freely; a0, da: per-thread vectors of length >= A0.shape[1]."""
     if method_id == PHONG:
         if nvec >= 3:
-            _phong_spans_3(count, ns, xs, rows, A0, DA, nvec, out, a0, da)
+            _phong_spans_3(count, ns, xs, rows, A0, DA, nvec, out)
         else:
-            _phong_spans(count, ns, xs, rows, A0, DA, nvec, out, a0, da)
+            _phong_spans(count, ns, xs, rows, A0, DA, nvec, out, 0)
     elif method_id == PHONG_SCALAR:
         _phong_scalar_spans(count, ns, xs, rows, A0, DA, nvec, out, a0, da)
     elif method_id == GOURAUD:
