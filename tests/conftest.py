@@ -1,7 +1,15 @@
-"""Shared fixtures. Makes `src/` importable when shadelab is not installed."""
+"""Shared fixtures. Makes `src/` importable when shadelab is not installed.
+
+Some tests need things outside the repository: the shared meshes (`SHADELAB_MESHES`, default
+`../shared/meshes`), Mesa's EGL (the OpenGL backend) and Chromium (page tests). Where one is missing they
+skip with the reason, unless `SHADELAB_REQUIRE` names it (comma-separated: meshes, gl, chromium, or all):
+then they fail, so a CI run that should have everything cannot pass by skipping. `.ci/run` sets it.
+"""
 from __future__ import annotations
 
 import importlib.util
+import os
+import shutil
 import sys
 from pathlib import Path
 
@@ -11,12 +19,53 @@ _SRC = Path(__file__).resolve().parents[1] / "src"
 if importlib.util.find_spec("shadelab") is None and _SRC.is_dir():
     sys.path.insert(0, str(_SRC))
 
-SHARED_MESHES = Path(__file__).resolve().parents[2] / "shared" / "meshes"
+from shadelab.paths import meshes_dir  # noqa: E402
+
+REQUIRED = {w.strip() for w in os.environ.get("SHADELAB_REQUIRE", "").split(",") if w.strip()}
+
+
+def need(what: str, ok: bool, why: str) -> None:
+    """Skip the test when `ok` is false, or fail it when SHADELAB_REQUIRE asks for `what`."""
+    if ok:
+        return
+    if what in REQUIRED or "all" in REQUIRED:
+        pytest.fail(f"{why} (SHADELAB_REQUIRE={os.environ.get('SHADELAB_REQUIRE')} says it must be here)")
+    pytest.skip(why)
+
+
+def mesh_path(rel: str) -> Path:
+    """A file under the shared meshes (skips, or fails under SHADELAB_REQUIRE, when it is absent)."""
+    p = meshes_dir() / rel
+    need("meshes", p.is_file(), f"shared test mesh {p} not found (set SHADELAB_MESHES)")
+    return p
+
+
+def chromium() -> str:
+    """The system Chromium's path (skips or fails as above when there is none)."""
+    exe = shutil.which("chromium") or shutil.which("chromium-browser") or shutil.which("google-chrome")
+    need("chromium", exe is not None, "no chromium binary on PATH (Debian: apt-get install chromium)")
+    return exe
+
+
+def gl_status() -> tuple[bool, str]:
+    from shadelab.backends.opengl import available
+
+    return available()
 
 
 @pytest.fixture(scope="session")
 def shared_meshes() -> Path:
-    """The project's test meshes (../shared/meshes next to the repo); skips when they are absent."""
-    if not SHARED_MESHES.is_dir():
-        pytest.skip(f"shared test meshes not found at {SHARED_MESHES} (they live next to the repository)")
-    return SHARED_MESHES
+    """The project's test meshes ($SHADELAB_MESHES, default ../shared/meshes next to the repository)."""
+    d = meshes_dir()
+    need("meshes", d.is_dir(), f"shared test meshes not found at {d} (set SHADELAB_MESHES)")
+    return d
+
+
+@pytest.fixture(scope="session")
+def gl():
+    """The OpenGL backend's module, when a headless EGL context can be made."""
+    ok, why = gl_status()
+    need("gl", ok, why)
+    from shadelab.backends import opengl
+
+    return opengl

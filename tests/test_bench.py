@@ -14,6 +14,8 @@ from shadelab.bench import SCHEMA, run_benchmarks
 from shadelab.bench.runner import Case, Group, measure_group, paired_ratios
 from shadelab.cli import _register, app
 
+from conftest import gl_status, need
+
 MACHINE_KEYS = {"cpu_model", "cores", "numba_version", "numpy_version", "threading_layer", "date"}
 CASE_KEYS = {"median", "min", "max", "ratio", "ratios", "samples", "unit", "label", "group", "first_call_s"}
 METHODS = ["phong-scalar", "phong", "binary:k=2,tail=exact"]
@@ -78,7 +80,12 @@ def test_frame_fields_and_plot(cli_report):
         assert {"setup_ms", "raster_shade_ms"} <= set(c["extras"])
     assert {c["threads"] for c in rep["suites"]["threads"]["cases"]} >= {1}
     peer = rep["suites"]["peer"]
-    assert peer["cases"] or peer["skipped"]
+    ok, why = gl_status()
+    if ok:  # the OpenGL peer ran: one llvmpipe and one shadelab case per scene, agreeing closely
+        assert {c["label"] for c in peer["cases"]} == {"opengl:phong", "shadelab:phong"}
+        assert all(a["level_max"] <= 1 for a in peer["agreement"])
+    else:
+        need("gl", False, why)
     assert png.is_file() and png.stat().st_size > 1000
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert "normalization" in out
@@ -113,8 +120,8 @@ def test_bad_cli_input():
         run_benchmarks(["normalization"], quick=True, rounds=0)
 
 
-def test_split_methods():
-    from shadelab.cli.bench import split_methods
-
-    assert split_methods("phong,binary:k=2,tail=exact,slerp") == ["phong", "binary:k=2,tail=exact", "slerp"]
-    assert split_methods("binary:k=1;binary:k=3") == ["binary:k=1", "binary:k=3"]
+def test_cli_methods_grammar():
+    """`bench --methods` reads the one method-list grammar (spans.registry.split_methods)."""
+    _register()
+    r = CliRunner().invoke(app, ["bench", "--quick", "--suite", "normalization", "--methods", "binary:k=2;tail=exact"])
+    assert r.exit_code == 2 and "no method before it" in r.output

@@ -1,7 +1,7 @@
-"""OpenGL cross-check backend (shadelab.gl): conventions of SCENE.md checked on llvmpipe.
+"""OpenGL cross-check backend (shadelab.backends.opengl): conventions of SCENE.md checked on llvmpipe.
 
 Skipped as a whole when moderngl or a headless EGL driver is missing (the reason says what to install);
-with SHADELAB_REQUIRE_GL=1 in the environment the module errors instead of skipping.
+with SHADELAB_REQUIRE=gl (or all) in the environment the module fails instead of skipping.
 Test geometry is given in image pixel coordinates and mapped to world space through an identity view
 (eye at the origin looking down -z), so coverage can be compared with a brute-force rasterizer.
 """
@@ -17,19 +17,21 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from shadelab.backends.opengl import MAX_LIGHTS, GLRenderer, available, render_gl
 from shadelab.errors import MethodSpecError, ShadelabError
 from shadelab.frame import to_rgb8
-from shadelab.gl import MAX_LIGHTS, GLRenderer, agreement, available, render_gl
+from shadelab.metrics import image_diff
+
+from conftest import REQUIRED, mesh_path
 
 _OK, _WHY = available()
-if not _OK and os.environ.get("SHADELAB_REQUIRE_GL"):   # CI: fail loudly instead of skipping
-    raise RuntimeError(f"SHADELAB_REQUIRE_GL is set but {_WHY}")
+if not _OK and REQUIRED & {"gl", "all"}:   # CI: fail loudly instead of skipping
+    raise RuntimeError(f"SHADELAB_REQUIRE asks for OpenGL but {_WHY}")
 pytestmark = pytest.mark.skipif(not _OK, reason=_WHY)
 
 from shadelab.mesh import Mesh  # noqa: E402
 from shadelab.scene import Camera, ImageSpec, Light, Material, MeshRef, Scene, Transform  # noqa: E402
 
-MESHES = Path(__file__).resolve().parents[2] / "shared" / "meshes"
 FOV = 60.0
 F = 1.0 / math.tan(math.radians(FOV) / 2.0)
 
@@ -116,10 +118,12 @@ def test_size_row_order_and_background():
     assert (f.rgb8()[~f.mask] == 77).all()                      # 0.3 -> 77, float32 as GL
     assert (f.depth[~f.mask] == 1.0).all() and (f.depth[f.mask] < 1.0).all()
     assert np.allclose(np.linalg.norm(f.normal[f.mask], axis=1), 1.0, atol=1e-5)
-    assert f.stats["backend"] == "opengl" and f.stats["triangles"] == 1
-    assert f.stats["pixels_shaded"] == f.stats["pixels_covered"] == int(f.mask.sum())
-    assert set(f.stats["seconds"]) >= {"setup", "raster_shade", "total"}
-    assert f.stats["depth_bits"] == 32
+    assert f.stats.backend == "opengl" and f.stats.triangles == 1 and f.stats.triangles_drawn == 1
+    assert f.stats.pixels_shaded == int(f.mask.sum())
+    assert f.stats.seconds.total >= f.stats.seconds.raster_shade > 0
+    with GLRenderer(make_mesh(w, h, [tri])) as r:
+        r.render(sc, "phong")
+        assert r.depth_bits == 32
 
 
 def test_unknown_method_and_too_many_lights():
@@ -144,7 +148,8 @@ def _subprocess_env():
 
 
 def test_import_does_not_load_moderngl():
-    code = "import sys, shadelab, shadelab.gl; assert 'moderngl' not in sys.modules, 'moderngl imported'"
+    code = ("import sys, shadelab, shadelab.backends.opengl; assert 'moderngl' not in sys.modules, "
+            "'moderngl imported'")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=_subprocess_env())
     assert r.returncode == 0, r.stderr
 
@@ -252,14 +257,14 @@ def test_lighting_flat_quad_point_light_local_viewer(case):
 def test_threads_fixed_by_first_context():
     # a fresh process: nothing may create a context (not even available()) before threads=1
     code = ("import warnings\n"
-            "from shadelab.gl import render_gl\n"
+            "from shadelab.backends.opengl import render_gl\n"
             "from shadelab.scene import default_scene\n"
             "sc = default_scene().with_image_size(16, 16)\n"
-            "assert render_gl(sc, 'phong', threads=1).stats['threads'] == 1\n"
+            "assert render_gl(sc, 'phong', threads=1).stats.threads == 1\n"
             "with warnings.catch_warnings(record=True) as w:\n"
             "    warnings.simplefilter('always')\n"
             "    f = render_gl(sc, 'phong', threads=2)\n"
-            "assert f.stats['threads'] == 1 and any('new process' in str(x.message) for x in w), w\n")
+            "assert f.stats.threads == 1 and any('new process' in str(x.message) for x in w), w\n")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=_subprocess_env())
     assert r.returncode == 0, r.stderr[-2000:]
 
@@ -308,38 +313,19 @@ def test_perspective_vs_affine():
 def test_renderer_reuse_and_timing():
     w, h = 16, 16
     sc = make_scene(w, h)
-    with GLRenderer(sc, mesh=make_mesh(w, h, [[(1, 1), (15, 1), (1, 15)]])) as r:
-        a, b = r.render("phong"), r.render("phong")
+    with GLRenderer(make_mesh(w, h, [[(1, 1), (15, 1), (1, 15)]])) as r:
+        a, b = r.render(sc, "phong"), r.render(sc, "phong")
         assert np.array_equal(a.color, b.color) and np.array_equal(a.depth, b.depth)
-        g = r.render("gouraud")
+        g = r.render(sc, "gouraud")
         assert np.array_equal(g.mask, a.mask)
-        t = r.time_frames("gouraud", 3)
+        assert r.render(sc, "phong", out=g) is g and np.array_equal(g.color, a.color)
+        t = r.time_frames(sc, "gouraud", 3)
         assert len(t) == 3 and all(x > 0 for x in t)
-
-
-def test_agreement_helper():
-    a = np.zeros((10, 10, 3), np.uint8)
-    assert agreement(a, a) == {"psnr_db": math.inf, "max_diff": 0, "frac_over_2": 0.0, "frac_over_8": 0.0}
-    b = a.copy()
-    b[0, 0, 1] = 9
-    b[1, 1, 0] = 3
-    r = agreement(a, b)
-    assert r["max_diff"] == 9 and r["frac_over_2"] == 0.02 and r["frac_over_8"] == 0.01
-    assert r["psnr_db"] == pytest.approx(10 * math.log10(255 ** 2 / ((81 + 9) / 300)))
-    with pytest.raises(ShadelabError, match="size"):
-        agreement(a, np.zeros((5, 10, 3), np.uint8))
+        big = r.render(sc.with_image_size(24, 20), "phong")   # another size: new targets, same mesh
+        assert big.color.shape == (20, 24, 3) and big.mask.any()
 
 
 # --------------------------------------------------------------------------- against shadelab.render
-
-
-def _software_render():
-    import shadelab
-
-    try:
-        return shadelab.render
-    except (AttributeError, ImportError):
-        return None
 
 
 def _mesh_scene(base, path, rotate):
@@ -354,29 +340,26 @@ def _mesh_scene(base, path, rotate):
                                        translate=tuple(float(v) for v in -s * ctr)))
 
 
-def _agreement_scenes():
-    from shadelab.scene import default_scene
-
-    base = default_scene().with_image_size(256, 256)
-    out = [("default", base)]
-    for name, rel, rot in (("sphere", "sphere/sphere-cylcoords-1k.obj", (0.0, 0.0, 0.0)),
-                           ("spot", "spot/spot_triangulated.obj", (0.0, 150.0, 0.0)),
-                           ("cube", "cube/cube.obj", (25.0, 35.0, 0.0))):
-        p = MESHES / rel
-        out.append((name, p if not p.exists() else _mesh_scene(base, p, rot)))
-    return out
+SCENES = (("default", None, None), ("sphere", "sphere/sphere-cylcoords-1k.obj", (0.0, 0.0, 0.0)),
+          ("spot", "spot/spot_triangulated.obj", (0.0, 150.0, 0.0)), ("cube", "cube/cube.obj", (25.0, 35.0, 0.0)))
+#: measured on llvmpipe (Mesa 22.3) against the software renderer, these scenes at 256x256: PSNR 79-96 dB,
+#: at most 1 level anywhere, and the same coverage to within a few pixels on silhouettes
+MIN_PSNR_DB = 75.0
 
 
 @pytest.mark.parametrize("method", ["phong", "gouraud"])
-@pytest.mark.parametrize("index", range(4))
-def test_agrees_with_software_renderer(method, index):
-    render = _software_render()
-    if render is None:
-        pytest.skip("shadelab.render does not exist yet")
-    name, sc = _agreement_scenes()[index]
-    if isinstance(sc, Path):
-        pytest.skip(f"test mesh {sc} not found")
-    sw = render(sc, method)
+@pytest.mark.parametrize("name,rel,rot", SCENES)
+def test_agrees_with_software_renderer(method, name, rel, rot):
+    import shadelab
+    from shadelab.scene import default_scene
+
+    sc = default_scene().with_image_size(256, 256)
+    if rel is not None:
+        sc = _mesh_scene(sc, mesh_path(rel), rot)
+    sw = shadelab.render(sc, method)
     gl = render_gl(sc, method)
-    r = agreement(sw, gl)
-    assert r["psnr_db"] >= 40.0 and r["frac_over_8"] <= 0.005, f"{name} {method}: {r}"
+    r = image_diff(sw, gl)
+    assert r["psnr_db"] >= MIN_PSNR_DB and r["level_max"] <= 1, f"{name} {method}: {r}"
+    assert abs(int(sw.mask.sum()) - int(gl.mask.sum())) <= 0.001 * sw.mask.sum() + 2
+    assert sw.stats.triangles == gl.stats.triangles
+    assert abs(sw.stats.triangles_drawn - gl.stats.triangles_drawn) <= 0.002 * sw.stats.triangles_drawn + 2

@@ -16,14 +16,12 @@ from hypothesis import strategies as st
 from shadelab.errors import MethodSpecError
 from shadelab.spans.binary import fill_binary
 from shadelab.spans.equal_angle import fill_equal_angle
-from shadelab.spans.registry import (ATTR_VECTORS, BINARY, EQUAL_ANGLE, KIND_UNIT, METHODS, SLERP,
-                                     parse_method)
+from shadelab.spans.registry import METHODS, Inputs, Kind, parse_method
 from shadelab.spans.slerp import fill_slerp
 
-MESHES = Path(__file__).resolve().parents[2] / "shared" / "meshes"
+from conftest import mesh_path
+
 PROP = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-TAILS = {"extend": 0, "exact": 1}
-DIVS = {"per-point": 0, "shared": 1}
 
 
 # ----------------------------------------------------------------------------- helpers
@@ -64,13 +62,9 @@ def run(name, n, a0, da, **params):
     da = np.asarray(da, np.float32)
     out = np.full((3, 1, n + 3), np.float32(7.0))  # 7: sentinel past the span must stay untouched
     tmp = np.zeros((3, 1, n + 2**10 + 2), np.float32)
-    if name == "binary":
-        fill_binary(n, a0, da, 0, out, 0, 0, tmp, params.get("k", 2), TAILS[params.get("tail", "extend")],
-                    DIVS[params.get("divisor", "per-point")])
-    elif name == "slerp":
-        fill_slerp(n, a0, da, 0, out, 0, 0)
-    elif name == "equal-angle":
-        fill_equal_angle(n, a0, da, 0, out, 0, 0, params.get("k", 0))
+    ip = parse_method(name + (":" + ",".join(f"{k}={v}" for k, v in params.items()) if params else "")).iparams
+    fn = {"binary": fill_binary, "slerp": fill_slerp, "equal-angle": fill_equal_angle}[name]
+    fn(n, a0, da, 0, out, 0, 0, tmp, ip)
     assert np.all(out[:, 0, n:] == 7.0), "wrote past the span"
     return out[:, 0, :n].T.copy()
 
@@ -151,10 +145,10 @@ def end_pair(draw, lo_deg=0.01, hi_deg=179.0):
 # ----------------------------------------------------------------------------- registry
 
 def test_registry_entries():
-    for name, mid in (("slerp", SLERP), ("binary", BINARY), ("equal-angle", EQUAL_ANGLE)):
+    for name in ("slerp", "binary", "equal-angle"):
         info = METHODS[name]
-        assert info.method_id == mid and info.kind == KIND_UNIT and info.attrs == ATTR_VECTORS
-        assert info.summary
+        assert info.kind == Kind.UNIT and info.inputs == Inputs.VECTORS
+        assert info.summary and info.id >= 0
     s = parse_method("binary")
     assert s.params == {"k": 2, "tail": "extend", "divisor": "per-point"}
     assert list(s.iparams) == [2, 0, 0, 0]
@@ -362,15 +356,12 @@ def test_several_vectors():
     ends = [unit(rng.normal(size=3)) for _ in range(6)]
     a0 = np.concatenate([ends[0], ends[1], ends[2]]).astype(np.float32)
     da = ((np.concatenate([ends[3], ends[4], ends[5]]) - a0) / (n - 1)).astype(np.float32)
-    for name, fn, extra in (("binary", fill_binary, (3, 0, 0)), ("slerp", fill_slerp, ()),
-                            ("equal-angle", fill_equal_angle, (2,))):
+    for name, fn, spec in (("binary", fill_binary, "binary:k=3"), ("slerp", fill_slerp, "slerp"),
+                           ("equal-angle", fill_equal_angle, "equal-angle:k=2")):
         out = np.zeros((9, 1, n), np.float32)
         tmp = np.zeros((9, 1, n + 1026), np.float32)
-        for c in (0, 3, 6):  # one vector per call, as the batch loops of spans.dispatch call it
-            if name == "binary":
-                fn(n, a0, da, c, out, 0, 0, tmp, *extra)
-            else:
-                fn(n, a0, da, c, out, 0, 0, *extra)
+        for c in (0, 3, 6):  # one vector per call, as the batch loop of spans.batch calls it
+            fn(n, a0, da, c, out, 0, 0, tmp, parse_method(spec).iparams)
         for j in range(3):
             kw = {"binary": {"k": 3}, "slerp": {}, "equal-angle": {"k": 2}}[name]
             one = run(name, n, a0[3 * j:3 * j + 3], da[3 * j:3 * j + 3], **kw)
@@ -401,14 +392,15 @@ _UNCOMPILED = textwrap.dedent("""
                 DA = np.array([np.float32(v) for v in da], object)
             out = np.zeros((3, 1, n), object if obj else np.float32)
             tmp = np.zeros((3, 1, n + 1026), object if obj else np.float32)
+            P = lambda *v: np.array(list(v) + [0] * (4 - len(v)), np.int64)  # noqa: E731
             if name == "b-ext":
-                fill_binary(n, A0, DA, 0, out, 0, 0, tmp, 2, 0, 0)
+                fill_binary(n, A0, DA, 0, out, 0, 0, tmp, P(2, 0, 0))
             elif name == "b-exact-shared":
-                fill_binary(n, A0, DA, 0, out, 0, 0, tmp, 2, 1, 1)
+                fill_binary(n, A0, DA, 0, out, 0, 0, tmp, P(2, 1, 1))
             elif name == "slerp":
-                fill_slerp(n, A0, DA, 0, out, 0, 0)
+                fill_slerp(n, A0, DA, 0, out, 0, 0, tmp, P())
             else:
-                fill_equal_angle(n, A0, DA, 0, out, 0, 0, 2)
+                fill_equal_angle(n, A0, DA, 0, out, 0, 0, tmp, P(2))
             if obj:
                 assert all(type(v) is np.float32 for v in out.ravel()), set(type(v) for v in out.ravel())
             res[name + ("-obj" if obj else "")] = np.asarray(out, np.float64).ravel().tolist()
@@ -440,9 +432,7 @@ def test_uncompiled_counting_path_matches_compiled():
 # ----------------------------------------------------------------------------- rendering
 
 def _sphere_scene():
-    path = MESHES / "sphere" / "sphere-cylcoords-1k.obj"
-    if not path.is_file():
-        pytest.skip(f"shared mesh not found: {path}")
+    path = mesh_path("sphere/sphere-cylcoords-1k.obj")
     from shadelab.scene import Scene
 
     return Scene.from_dict({
@@ -493,10 +483,11 @@ def test_phong_batch_writes_every_span_exactly(nvec):
     each span's overshoot lands on the next span's pixels: every pixel must still be its own span's
     a0 + i*da (to float32 rounding: the compiled code fuses the multiply-add), and nothing may be written
     more than OVERSHOOT past the last span."""
-    from shadelab.raster.kernel import OVERSHOOT
+    from shadelab._jit import MethodTag
+    from shadelab.shading.stage import OVERSHOOT
+    from shadelab.spans.batch import Scratch, SpanBatch
     from shadelab.spans.dispatch import fill_spans
     from shadelab.spans.phong import LONG
-    from shadelab.spans.registry import PHONG
 
     rng = np.random.default_rng(3)
     ns = np.concatenate([np.arange(1, 81), rng.integers(1, 2 * LONG, 40)]).astype(np.int64)
@@ -508,9 +499,9 @@ def test_phong_batch_writes_every_span_exactly(nvec):
     DA = (rng.normal(size=(len(ns), C)) * 0.05).astype(np.float32)
     total = int(ns.sum())
     out = np.full((C, 1, total + OVERSHOOT + 4), np.nan, np.float32)
-    tmp = np.zeros((C, 1, 2), np.float32)
-    fill_spans(PHONG, np.zeros(3, np.int64), len(ns), ns, xs, rows, A0, DA, nvec, out, tmp,
-               np.zeros(C, np.float32), np.zeros(C, np.float32))
+    scratch = Scratch(np.zeros((C, 1, 2), np.float32), np.zeros(C, np.float32), np.zeros(C, np.float32))
+    fill_spans(MethodTag(METHODS["phong"].id), METHODS["phong"].encode({}), SpanBatch(len(ns), ns, xs, rows, A0, DA),
+               nvec, out, scratch)
     want = np.empty((C, total))
     scale = np.empty((C, total))
     for s, (n, x) in enumerate(zip(ns, xs)):

@@ -23,7 +23,7 @@ SMALL = list(range(1, 131)) + [255, 256, 257, 300]
 
 def _grid():
     g = []
-    for m in ("phong-scalar", "phong", "slerp", "equal-angle"):
+    for m in METHODS:  # every registered method with its defaults: none may lack a closed form
         g += [(m, X) for X in FULL]
     g += [("equal-angle:k=3", X) for X in SMALL]
     for k in range(1, 7):
@@ -78,8 +78,6 @@ def test_counting_mode_matches_compiled(spec):
     from shadelab.ops.counting import run_pipeline
     from shadelab.workload import span_vectors
 
-    if spec.split(":")[0] not in METHODS:
-        pytest.skip("method not registered")
     lengths = np.array([1, 2, 7, 23, 64])
     for vectors, nvec in (("N", 1), ("NLV", 3)):
         a0, da = span_vectors(lengths, nvec, seed=3)

@@ -83,6 +83,6 @@ def test_image_independent_of_file_face_order(method):
     shuffled = Mesh(m.positions[vperm], m.normals[vperm], inv[m.faces[fperm]].astype(np.int32), m.name, m.stats)
     a = render(sc, method, mesh=m)
     b = render(sc, method, mesh=shuffled)
-    assert a.stats["pixels_shaded"] > 1000
+    assert a.stats.pixels_shaded > 1000
     assert np.array_equal(a.mask, b.mask)
     assert np.abs(a.color - b.color).max() <= 1e-6

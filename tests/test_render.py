@@ -35,7 +35,7 @@ def test_sphere_covers_pi_r_squared():
     # silhouette of a unit sphere seen from distance 3: half-angle asin(1/3)
     r = 128 * math.tan(math.asin(1 / 3)) / math.tan(math.radians(22.5))
     assert abs(f.mask.sum() / (math.pi * r * r) - 1) < 0.01
-    assert f.stats["pixels_shaded"] == f.mask.sum()
+    assert f.stats.pixels_shaded == f.mask.sum()
     n = f.normal[f.mask]
     assert np.allclose(np.linalg.norm(n, axis=1), 1, atol=1e-5)
     assert (f.depth[~f.mask] == 1).all() and (f.depth[f.mask] < 1).all()
@@ -154,13 +154,15 @@ def test_mesh_crossing_the_near_plane_renders_without_wraparound(tmp_path):
     assert np.isfinite(f.color).all()
 
 
+@pytest.mark.skipif(__import__("numba").config.NUMBA_NUM_THREADS < 2,
+                    reason="needs 2 threads to compare with 1 (NUMBA_NUM_THREADS is 1 here)")
 def test_image_does_not_depend_on_thread_count():
     s = Scene.from_dict({**shadelab.scene.default_scene_dict(), "image": {"width": 160, "height": 120}})
     for method in ("phong", "gouraud", "phong-scalar"):
         a = shadelab.render(s, method, threads=1)
         b = shadelab.render(s, method, threads=2)
         assert np.array_equal(a.color, b.color) and np.array_equal(a.depth, b.depth)
-        assert a.stats["threads"] == 1 and b.stats["threads"] == 2
+        assert a.stats.threads == 1 and b.stats.threads == 2
 
 
 def test_frame_api_and_stats(tmp_path):
@@ -168,9 +170,11 @@ def test_frame_api_and_stats(tmp_path):
     assert f.color.shape == (512, 512, 3) and f.color.dtype == np.float32
     assert f.depth.shape == (512, 512) and f.mask.dtype == bool
     assert f.rgb8().dtype == np.uint8
-    for key in ("triangles", "triangles_drawn", "degenerate_skipped", "pixels_shaded", "threads"):
-        assert key in f.stats
-    assert set(f.stats["seconds"]) >= {"load", "setup", "raster_shade", "total"}
+    st = f.stats
+    assert st.backend == "software" and st.method == "phong" and (st.width, st.height) == (512, 512)
+    assert 0 < st.triangles_drawn < st.triangles and st.pixels_shaded == int(f.mask.sum()) and st.threads >= 1
+    s = st.seconds
+    assert s.load > 0 and s.setup > 0 and s.raster_shade > 0 and s.total >= s.load + s.setup + s.raster_shade
     out = f.save(tmp_path / "x.png")
     from PIL import Image
     im = Image.open(out)
@@ -213,7 +217,9 @@ def test_cli_render_default_and_stats(tmp_path):
     assert r.returncode == 0, r.stderr
     assert "96x64" in r.stdout and (tmp_path / "t.png").exists()
     st = json.loads((tmp_path / "s.json").read_text())
-    assert st["frames_per_second"] > 0 and st["threads"] == 1 and st["repeat"] == 2
+    assert st["threads"] == 1 and st["backend"] == "software" and st["pixels_shaded"] > 100
+    rep = st["repeat"]
+    assert rep["frames"] == 2 and len(rep["frame_seconds"]) == 2 and rep["frames_per_second"] > 0
 
 
 @pytest.mark.parametrize("args,needle", [

@@ -20,10 +20,11 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "src"))
 
 from shadelab.metrics import compare  # noqa: E402
+from shadelab.paths import meshes_dir  # noqa: E402
 from shadelab.renderer import render  # noqa: E402
 from shadelab.scene import Scene  # noqa: E402
 
-MESHES = ROOT.parent / "shared" / "meshes"
+MESHES = meshes_dir()
 FILES = {
     "sphere": "sphere/sphere-cylcoords-1k.obj",
     "spot": "spot/spot_triangulated.obj",

@@ -1,6 +1,6 @@
 """Regenerate src/shadelab/data/teapot.npz from McGuire's CC0 teapot.obj (see TEAPOT-LICENSE.txt).
 
-Usage: python tools/make_teapot.py [path/to/teapot.obj]   (default: ../shared/meshes/teapot/teapot.obj)
+Usage: python tools/make_teapot.py [path/to/teapot.obj]   (default: $SHADELAB_MESHES/teapot/teapot.obj)
 
 Keeps the file's positions and position indices (UVs dropped), fan-triangulates polygons as
 (v0, vi, vi+1), welds identical positions only if the file repeats them, and stores float32
@@ -14,32 +14,17 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
-DEFAULT_SRC = ROOT.parent / "shared" / "meshes" / "teapot" / "teapot.obj"
+sys.path.insert(0, str(ROOT / "src"))
 OUT = ROOT / "src" / "shadelab" / "data" / "teapot.npz"
 
-
-def read_obj(path: Path) -> tuple[np.ndarray, np.ndarray]:
-    verts: list[list[float]] = []
-    tris: list[tuple[int, int, int]] = []
-    for line in path.read_text().splitlines():
-        parts = line.split()
-        if not parts:
-            continue
-        if parts[0] == "v":
-            verts.append([float(x) for x in parts[1:4]])
-        elif parts[0] == "f":
-            idx = []
-            for tok in parts[1:]:
-                i = int(tok.split("/")[0])
-                idx.append(i - 1 if i > 0 else len(verts) + i)
-            for k in range(1, len(idx) - 1):
-                tris.append((idx[0], idx[k], idx[k + 1]))
-    return np.asarray(verts, dtype=np.float64), np.asarray(tris, dtype=np.int64)
+from shadelab.mesh.loader import read_obj  # noqa: E402  (the package's own OBJ reader)
+from shadelab.paths import meshes_dir  # noqa: E402
 
 
 def main(argv: list[str]) -> None:
-    src = Path(argv[1]) if len(argv) > 1 else DEFAULT_SRC
-    pos, faces = read_obj(src)
+    src = Path(argv[1]) if len(argv) > 1 else meshes_dir() / "teapot" / "teapot.obj"
+    parts, _ = read_obj(src)
+    pos, faces = parts[0][0], parts[0][1]
     pos32 = (pos + 0.0).astype(np.float32)  # + 0.0 turns -0.0 into 0.0 so equal positions compare equal
     uniq, inv = np.unique(pos32, axis=0, return_inverse=True)
     inv = inv.reshape(-1)

@@ -1,33 +1,49 @@
-"""shadelab: a software scanline renderer for comparing shading methods (image, accuracy, op counts, speed)."""
-from .errors import MeshError, MethodSpecError, SceneError, ShadelabError
-from .frame import Frame
+"""shadelab: a software scanline renderer for comparing shading methods (image, accuracy, op counts, speed).
 
-__version__ = "0.1.0"
+    import shadelab
+    frame = shadelab.render("examples/bunny.json", "binary:k=2,tail=exact")   # a Frame of numpy arrays
+    with shadelab.Renderer("examples/bunny.json") as r: ...                    # many frames, one mesh
+    shadelab.compare(frame, shadelab.render("examples/bunny.json", "phong"))   # accuracy figures
+    shadelab.compare_methods(scene, ["gouraud", "phong", "binary:k=2"]).to_html("report/")
+
+Importing shadelab compiles nothing and imports neither numba nor trimesh: every name below is loaded on
+first use.
+"""
+from .errors import MeshError, MethodSpecError, SceneError, ShadelabError
+from .frame import Frame, FrameStats
+
+__version__ = "0.2.0"
+
+#: public name -> (module, attribute); attribute None: the module itself
+_LAZY = {
+    "render": ("renderer", "render"), "Renderer": ("renderer", "Renderer"),
+    "load_scene": ("scene", "load_scene"), "Scene": ("scene", "Scene"), "default_scene": ("scene", "default_scene"),
+    "load_mesh": ("mesh", "load_mesh"), "Mesh": ("mesh", "Mesh"),
+    "compare": ("metrics", "compare"), "image_diff": ("metrics", "image_diff"),
+    "compare_methods": ("report", "compare_methods"), "Comparison": ("report", "Comparison"),
+    "parse_method": ("spans.registry", "parse_method"), "split_methods": ("spans.registry", "split_methods"),
+    "METHODS": ("spans.registry", "METHODS"), "methods": ("spans.registry", "methods_table"),
+    "BACKENDS": ("backends", "BACKENDS"),
+    "ops": ("ops", None), "scene": ("scene", None), "mesh": ("mesh", None), "metrics": ("metrics", None),
+    "report": ("report", None), "bench": ("bench", None), "backends": ("backends", None),
+    "workload": ("workload", None), "spans": ("spans", None),
+}
 
 
 def __getattr__(name):
-    # Lazy: importing shadelab must not compile numba kernels or import trimesh until they are used.
-    if name in ("render",):
-        from .renderer import render
-        return render
-    if name in ("load_scene", "Scene", "default_scene"):
-        from . import scene
-        return getattr(scene, name)
-    if name == "compare":
-        from .metrics import compare
-        return compare
-    if name in ("compare_methods", "Comparison"):
-        from . import report
-        return getattr(report, name)
-    if name in ("ops", "scene", "mesh", "metrics", "report", "bench", "gl", "workload"):
-        import importlib
-        return importlib.import_module(f".{name}", __name__)
-    if name in ("methods", "parse_method", "METHODS"):
-        from .spans import registry
-        return {"methods": registry.METHODS, "parse_method": registry.parse_method,
-                "METHODS": registry.METHODS}[name]
-    raise AttributeError(f"module 'shadelab' has no attribute {name!r}")
+    if name not in _LAZY:
+        raise AttributeError(f"module 'shadelab' has no attribute {name!r}")
+    import importlib
+
+    module, attr = _LAZY[name]
+    mod = importlib.import_module(f".{module}", __name__)
+    return mod if attr is None else getattr(mod, attr)
 
 
-__all__ = ["Frame", "MeshError", "MethodSpecError", "SceneError", "ShadelabError", "render", "load_scene",
-           "Scene", "default_scene", "parse_method", "compare", "compare_methods", "Comparison"]
+def __dir__():
+    return sorted(set(globals()) | set(_LAZY))
+
+
+__all__ = ["Frame", "FrameStats", "MeshError", "MethodSpecError", "SceneError", "ShadelabError", "Comparison",
+           "Mesh", "METHODS", "Renderer", "Scene", "compare", "compare_methods", "default_scene", "image_diff",
+           "load_mesh", "load_scene", "parse_method", "render", "split_methods"]

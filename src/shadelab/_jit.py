@@ -17,6 +17,7 @@ import os
 from pathlib import Path
 
 import numba
+import numpy as np
 
 FASTMATH = frozenset({"nsz", "arcp", "contract", "afn", "reassoc"})
 
@@ -58,12 +59,34 @@ def kernels_cached() -> bool:
     root = Path(numba.config.CACHE_DIR)
     return root.is_dir() and any(root.rglob("*.nbi"))
 
+#: float32 constants for kernels: numba promotes float32 op float64 to float64, so kernels use these.
+ZERO = np.float32(0.0)
+ONE = np.float32(1.0)
+TWO = np.float32(2.0)
+HALF = np.float32(0.5)
+
 #: Stack of stage names while running in counting mode (innermost last).
 STAGE_STACK: list[str] = []
 
 
-def current_stage() -> str:
-    return STAGE_STACK[-1] if STAGE_STACK else "other"
+class MethodTag(int):
+    """A span method's kernel id, which numba types as its literal value (`types.IntegerLiteral`).
+
+    The kernels that take one are compiled once per method, on first use, and only that method's code is
+    compiled into them; numba's cache keeps each specialisation (numba.literally would recompile every
+    time: its first, non-literal attempt is never cached)."""
+
+
+def _register_method_tag() -> None:
+    from numba import types
+    from numba.extending import typeof_impl
+
+    @typeof_impl.register(MethodTag)
+    def _typeof_method_tag(val, c):
+        return types.IntegerLiteral(int(val))
+
+
+_register_method_tag()
 
 
 def _staged(fn, stage):

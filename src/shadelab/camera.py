@@ -1,12 +1,17 @@
 """Model, view and projection matrices and the viewport, exactly as SCENE.md (gluLookAt, gluPerspective).
 
 All matrices are float64 4x4 numpy arrays acting on column vectors (OpenGL convention: p' = M @ p).
+Window coordinates snap to 1/SUBPIXEL pixel, as GPUs and llvmpipe do (SCENE.md allows it); the rasterizer's
+fixed-point edge functions work in these units.
 """
 from __future__ import annotations
 
 import math
 
 import numpy as np
+
+#: Window coordinates are snapped to 1/SUBPIXEL pixel (fixed point).
+SUBPIXEL = 256
 
 
 def _rot_x(deg: float) -> np.ndarray:

@@ -1,21 +1,101 @@
-"""A rendered frame: the numpy arrays a user gets back, and the 8-bit conversion of SCENE.md."""
+"""A rendered frame: the numpy arrays a user gets back, what was measured making it, and the 8-bit rule.
+
+Every backend returns the same `Frame` with the same `FrameStats`, field for field and meaning for meaning,
+so code that reads a frame never asks which backend made it.
+"""
 from __future__ import annotations
 
 import io
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
+from .errors import ShadelabError
+
 _F255 = np.float32(255.0)
 _HALF = np.float32(0.5)
+
+#: Image formats `Frame.save` writes, by file extension (Pillow's format names).
+IMAGE_FORMATS = {".png": "PNG", ".jpg": "JPEG", ".jpeg": "JPEG", ".webp": "WEBP", ".tif": "TIFF",
+                 ".tiff": "TIFF", ".bmp": "BMP"}
 
 
 def to_rgb8(color: np.ndarray) -> np.ndarray:
     """round(clamp(c, 0, 1) * 255) per channel, in float32 as GL does (0.3 -> 77, not 76)."""
     c = np.clip(np.asarray(color, dtype=np.float32), np.float32(0.0), np.float32(1.0))
     return np.floor(c * _F255 + _HALF).astype(np.uint8)
+
+
+def image_format(path: str | Path) -> str:
+    """Pillow's format name for `path`'s extension; ShadelabError naming the path for any other."""
+    ext = Path(path).suffix.lower()
+    if ext not in IMAGE_FORMATS:
+        known = ", ".join(sorted(IMAGE_FORMATS))
+        what = f"extension {ext!r}" if ext else "no extension"
+        raise ShadelabError(f"{path}: {what} is not an image format shadelab writes ({known})")
+    return IMAGE_FORMATS[ext]
+
+
+def check_output_path(path: str | Path, what: str = "output") -> Path:
+    """`path` if a file can be written there: its folder exists and is a folder, and `path` is not one.
+
+    Raises ShadelabError naming the path and the reason; nothing is created."""
+    p = Path(path).expanduser()
+    if p.is_dir():
+        raise ShadelabError(f"{what} {p}: is a directory (give a file name)")
+    parent = p.parent if str(p.parent) else Path(".")
+    if not parent.exists():
+        # a missing folder is the user's to create, as in most tools; say which part is missing
+        missing = parent
+        while not missing.parent.exists() and missing.parent != missing:
+            missing = missing.parent
+        raise ShadelabError(f"{what} {p}: folder {missing} does not exist")
+    if not parent.is_dir():
+        raise ShadelabError(f"{what} {p}: {parent} is not a folder")
+    import os
+
+    if not os.access(parent, os.W_OK):
+        raise ShadelabError(f"{what} {p}: folder {parent} is not writable")
+    return p
+
+
+@dataclass
+class StageSeconds:
+    """Wall-clock seconds of one frame's stages (0.0 for a stage a backend does not have)."""
+
+    load: float = 0.0          # mesh loading (0 when an already loaded mesh was passed)
+    setup: float = 0.0         # software: vertex stage, clipping, triangle setup, binning; GL: upload, programs
+    raster_shade: float = 0.0  # rasterizing, the span method and lighting (GL: draw + glFinish)
+    readback: float = 0.0      # GL: reading the framebuffers back into numpy
+    total: float = 0.0         # all of the above, from the call to the returned Frame
+
+
+@dataclass
+class FrameStats:
+    """What a backend measured while making a frame; the same fields and meanings for every backend.
+
+    triangles:       triangles submitted (the mesh's faces after triangulation and degenerate removal);
+    triangles_drawn: of those, how many own at least one pixel of the image (won the depth test there);
+    pixels_shaded:   covered pixels, i.e. `Frame.mask.sum()` (each is lit once, whatever the overdraw);
+    threads:         threads the backend rasterized with (None: the driver's default, e.g. llvmpipe's).
+    """
+
+    backend: str
+    method: str
+    width: int
+    height: int
+    triangles: int
+    triangles_drawn: int
+    pixels_shaded: int
+    threads: int | None
+    degenerate_skipped: int = 0
+    normals_recomputed: int = 0
+    device: str = ""
+    seconds: StageSeconds = field(default_factory=StageSeconds)
+
+    def to_dict(self) -> dict:
+        return asdict(self)
 
 
 @dataclass
@@ -26,7 +106,7 @@ class Frame:
     depth:  (H, W) float32 window depth in [0, 1], 1.0 where empty.
     mask:   (H, W) bool, True where a triangle covers the pixel.
     normal: (H, W, 3) float32 unit normals used for shading (methods that interpolate normals), else 0.
-    stats:  counts and per-stage seconds (see README).
+    stats:  a `FrameStats`.
     """
 
     color: np.ndarray
@@ -34,7 +114,7 @@ class Frame:
     mask: np.ndarray
     normal: np.ndarray
     method: str = "phong"
-    stats: dict[str, Any] = field(default_factory=dict)
+    stats: FrameStats | None = None
 
     @property
     def width(self) -> int:
@@ -49,13 +129,20 @@ class Frame:
         return to_rgb8(self.color)
 
     def save(self, path: str | Path) -> Path:
-        """Write the frame as an RGB PNG and return the path."""
+        """Write the 8-bit image in the format its extension names (.png, .jpg, .webp, .tif, .bmp).
+
+        The folder must exist (it is not created); an unknown extension is an error, never a PNG under
+        another name."""
         from PIL import Image
 
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        Image.fromarray(self.rgb8()).save(path, format="PNG")
-        return path
+        fmt = image_format(path)
+        p = check_output_path(path, "image")
+        opts = {"quality": 95} if fmt in ("JPEG", "WEBP") else {}
+        try:
+            Image.fromarray(self.rgb8()).save(p, format=fmt, **opts)
+        except OSError as e:
+            raise ShadelabError(f"image {p}: cannot write: {e.strerror or e}") from None
+        return p
 
     def _repr_png_(self) -> bytes:
         """Jupyter shows a Frame as its image."""

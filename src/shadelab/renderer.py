@@ -1,37 +1,24 @@
-"""`shadelab.render`: scene -> mesh -> camera/clip -> rasterize -> span method -> shade -> Frame."""
+"""`shadelab.render` and `shadelab.Renderer`: a scene and a method in, a `Frame` out, on any backend.
+
+    frame = shadelab.render("examples/bunny.json", "binary:k=2,tail=exact")
+
+    with shadelab.Renderer("examples/bunny.json") as r:      # the mesh loaded once, buffers reused
+        a = r.render("phong")
+        b = r.render("gouraud", scene=other_view)          # same mesh, another camera or light
+        r.render("phong", out=a)                           # redraws into a's arrays
+
+`render` is a one-frame `Renderer`. The pipeline itself is the backend's (see `shadelab.backends`).
+"""
 from __future__ import annotations
 
 import time
-from contextlib import contextmanager
 
-import numba
-import numpy as np
-
-from .errors import ShadelabError
+from .errors import MethodSpecError, ShadelabError
 from .frame import Frame
-from .geometry.setup import setup_geometry
-from .mesh.order import draw_mesh
-from .raster.bins import bin_triangles
-from .raster.kernel import render_bands
-from .spans.registry import parse_method
-
-BAND_H = 8  # rows per band: a band's G-buffer (9 planes x 8 rows x 1024 px) stays in L2
 
 
-@contextmanager
-def _threads(n: int | None):
-    old = numba.get_num_threads()
-    want = numba.config.NUMBA_NUM_THREADS if n is None else int(n)
-    if want < 1 or want > numba.config.NUMBA_NUM_THREADS:
-        raise ShadelabError(f"threads: must be in 1..{numba.config.NUMBA_NUM_THREADS}, got {n}")
-    numba.set_num_threads(want)
-    try:
-        yield want
-    finally:
-        numba.set_num_threads(old)
-
-
-def _as_scene(scene):
+def as_scene(scene):
+    """A Scene from a Scene, a dict (version-1 scene), a path to a scene file, or None (the default)."""
     from .scene import Scene, default_scene, load_scene
 
     if scene is None:
@@ -43,56 +30,72 @@ def _as_scene(scene):
     return load_scene(scene)
 
 
-def render(scene=None, method="phong", threads: int | None = None, mesh=None) -> Frame:
+class Renderer:
+    """Renders one mesh as often as wanted: loaded (and put in draw order) once, on one backend.
+
+    scene:   the scene (a Scene, dict, path or None for the default); later calls may pass another scene
+             that draws the same mesh (another camera, light, material, transform or image size);
+    mesh:    an already loaded `Mesh` (validated) instead of the scene's;
+    threads: threads for every parallel kernel (default all cores; the image does not depend on it);
+    backend: "software" or "opengl" (see `shadelab.backends`).
+    """
+
+    def __init__(self, scene=None, *, mesh=None, threads: int | None = None, backend: str = "software"):
+        from .backends import get_backend
+        from .mesh import load_mesh
+        from .mesh.validate import check_mesh
+
+        self.scene = as_scene(scene)
+        t0 = time.perf_counter()
+        self.mesh = load_mesh(self.scene.mesh, self.scene.normals) if mesh is None else check_mesh(mesh)
+        self.load_seconds = time.perf_counter() - t0 if mesh is None else 0.0
+        self.threads = threads
+        self.backend = get_backend(backend, threads=threads)
+
+    @property
+    def methods(self) -> tuple[str, ...]:
+        """The span methods this renderer's backend draws."""
+        return self.backend.methods
+
+    def render(self, method="phong", *, scene=None, out: Frame | None = None) -> Frame:
+        """One frame of `method` (a spec string or MethodSpec) for `scene` (default: the renderer's).
+
+        `out`: a Frame this renderer returned before, of the scene's size, whose arrays are overwritten
+        and which is returned (no new buffers: the fastest way to render many frames)."""
+        from .spans.registry import parse_method
+
+        spec = parse_method(method)
+        if spec.name not in self.backend.methods:
+            raise MethodSpecError(f"method {spec}: the {self.backend.name} backend has only "
+                                  f"{', '.join(self.backend.methods)}")
+        sc = self.scene if scene is None else as_scene(scene)
+        if sc.mesh != self.scene.mesh:
+            raise ShadelabError("scene: a Renderer draws one mesh; this scene names another "
+                                "(make a new Renderer for it)")
+        frame = self.backend.render(sc, spec, self.mesh, self.threads, out=out)
+        if self.load_seconds:
+            frame.stats.seconds.load = self.load_seconds
+            frame.stats.seconds.total += self.load_seconds
+            self.load_seconds = 0.0  # counted once, in the first frame
+        return frame
+
+    def close(self) -> None:
+        self.backend.close()
+
+    def __enter__(self) -> Renderer:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+def render(scene=None, method="phong", threads: int | None = None, mesh=None, *, backend: str = "software",
+           out: Frame | None = None) -> Frame:
     """Render `scene` (a Scene, a dict, a path to a scene file, or None for the default scene).
 
     `method` is a spec string such as "binary:k=2,tail=exact"; `threads` defaults to all cores (the
-    image does not depend on it); `mesh` may pass an already loaded Mesh to skip loading.
+    image does not depend on it); `mesh` may pass an already loaded Mesh to skip loading; `backend`
+    "software" (every method) or "opengl" (phong, gouraud); `out` a Frame to draw into (same size).
     """
-    from .mesh import load_mesh
-
-    t_start = time.perf_counter()
-    spec = parse_method(method)
-    scene = _as_scene(scene)
-    t0 = time.perf_counter()
-    if mesh is None:
-        mesh = load_mesh(scene.mesh, scene.normals)
-    t_load = time.perf_counter() - t0
-    info = spec.info
-    W, H = scene.image.width, scene.image.height
-
-    with _threads(threads) as nthreads:  # the setup kernels are parallel too: one thread count for all
-        t0 = time.perf_counter()
-        geo = setup_geometry(scene, draw_mesh(mesh), info.attrs)
-        offsets, items = bin_triangles(geo.X, geo.Y, geo.tris, W, H, BAND_H)
-        color = np.empty((H, W, 3), np.float32)
-        normal = np.empty((H, W, 3), np.float32)
-        depth = np.empty((H, W), np.float32)
-        owner = np.empty((H, W), np.int32)
-        t_setup = time.perf_counter() - t0
-
-        u = geo.uniforms
-        t0 = time.perf_counter()
-        render_bands(geo.X, geo.Y, geo.Z, geo.attr, geo.tris, geo.tri_face, geo.face_color, offsets, items,
-                     W, H, BAND_H, info.method_id, spec.iparams, info.kind, info.attrs, u.nvec, u.lsrc,
-                     u.lconst, u.lcol, u.vsrc, u.vconst, u.uni, u.ipow,
-                     np.asarray(scene.image.background, np.float32), color, normal, depth, owner)
-        t_raster = time.perf_counter() - t0
-
-    mask = owner >= 0
-    drawn = np.zeros(mesh.faces.shape[0], bool)
-    drawn[geo.tri_face[items]] = True
-    stats = {
-        "method": str(spec),
-        "width": W,
-        "height": H,
-        "triangles": int(mesh.stats.get("faces_in", mesh.faces.shape[0])),
-        "triangles_drawn": int(np.count_nonzero(drawn)),
-        "degenerate_skipped": int(mesh.stats.get("degenerate_skipped", 0)),
-        "normals_recomputed": int(mesh.stats.get("normals_recomputed", 0)),
-        "pixels_shaded": int(mask.sum()),
-        "threads": nthreads,
-        "seconds": {"load": t_load, "setup": t_setup, "raster_shade": t_raster,
-                    "total": time.perf_counter() - t_start},
-    }
-    return Frame(color=color, depth=depth, mask=mask, normal=normal, method=str(spec), stats=stats)
+    with Renderer(scene, mesh=mesh, threads=threads, backend=backend) as r:
+        return r.render(method, out=out)

@@ -13,8 +13,8 @@ Distribution of `random_triangles(count, pixels, seed, min_angle_deg)` (the pape
   varies from triangle to triangle.
 
 `span_lengths(tri)` rasterises one triangle with the renderer's own rules: the vertices snap to 1/256 pixel
-(`geometry.setup.SUBPIXEL`), then `raster.edges.triangle_edges`/`pixel_range`/`row_span` give each row's span
-(pixel centres, top-left tie rule), exactly as `raster.kernel.render_bands` does. The number of covered
+(`camera.SUBPIXEL`), then `raster.edges.triangle_edges`/`pixel_range`/`row_span` give each row's span
+(pixel centres, top-left tie rule), exactly as the band kernel (`backends.software.band`) does. The number of covered
 pixels is therefore close to, but not exactly, the triangle's area.
 
 `span_vectors(lengths, nvec, seed, max_angle_deg)`: per span and vector, NA is a random unit vector on the
@@ -26,9 +26,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from .camera import SUBPIXEL
 from .raster import edges as _edges
 
-SUBPIXEL = 256
 _CENTRE = 512.0
 _BIG = 1 << 20  # image size used for clamping: large enough never to clip a workload triangle
 

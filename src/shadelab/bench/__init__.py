@@ -56,9 +56,9 @@ def run_benchmarks(suites=("normalization",), quick: bool = False, rounds: int |
             if b not in norm_methods:
                 norm_methods.insert(0, b) if b == "phong-scalar" else norm_methods.insert(1, b)
     if {"frame", "threads"} & set(suites):
-        default = ["phong", "phong-scalar", "binary:k=2"] if quick else list(S.FRAME_METHODS)
-        from ..spans.registry import METHODS
-        default = [m for m in default if m.partition(":")[0] in METHODS]
+        from ..spans.registry import DEFAULT_METHODS
+
+        default = ["phong", "phong-scalar", "binary:k=2"] if quick else list(DEFAULT_METHODS)
         frame_methods = S.parse_methods(methods, default)
     scenes, skipped = [], []
     if {"frame", "threads", "peer"} & set(suites):

@@ -14,11 +14,12 @@ from pathlib import Path
 
 
 def main(argv: list[str]) -> int:
-    from ..mesh.loader import load_mesh_file
+    from ..mesh import load_mesh_file
     from ..renderer import render
     from ..scene import Scene, default_scene
+    from ..scene.framing import framed_scene_dict
     from .machine import peak_rss_bytes
-    from .suites import frame_bytes, framed_scene_dict, mesh_bytes, mesh_scene_view
+    from .suites import frame_bytes, mesh_bytes, mesh_scene_view
 
     path, w, h = Path(argv[0]), int(argv[1]), int(argv[2])
     method = argv[3] if len(argv) > 3 else "phong"

@@ -110,11 +110,6 @@ def measure_group(group: Group, rounds: int, rng: random.Random, tick: Callable[
     return results
 
 
-def group_ticks(group: Group, rounds: int) -> int:
-    """How many progress ticks `measure_group` makes."""
-    return len(group.cases) * (rounds + 1)
-
-
 def timed(fn: Callable[[], object]) -> Callable[[int], float]:
     """A Case.fn from a no-argument callable: runs it reps times under perf_counter."""
 

@@ -1,36 +1,34 @@
 """The normalization suite's workload: a batch of spans run through a method exactly as the renderer runs it.
 
 `run_span_batch` is one numba kernel. It walks the batch in blocks of about `BLOCK` pixels (so the block
-stays in L1/L2); for each block it calls `spans.dispatch.fill_spans` (the spans of the block, as the
-renderer hands a row's runs), writing into a contiguous SoA block
-`out` of shape (3*nvec, 1, block); then, for KIND_RAW methods, `shading.lighting.normalize_range` over the
-block, and when `shade` is true `shade_range` over it (it writes `acc`). These are the functions
-`raster.kernel.render_bands` calls, with the same arguments, so the timed cost is the method's whole cost
-(interpolate + normalize), with `shade` the lighting too. The kernel returns a checksum (one value per
-block) and writes caller-visible arrays, so none of the work is dead code.
+stays in L1/L2) and hands each block to `shading.stage.shade_row` (the function the band kernel runs for
+every row: fill the spans, normalise for RAW methods, light), writing into a contiguous SoA block `out`
+of shape (3*nvec, 1, block). Without `shade` it stops after the normalisation: the lighting is then given
+no pixels. The kernel returns a checksum (one value per block) and writes caller-visible arrays, so none
+of the work is dead code.
 
-`SpanBatch` holds the inputs (lengths, block offsets, a0, da from `shadelab.workload`) and the scratch.
+`SpanBatch` holds the inputs (lengths, block offsets, a0, da from `shadelab.workload`) and the scratch; the
+lighting comes from `shading.lighting.standard_scene`, the scene the operation counter uses too.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
-from .._jit import kernel
-from ..raster.kernel import MAX_K, OVERSHOOT
-from ..shading.lighting import normalize_range, shade_range
-from ..spans.dispatch import fill_spans
-from ..spans.registry import KIND_RAW
+from .._jit import MethodTag, kernel
+from ..shading.lighting import lighting_for, normalize_range, standard_scene
+from ..shading.stage import OVERSHOOT, StageScratch, no_partial, shade_row
+from ..spans import batch as spb
+from ..spans.dispatch import method_kind
+from ..spans.registry import METHODS, Kind
 
 BLOCK = 2048  # pixels per block: 9 planes x 2048 x 4 B = 72 KiB of G-buffer, in L2
+RAW = int(Kind.RAW)
 
 
 @kernel
-def run_span_batch(method_id, ip, kind, nvec, lengths, offsets, a0, da, out, tmp, shade,
-                   lsrc, lconst, lcol, vsrc, vconst, uni, ipow, acc, work):
-    """Run spans offsets[b]..offsets[b+1]-1 of each block b through the method, then normalise
-    (KIND_RAW) and shade (if `shade`) the block. Returns a float64 checksum of the outputs."""
+def run_span_batch(method, params, lengths, offsets, a0, da, out, light, scratch, shade):
+    """Run spans offsets[b]..offsets[b+1]-1 of each block b through the shading stage (lit only with
+    `shade`). Returns a float64 checksum of the outputs."""
     check = 0.0
     nb = offsets.shape[0] - 1
     most = 1
@@ -40,25 +38,24 @@ def run_span_batch(method_id, ip, kind, nvec, lengths, offsets, a0, da, out, tmp
     # (full-length arrays would add ~16 bytes of memory traffic per span that the renderer never has)
     xs = np.empty(most, np.int64)
     rows = np.zeros(most, np.int64)
-    a0v = np.empty(a0.shape[1], a0.dtype)
-    dav = np.empty(a0.shape[1], a0.dtype)
     for b in range(nb):
         s0, s1 = offsets[b], offsets[b + 1]
         x = 0
         for s in range(s0, s1):
             xs[s - s0] = x
             x += lengths[s]
-        fill_spans(method_id, ip, s1 - s0, lengths[s0:s1], xs, rows, a0[s0:s1], da[s0:s1],
-                   nvec, out, tmp, a0v, dav)
-        if x == 0:
-            continue
-        if kind == KIND_RAW:
-            normalize_range(out, nvec, 0, 0, x)
+        batch = spb.SpanBatch(s1 - s0, lengths[s0:s1], xs, rows, a0[s0:s1], da[s0:s1])
         if shade:
-            shade_range(out, nvec, 0, 0, x, lsrc, lconst, lcol, vsrc, vconst, uni, ipow, acc, work)
-            check += acc[0, x - 1]
+            shade_row(method, params, batch, no_partial(batch), out, 0, 0, x, light, scratch)
+            if x > 0:
+                check += scratch.acc[0, x - 1]
         else:
-            check += out[0, 0, x - 1]
+            # the stage without its lighting: fill, and the normalisation a RAW method needs
+            shade_row(method, params, batch, no_partial(batch), out, 0, 0, 0, light, scratch)
+            if x > 0:
+                if method_kind(method) == RAW:
+                    normalize_range(out, light.nvec, 0, 0, x)
+                check += out[0, 0, x - 1]
     return check
 
 
@@ -78,31 +75,13 @@ def pack_blocks(lengths: np.ndarray, block: int = BLOCK) -> tuple[np.ndarray, in
     return np.asarray(offsets, np.int64), size
 
 
-@dataclass
-class Lighting:
-    """The shade stage's uniforms for a batch (see shading.lighting for the layout)."""
-
-    lsrc: np.ndarray
-    lconst: np.ndarray
-    lcol: np.ndarray
-    vsrc: int
-    vconst: np.ndarray
-    uni: np.ndarray
-    ipow: int
-
-
-def batch_lighting(nvec: int) -> Lighting:
-    """nvec == 1: directional light and infinite viewer (constants); nvec == 3: point light (L is vector 1)
-    and local viewer (V is vector 2). Material as the default scene (Blinn-Phong, shininess 32)."""
-    uni = np.array([0.08, 0.035, 0.02, 0.56, 0.245, 0.14, 0.5, 32.0], np.float32)
-    lcol = np.ones((1, 3), np.float32)
-    if nvec >= 3:
-        return Lighting(np.array([1], np.int64), np.zeros((1, 3), np.float32), lcol, 2,
-                        np.zeros(3, np.float32), uni, 32)
-    ld = np.array([-0.4, 0.5, 0.77], np.float64)
-    ld /= np.linalg.norm(ld)
-    return Lighting(np.array([-1], np.int64), ld.astype(np.float32).reshape(1, 3), lcol, -1,
-                    np.array([0.0, 0.0, 1.0], np.float32), uni, 32)
+def stage_scratch(C: int, width: int, na: int, longest: int) -> StageScratch:
+    """The shading stage's scratch for a G-buffer of C planes and rows of `width` pixels."""
+    pad = max(m.scratch for m in METHODS.values())
+    return StageScratch(spb.Scratch(np.zeros((C, 1, longest + pad + 2), np.float32), np.zeros(na, np.float32),
+                                    np.zeros(na, np.float32)),
+                        np.zeros((C, 1, 1), np.float32), np.zeros((3, width), np.float32),
+                        np.zeros((4, width), np.float32))
 
 
 class SpanBatch:
@@ -113,16 +92,16 @@ class SpanBatch:
 
         self.name = name
         self.nvec = int(nvec)
+        if self.nvec not in (1, 3):
+            raise ValueError(f"nvec must be 1 (N) or 3 (N, L, V), got {nvec}")
         self.lengths = np.ascontiguousarray(lengths, np.int64)
         self.a0, self.da = (np.ascontiguousarray(a) for a in span_vectors(self.lengths, self.nvec, seed=seed))
         self.offsets, self.block = pack_blocks(self.lengths, block)
         C = 3 * self.nvec
         maxn = int(self.lengths.max()) if self.lengths.size else 1
         self.out = np.zeros((C, 1, self.block + OVERSHOOT), np.float32)  # span methods may overshoot
-        self.tmp = np.zeros((C, 1, maxn + (1 << MAX_K) + 2), np.float32)
-        self.acc = np.zeros((3, self.block), np.float32)
-        self.work = np.zeros((4, self.block), np.float32)
-        self.light = batch_lighting(self.nvec)
+        self.scratch = stage_scratch(C, self.block, self.a0.shape[1], maxn)
+        self.light = lighting_for(standard_scene("N" if self.nvec == 1 else "NLV"))
 
     @property
     def pixels(self) -> int:
@@ -139,26 +118,22 @@ class SpanBatch:
                 "mean_len": float(n.mean()) if n.size else 0.0,
                 "min_len": int(n.min()) if n.size else 0, "max_len": int(n.max()) if n.size else 0}
 
+    def _run(self, spec, offsets, shade: bool) -> float:
+        return run_span_batch(MethodTag(spec.info.id), spec.iparams, self.lengths, offsets, self.a0, self.da,
+                              self.out, self.light, self.scratch, bool(shade))
+
     def check(self, spec) -> float:
         """Run the first block alone through `spec` on a zeroed buffer and return the largest
         | |v| - 1 | over its pixels and vectors (a method that writes nothing gives 1.0)."""
-        info = spec.info
-        L = self.light
         x = int(self.lengths[:self.offsets[1]].sum())
         self.out[:] = 0.0
-        run_span_batch(info.method_id, spec.iparams, info.kind, self.nvec, self.lengths, self.offsets[:2],
-                       self.a0, self.da, self.out, self.tmp, False, L.lsrc, L.lconst, L.lcol,
-                       L.vsrc, L.vconst, L.uni, L.ipow, self.acc, self.work)
+        self._run(spec, self.offsets[:2], False)
         v = self.out[:, 0, :x].astype(np.float64).reshape(self.nvec, 3, x)
         return float(np.abs(np.sqrt((v * v).sum(axis=1)) - 1.0).max())
 
     def run(self, spec, shade: bool) -> float:
         """Run the whole batch once through `spec` (a MethodSpec); returns the checksum."""
-        info = spec.info
-        L = self.light
-        return run_span_batch(info.method_id, spec.iparams, info.kind, self.nvec, self.lengths, self.offsets,
-                              self.a0, self.da, self.out, self.tmp, bool(shade), L.lsrc, L.lconst, L.lcol,
-                              L.vsrc, L.vconst, L.uni, L.ipow, self.acc, self.work)
+        return self._run(spec, self.offsets, shade)
 
 
 def short_lengths(pixels: int, seed: int = 0) -> np.ndarray:

@@ -24,18 +24,9 @@ from .runner import Case, Group, timed
 
 SUITES = ("normalization", "frame", "threads", "peer")
 
-#: Frame-suite methods when --methods is not given.
-FRAME_METHODS = ("gouraud", "phong", "phong-scalar", "binary:k=2", "binary:k=2,tail=exact", "slerp")
 #: The k values of the default normalization grid, per method (other parameters: every choice).
 NORMALIZATION_K = {"binary": (1, 2, 3, 4, 5), "equal-angle": (0, 2, 5)}
 BASELINES = ("phong-scalar", "phong")
-
-
-def shared_meshes_dir() -> Path:
-    """The `shared/meshes` folder beside the repository (…/shared/meshes next to …/main)."""
-    import shadelab
-
-    return (Path(shadelab.__file__).resolve().parents[2] / ".." / "shared" / "meshes").resolve()
 
 
 # --------------------------------------------------------------------------- methods
@@ -44,11 +35,11 @@ def shared_meshes_dir() -> Path:
 def default_normalization_methods(quick: bool = False) -> list[str]:
     """phong-scalar, phong, then slerp / binary / equal-angle over their grids, for the methods
     registered in `shadelab.spans.METHODS` now (the others are skipped)."""
-    from ..spans.registry import ATTR_VECTORS, METHODS, parse_method
+    from ..spans.registry import METHODS, Inputs, parse_method
 
-    out = [m for m in BASELINES if m in METHODS]
+    out = list(BASELINES)
     for name, info in METHODS.items():
-        if name in BASELINES or info.attrs != ATTR_VECTORS:
+        if name in BASELINES or info.inputs != Inputs.VECTORS:
             continue
         if quick:
             out.append(str(parse_method(name)))
@@ -70,14 +61,14 @@ def default_normalization_methods(quick: bool = False) -> list[str]:
 def parse_methods(specs: list[str] | None, default: list[str], need_vectors: bool = False) -> list[str]:
     """Normalise user method specs (MethodSpecError on a bad one); None -> `default`."""
     from ..errors import MethodSpecError
-    from ..spans.registry import ATTR_VECTORS, parse_method
+    from ..spans.registry import Inputs, parse_method
 
     if not specs:
         return list(default)
     out = []
     for s in specs:
         spec = parse_method(s)
-        if need_vectors and spec.info.attrs != ATTR_VECTORS:
+        if need_vectors and spec.info.inputs != Inputs.VECTORS:
             raise MethodSpecError(f"{spec}: the normalization suite needs a method that interpolates vectors")
         if str(spec) not in out:
             out.append(str(spec))
@@ -166,39 +157,6 @@ def normalization_groups(methods: list[str], quick: bool, seed: int = 0):
 # --------------------------------------------------------------------------- scenes
 
 
-def framed_scene_dict(mesh_path: Path, width: int, height: int, bounds, view=(0.0, 0.25, 1.0)) -> dict:
-    """A scene that frames the mesh's bounding box seen from direction `view` (from the box centre
-    towards the eye; Y up), with a point light up-left of the eye and a local viewer (N, L, V
-    interpolated: nvec = 3)."""
-    from ..scene import default_scene_dict
-
-    lo, hi = (np.asarray(v, np.float64) for v in bounds)
-    c = (lo + hi) / 2
-    r = float(np.linalg.norm(hi - lo) / 2) or 1.0
-    fov = 35.0
-    aspect = width / height
-    half = np.radians(fov / 2)
-    fit = min(np.tan(half), np.tan(half) * aspect)
-    dist = 0.9 * r / fit  # the bounding sphere is looser than the box: 0.9 still keeps the mesh inside
-    view = np.asarray(view, np.float64)
-    view /= np.linalg.norm(view)
-    eye = c + dist * view
-    right = np.cross([0.0, 1.0, 0.0], view)
-    right /= np.linalg.norm(right)
-    ldir = view - 0.6 * right + 0.7 * np.array([0.0, 1.0, 0.0])
-    light = c + 3.0 * dist * ldir / np.linalg.norm(ldir)
-    d = default_scene_dict()
-    d.update({
-        "mesh": {"path": str(mesh_path)},
-        "transform": {"scale": [1.0, 1.0, 1.0], "rotate_deg": [0.0, 0.0, 0.0], "translate": [0.0, 0.0, 0.0]},
-        "camera": {"eye": eye.tolist(), "target": c.tolist(), "up": [0.0, 1.0, 0.0], "fov_y_deg": fov,
-                   "near": max(dist - 1.5 * r, 1e-3 * dist), "far": dist + 1.5 * r},
-        "image": {"width": int(width), "height": int(height), "background": [0.05, 0.05, 0.08]},
-        "lights": [{"type": "point", "position": light.tolist(), "color": [1.0, 1.0, 1.0]}],
-    })
-    return d
-
-
 #: (name, folder/file under shared/meshes, width, height, view direction: spot and armadillo face -z)
 MESH_SCENES = (("spot", "spot/spot_triangulated.obj", 512, 512, (0.6, 0.25, -1.0)),
                ("bunny", "bunny/bun_zipper.ply", 1024, 768, (0.0, 0.25, 1.0)),
@@ -226,9 +184,10 @@ class BenchScene:
 
 def load_scenes(quick: bool, meshes: Path | None = None, names: list[str] | None = None) -> tuple[list, list]:
     """([BenchScene], [skipped reasons]). Quick: the built-in teapot at 128x128 only."""
-    from ..mesh import load_mesh
-    from ..mesh.loader import load_mesh_file
+    from ..mesh import load_mesh, load_mesh_file
+    from ..paths import meshes_dir
     from ..scene import Scene, default_scene
+    from ..scene.framing import framed_scene_dict
 
     out, skipped = [], []
     if names is None or "teapot" in names:
@@ -236,7 +195,7 @@ def load_scenes(quick: bool, meshes: Path | None = None, names: list[str] | None
         out.append(BenchScene("teapot", sc, load_mesh(sc.mesh, sc.normals)))
     if quick:
         return out, skipped
-    folder = Path(meshes) if meshes is not None else shared_meshes_dir()
+    folder = Path(meshes) if meshes is not None else meshes_dir()
     for name, rel, w, h, view in MESH_SCENES:
         if names is not None and name not in names:
             continue
@@ -262,21 +221,25 @@ def frame_bytes(frame) -> int:
 
 
 def _frame_case(bs: BenchScene, method: str, threads: int | None, key: str, label: str, meta: dict) -> Case:
-    from ..renderer import render
+    """Frames of one scene and method through a `Renderer` that keeps its buffers (as a viewer, an
+    animation or `render --repeat` does); the frame time is the renderer's whole frame."""
+    from ..renderer import Renderer
+
+    r = Renderer(bs.scene, mesh=bs.mesh, threads=threads)
+    state = {"frame": None}
 
     def run(reps: int):
         tot, setup, rs = 0.0, 0.0, 0.0
         for _ in range(reps):
-            f = render(bs.scene, method, threads=threads, mesh=bs.mesh)
-            s = f.stats["seconds"]
-            tot += s["total"] - s["load"]
-            setup += s["setup"]
-            rs += s["raster_shade"]
+            f = state["frame"] = r.render(method, out=state["frame"])
+            s = f.stats.seconds
+            tot += s.total
+            setup += s.setup
+            rs += s.raster_shade
         return tot, {"setup_ms": setup / reps * 1e3, "raster_shade_ms": rs / reps * 1e3}
 
-    tri = int(bs.mesh.stats.get("faces_in", bs.mesh.faces.shape[0]))
     return Case(key=key, label=label, fn=run, unit="ms/frame", scale=1e3,
-                meta={"scene": bs.name, "size": bs.size, "pixels": bs.pixels, "triangles": tri,
+                meta={"scene": bs.name, "size": bs.size, "pixels": bs.pixels, "triangles": int(bs.mesh.faces.shape[0]),
                       "method": method, "threads": threads, **meta})
 
 
@@ -319,41 +282,36 @@ def gl_status(threads: int) -> tuple[bool, str]:
     """Is the OpenGL backend usable? Sets LP_NUM_THREADS first (llvmpipe reads it once, when the
     process's first GL context is created), unless the environment already sets it."""
     os.environ.setdefault("LP_NUM_THREADS", str(int(threads)))
-    try:
-        from .. import gl
-    except Exception as e:  # pragma: no cover
-        return False, f"shadelab.gl not importable: {e}"
-    try:
-        return gl.available()
-    except Exception as e:  # pragma: no cover
-        return False, f"{type(e).__name__}: {e}"
+    from ..backends.opengl import available
+
+    return available()
 
 
 def peer_groups(scenes: list[BenchScene], threads: int, out_extra: list):
     """GL phong vs shadelab phong per scene. Appends {scene, psnr_db, ...} to out_extra."""
-    from .. import gl
+    from ..backends.opengl import GLRenderer
+    from ..metrics import image_diff
     from ..renderer import render
 
     for bs in scenes:
-        g = gl.GLRenderer(bs.scene, mesh=bs.mesh, threads=threads)
-        f_gl = g.render("phong")
+        g = GLRenderer(bs.mesh, threads=threads)
+        f_gl = g.render(bs.scene, "phong")
         f_sl = render(bs.scene, "phong", threads=threads, mesh=bs.mesh)
-        agree = gl.agreement(f_sl, f_gl)
-        out_extra.append({"scene": bs.name, "size": bs.size, "gl_renderer": f_gl.stats.get("gl_renderer"),
-                          "gl_threads": f_gl.stats.get("threads"), "shadelab_threads": threads,
+        agree = image_diff(f_sl, f_gl)
+        out_extra.append({"scene": bs.name, "size": bs.size, "gl_renderer": f_gl.stats.device,
+                          "gl_threads": f_gl.stats.threads, "shadelab_threads": threads,
                           **{k: (None if isinstance(v, float) and not np.isfinite(v) else v)
                              for k, v in agree.items()}})
 
-        def run_gl(reps: int, g=g):
-            return float(sum(g.time_frames("phong", reps)))
+        def run_gl(reps: int, g=g, scene=bs.scene):
+            return float(sum(g.time_frames(scene, "phong", reps)))
 
-        tri = int(bs.mesh.stats.get("faces_in", bs.mesh.faces.shape[0]))
-        meta = {"scene": bs.name, "size": bs.size, "pixels": bs.pixels, "triangles": tri}
+        meta = {"scene": bs.name, "size": bs.size, "pixels": bs.pixels, "triangles": int(bs.mesh.faces.shape[0])}
         cases = [Case(f"peer/{bs.name}/opengl", "opengl:phong", run_gl, "ms/frame", 1e3,
-                      meta={**meta, "backend": "opengl", "method": "phong", "threads": f_gl.stats.get("threads"),
+                      meta={**meta, "backend": "opengl", "method": "phong", "threads": f_gl.stats.threads,
                             "timing": "clear + draw + glFinish (upload and readback excluded)"}),
                  _frame_case(bs, "phong", threads, f"peer/{bs.name}/shadelab", "shadelab:phong",
-                             {"backend": "shadelab", "timing": "render() total minus mesh load"})]
+                             {"backend": "shadelab", "timing": "Renderer frame (buffers reused), setup included"})]
         yield Group("peer", f"{bs.name} {bs.size}", cases, ("opengl:phong",), meta={"release": g.release})
 
 

@@ -7,17 +7,17 @@ from typing import Optional
 
 import typer
 
-from . import app, fail
+from ..spans.registry import DEFAULT_METHODS, METHOD_LIST_HELP
+from .app import command, fail
 
 
-@app.command()
+@command()
 def compare(
     scene: Optional[Path] = typer.Argument(None, help="Scene JSON file (default: the built-in teapot)."),
     methods: Optional[str] = typer.Option(
         None, "--methods", "-m",
-        help="Comma-separated method specs, e.g. 'gouraud,binary:k=2,tail=exact,phong' (a ',' starts a new "
-             "method only before a method name). Default: gouraud, phong, slerp, binary:k=2, "
-             "binary:k=2,tail=exact, equal-angle (those registered)."),
+        help="Method list, e.g. 'gouraud,binary:k=2,tail=exact;phong': " + METHOD_LIST_HELP +
+             ". Default: " + ", ".join(DEFAULT_METHODS) + "."),
     reference: str = typer.Option("phong", "--reference", help="Method every other is measured against."),
     output: Path = typer.Option(Path("shadelab-compare"), "-o", "--output", help="Directory to write."),
     open_page: bool = typer.Option(False, "--open", help="Open index.html in the default browser."),
@@ -33,44 +33,40 @@ def compare(
     """Compare shading methods on one scene: PNGs, error heat maps, a grid, metrics.json and index.html."""
     from ..errors import ShadelabError
     from ..mesh import load_mesh
-    from ..report.comparison import available_defaults, compare_methods, split_methods
-    from ..spans.registry import parse_method
-    from .render import _load
+    from ..report import compare_methods
+    from ..report.html import read_bench
+    from ..spans.registry import parse_method, split_methods
+    from .render import load_cli_scene
 
     try:
-        if methods is None:
-            specs, skipped = available_defaults()
-            for s in skipped:
-                typer.echo(f"shadelab: note: skipping {s} (not registered in this build)", err=True)
-        else:
-            specs = split_methods(methods)
-            if not specs:
-                fail("--methods: no method given")
+        specs = list(DEFAULT_METHODS) if methods is None else split_methods(methods)
+        if not specs:
+            fail("--methods: no method given")
         for s in specs:
             parse_method(s)
         parse_method(reference)
-        if bench is not None and not bench.is_file():
-            fail(f"--bench: {bench}: file not found")
+        if output.exists() and not output.is_dir():
+            fail(f"-o {output}: exists and is not a directory")
+        if not output.parent.is_dir():
+            fail(f"-o {output}: folder {output.parent} does not exist")
+        if bench is not None:
+            read_bench(bench)
         if bench_plot is not None and not bench_plot.is_file():
             fail(f"--bench-plot: {bench_plot}: file not found")
         if backend_check:
-            try:
-                from ..gl import available
-            except ImportError as exc:
-                fail(f"--backend-check: shadelab.gl is not installed ({exc})")
+            from ..backends.opengl import available
+
             ok, why = available()
             if not ok:
-                fail(f"--backend-check: OpenGL unavailable: {why}")
-        sc = _load(scene, width, height)
+                fail(f"--backend-check: {why}")
+        sc = load_cli_scene(scene, width, height)
         mesh = load_mesh(sc.mesh, sc.normals)
         cmp = compare_methods(sc, specs, reference=reference, threads=threads, mesh=mesh, ops=not no_ops)
-        if methods is None and available_defaults()[1]:
-            cmp.notes.insert(0, "skipped (not registered in this build): " + ", ".join(available_defaults()[1]))
         if backend_check:
             cmp.run_backend_check(mesh=mesh)
         page = cmp.to_html(output, bench=bench, bench_plot=bench_plot)
     except ShadelabError as exc:
-        fail(str(exc).splitlines()[0] if str(exc) else type(exc).__name__)
+        fail(str(exc))
 
     for spec, m in cmp.metrics.items():
         if spec == cmp.reference:
@@ -83,10 +79,8 @@ def compare(
     if cmp.backend:
         for m, r in cmp.backend.items():
             psnr = r.get("psnr_db")
-            typer.echo(f"backend {m}: software vs OpenGL: PSNR {psnr:.2f} dB, max {r['max_diff']} levels, "
+            typer.echo(f"backend {m}: software vs OpenGL: PSNR {psnr:.2f} dB, max {r['level_max']} levels, "
                        f"{r['frac_over_2']:.3%} > 2, {r['frac_over_8']:.3%} > 8")
-    if cmp.ops_note and cmp.ops_note.startswith("operation counts omitted"):
-        typer.echo(f"shadelab: note: {cmp.ops_note}", err=True)
     typer.echo(f"{len(cmp.frames)} methods against {cmp.reference} -> {page}")
-    if open_page:
-        webbrowser.open(page.resolve().as_uri())
+    if open_page and not webbrowser.open(page.resolve().as_uri()):
+        typer.echo(f"shadelab: note: no browser could be opened here; open {page} yourself", err=True)

@@ -7,17 +7,9 @@ from typing import List, Optional
 
 import typer
 
-from . import app, fail
+from .app import command, fail
 
-DEFAULT_METHODS = ("phong-scalar", "phong", "slerp", "binary:k=2", "binary:k=2,tail=exact",
-                   "binary:k=2,divisor=shared", "equal-angle")
 COLS = ("add", "mul", "div", "sqrt", "trig", "pow", "cmp")
-
-
-def _default_methods():
-    from ..spans.registry import METHODS
-
-    return [m for m in DEFAULT_METHODS if m.split(":")[0] in METHODS]
 
 
 def _table_rows(methods, span, triangle_pixels, vectors):
@@ -50,7 +42,7 @@ def _table_rows(methods, span, triangle_pixels, vectors):
     return rows
 
 
-@app.command()
+@command()
 def ops(
     method: Optional[List[str]] = typer.Option(None, "--method", "-m",
                                                help="Span method spec (repeatable). Default: the paper's set."),
@@ -67,7 +59,7 @@ def ops(
     """Exact operation counts (add, mul, div, sqrt, trig, pow, cmp) per stage, per span and per pixel."""
     from ..errors import ShadelabError
     from ..ops import MAX_SPAN
-    from ..spans.registry import parse_method
+    from ..spans.registry import DEFAULT_METHODS, parse_method
 
     if paper:
         from ..ops.claims import paper_claims
@@ -91,7 +83,7 @@ def ops(
         span = 100
     if span is not None and not (1 <= span <= MAX_SPAN):
         fail(f"--span: must be in 1..{MAX_SPAN}, got {span}")
-    methods = list(method) if method else _default_methods()
+    methods = list(method) if method else list(DEFAULT_METHODS)
     for m in methods:
         try:
             parse_method(m)

@@ -3,17 +3,17 @@ from __future__ import annotations
 
 import json
 import statistics
-import time
 from pathlib import Path
 from typing import Optional
 
 import typer
 
 from .. import _jit
-from . import app, fail
+from .app import command, fail
 
 
-def _load(scene_path: Optional[Path], width: Optional[int], height: Optional[int]):
+def load_cli_scene(scene_path: Optional[Path], width: Optional[int], height: Optional[int]):
+    """The scene a command was given (default: the built-in one), with --width/--height applied."""
     from ..scene import default_scene, load_scene
 
     scene = default_scene() if scene_path is None else load_scene(scene_path)
@@ -22,76 +22,72 @@ def _load(scene_path: Optional[Path], width: Optional[int], height: Optional[int
     return scene
 
 
-@app.command()
+@command()
 def render(
     scene: Optional[Path] = typer.Argument(None, help="Scene JSON file (default: the built-in teapot)."),
     method: str = typer.Option("phong", "--method", "-m", help="Span method spec, e.g. binary:k=2,tail=exact."),
-    output: Path = typer.Option(Path("shadelab.png"), "-o", "--output", help="PNG to write."),
+    output: Path = typer.Option(Path("shadelab.png"), "-o", "--output",
+                                help="Image to write: .png, .jpg, .webp, .tif or .bmp (its folder must exist)."),
     width: Optional[int] = typer.Option(None, "--width", help="Override image.width."),
     height: Optional[int] = typer.Option(None, "--height", help="Override image.height."),
     threads: Optional[int] = typer.Option(None, "--threads", help="Threads (default: all cores)."),
     repeat: int = typer.Option(0, "--repeat", help="Render N more frames (warm) and report the median time."),
     stats_json: Optional[Path] = typer.Option(None, "--stats-json", help="Write the frame's stats as JSON."),
-    backend: str = typer.Option("software", "--backend", help="software | opengl (needs shadelab[gl])."),
+    backend: str = typer.Option("software", "--backend",
+                                help="software | opengl (the OpenGL backend needs shadelab[gl] and Mesa EGL)."),
 ):
-    """Render a scene to a PNG and print one summary line."""
-    from ..mesh import load_mesh
-    from ..renderer import render as render_frame
+    """Render a scene to an image and print one summary line."""
+    from ..backends import BACKENDS
+    from ..frame import check_output_path, image_format
+    from ..renderer import Renderer
     from ..spans.registry import parse_method
 
     if repeat < 0:
         fail(f"--repeat: must be >= 0, got {repeat}")
-    if backend not in ("software", "opengl"):
-        fail(f"--backend: must be software or opengl, got {backend!r}")
+    if backend not in BACKENDS:
+        fail(f"--backend: must be one of {', '.join(BACKENDS)}, got {backend!r}")
+    # every output path is checked before anything is rendered
+    image_format(output)
+    check_output_path(output, "-o")
+    if stats_json is not None:
+        check_output_path(stats_json, "--stats-json")
     spec = parse_method(method)
-    sc = _load(scene, width, height)
-    t0 = time.perf_counter()
-    mesh = load_mesh(sc.mesh, sc.normals)
-    t_load = time.perf_counter() - t0
+    sc = load_cli_scene(scene, width, height)
     cold = backend == "software" and not _jit.kernels_cached()
     if cold:
         typer.echo("first run of this shadelab version: compiling the kernels (1-2 minutes on 2 cores; "
                    "cached afterwards)", err=True)
-    if backend == "opengl":
-        from ..gl import GLRenderer
-
-        gl = GLRenderer(sc, mesh=mesh, threads=threads)
-        frame = gl.render(str(spec))
-        times = gl.time_frames(str(spec), repeat) if repeat else []
-    else:
-        frame = render_frame(sc, spec, threads=threads, mesh=mesh)
-        times = [render_frame(sc, spec, threads=threads, mesh=mesh).stats["seconds"]["total"]
-                 for _ in range(repeat)]
-    frame.stats["seconds"]["load"] = t_load
-    if times:
-        med = statistics.median(times)
-        frame.stats["repeat"] = repeat
-        frame.stats["frame_seconds_median"] = med
-        frame.stats["frames_per_second"] = 1.0 / med if med > 0 else float("inf")
+    with Renderer(sc, threads=threads, backend=backend) as r:
+        frame = r.render(spec)
+        s = frame.stats  # the first frame's (mesh load and any compilation included)
+        times = []
+        for _ in range(repeat):  # warm frames, drawn into the first frame's buffers (the same image)
+            times.append(r.render(spec, out=frame).stats.seconds.total)
     frame.save(output)
-    s = frame.stats
-    line = (f"{s['method']} [{backend}]: {frame.width}x{frame.height}, {s.get('triangles', '?')} triangles, "
-            f"{s.get('pixels_shaded', int(frame.mask.sum()))} pixels shaded, "
-            f"{s['seconds']['total'] * 1e3:.1f} ms")
+    data = s.to_dict()
+    line = (f"{s.method} [{s.backend}]: {s.width}x{s.height}, {s.triangles} triangles, "
+            f"{s.pixels_shaded} pixels shaded, {s.seconds.total * 1e3:.1f} ms")
     if cold:
         line += " (including the kernels' compilation)"
     if times:
-        line += f"; median of {repeat}: {s['frame_seconds_median'] * 1e3:.1f} ms ({s['frames_per_second']:.1f} fps)"
+        med = statistics.median(times)
+        data["repeat"] = {"frames": repeat, "frame_seconds_median": med,
+                          "frames_per_second": 1.0 / med if med > 0 else None, "frame_seconds": times}
+        line += f"; median of {repeat}: {med * 1e3:.1f} ms ({1.0 / med:.1f} fps)"
     typer.echo(f"{line} -> {output}")
     if stats_json is not None:
-        stats_json.parent.mkdir(parents=True, exist_ok=True)
-        stats_json.write_text(json.dumps(s, indent=2) + "\n")
+        try:
+            stats_json.write_text(json.dumps(data, indent=2) + "\n")
+        except OSError as e:
+            fail(f"--stats-json {stats_json}: cannot write: {e.strerror or e}")
 
 
-@app.command()
+@command()
 def methods(as_json: bool = typer.Option(False, "--json", help="Print as JSON.")):
     """List every span method with its parameters, defaults, and what it does."""
-    from ..spans.registry import METHODS
+    from ..spans.registry import methods_table
 
-    rows = [{"name": m.name, "summary": m.summary,
-             "params": [{"name": p.name, "default": p.default,
-                         "values": list(p.choices) if p.choices else f"{p.lo}..{p.hi}", "help": p.help}
-                        for p in m.params]} for m in METHODS.values()]
+    rows = methods_table()
     if as_json:
         typer.echo(json.dumps(rows, indent=2))
         return
@@ -99,16 +95,16 @@ def methods(as_json: bool = typer.Option(False, "--json", help="Print as JSON.")
     from rich.table import Table
 
     table = Table(title="shadelab span methods")
-    table.add_column("method", style="bold")
+    table.add_column("method", style="bold", no_wrap=True)
     table.add_column("parameters (default)")
     table.add_column("what it does")
     for r in rows:
-        params = ", ".join(f"{p['name']}={p['default']} ({p['values']})" for p in r["params"]) or "-"
+        params = ", ".join(f"{p['name']}={p['default']} ({p['values_text']})" for p in r["params"]) or "-"
         table.add_row(r["name"], params, r["summary"])
     Console().print(table)
 
 
-@app.command("scene")
+@command("scene")
 def scene_cmd(
     default: bool = typer.Option(False, "--default", help="Print the built-in default scene as JSON."),
     check: Optional[Path] = typer.Argument(None, help="Validate a scene file and print it normalised."),
@@ -116,6 +112,8 @@ def scene_cmd(
     """Print the default scene (a starting point for your own), or validate a scene file."""
     from ..scene import default_scene_dict, load_scene
 
+    if default and check is not None:
+        fail("scene: give either --default or a scene file, not both")
     if default:
         typer.echo(json.dumps(default_scene_dict(), indent=2))
     elif check is not None:

@@ -1,66 +1,23 @@
-"""Mesh files -> `Mesh`: this module decides normals and rejects bad input.
+"""Mesh files -> `Mesh`: OBJ by its own reader, PLY, STL, OFF and glTF/GLB through trimesh.
 
-OBJ is read here (`_read_obj`): trimesh 5.2.4's OBJ reader resolves negative indices against
+OBJ is read here (`read_obj`): trimesh 5.2.4's OBJ reader resolves negative indices against
 the wrong vertex list when objects interleave vertices and faces (every Cornell-box part comes
-out with the last object's vertices), and `force="mesh"` / `load_mesh` drop OBJ normals. PLY, STL, OFF and
-glTF/GLB go through `trimesh.load(process=False)`, so nothing is merged or reordered.
+out with the last object's vertices), and `force="mesh"` / `load_mesh` drop OBJ normals on some load paths.
+PLY, STL, OFF and glTF/GLB go through `trimesh.load(process=False)`, so nothing is merged or reordered.
 """
 from __future__ import annotations
 
 import logging
-from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..errors import MeshError
-from ..scene import MESH_EXTENSIONS
-from .normals import degenerate_mask, fix_file_normals, flat_split, smooth_normals
-
-if TYPE_CHECKING:
-    from ..scene import MeshRef
-
-NORMALS_MODES = ("auto", "smooth", "flat")
+from ..scene.values import MESH_EXTENSIONS, NORMALS_MODES
+from .model import Mesh, build_mesh
 
 
-@dataclass
-class Mesh:
-    """Triangles ready to draw, in file coordinates, with per-vertex unit normals.
-
-    stats: faces_in (triangles read), degenerate_skipped, normals_recomputed (bad file normals
-    replaced by smooth ones), normals_source ("file" | "smooth" | "flat" | "mixed": some vertices
-    had file normals and some not), parts, smooth_fallback (positions whose area-weighted sum
-    was zero and took their largest face's normal), unreferenced (vertices no face uses).
-    """
-
-    positions: np.ndarray
-    normals: np.ndarray
-    faces: np.ndarray
-    name: str
-    stats: dict = field(default_factory=dict)
-
-    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
-        """(min, max) corners of the vertices the faces use (unreferenced ones are ignored)."""
-        return bounds(self)
-
-
-def bounds(mesh: Mesh) -> tuple[np.ndarray, np.ndarray]:
-    """(min, max) xyz over the vertices referenced by the faces; for framing a camera."""
-    used = mesh.positions[np.unique(mesh.faces)]
-    return used.min(axis=0), used.max(axis=0)
-
-
-def load_mesh(ref: MeshRef, normals: str = "auto") -> Mesh:
-    """Load what a scene's `mesh` names: a file or a built-in primitive."""
-    if ref.path is not None:
-        return load_mesh_file(ref.path, normals)
-    from .primitives import make_primitive
-
-    return make_primitive(ref.primitive, ref.params, normals=normals)
-
-
-def _read_obj(path: Path) -> tuple[list[tuple], int]:
+def read_obj(path: Path) -> tuple[list[tuple], int]:
     """Parse an OBJ into one part: positions, fan-triangulated faces and per-corner file normals.
 
     Without `vn` references the vertices are the file's `v` lines, in order. With them, a vertex
@@ -139,7 +96,7 @@ def _read_parts(path: Path) -> tuple[list[tuple], int]:
     """Parts and the part count; a part is (positions, faces, file normals or None, has-file-normal mask or None) per triangle-mesh part,
     scene-graph node transforms applied (normals by the inverse transpose)."""
     if path.suffix.lower() == ".obj":
-        return _read_obj(path)
+        return read_obj(path)
     import trimesh
 
     log = logging.getLogger("trimesh")
@@ -203,43 +160,3 @@ def load_mesh_file(path: str | Path, normals: str = "auto") -> Mesh:
                       file_normal_mask=mask, parts=nparts, source=str(path))
 
 
-def build_mesh(positions: np.ndarray, faces: np.ndarray, name: str, normals: str = "auto", *,
-               file_normals: np.ndarray | None = None, file_normal_mask: np.ndarray | None = None,
-               parts: int = 1, source: str | None = None) -> Mesh:
-    """Check geometry, drop degenerate faces and pick normals by `normals` (auto|smooth|flat)."""
-    where = source or name
-    positions = np.asarray(positions, dtype=np.float64).reshape(-1, 3)
-    faces = np.asarray(faces).reshape(-1, 3)
-    faces_in = len(faces)
-    if faces_in == 0:
-        raise MeshError(f"{where}: the mesh has no faces")
-    bad = ~np.isfinite(positions).all(axis=1)
-    if bad.any():
-        i = int(np.flatnonzero(bad)[0])
-        raise MeshError(f"{where}: {int(bad.sum())} vertex position(s) are NaN or infinite "
-                        f"(first: vertex {i}, {positions[i].tolist()})")
-    if faces.min() < 0 or faces.max() >= len(positions):
-        raise MeshError(f"{where}: face indices out of range 0..{len(positions) - 1}")
-    faces = faces.astype(np.int64)
-    degenerate = degenerate_mask(positions, faces)
-    skipped = int(degenerate.sum())
-    if skipped == faces_in:
-        raise MeshError(f"{where}: all {faces_in} faces are degenerate (zero area or repeated vertex)")
-    faces = faces[~degenerate]
-    stats = {"faces_in": faces_in, "degenerate_skipped": skipped, "normals_recomputed": 0,
-             "normals_source": normals if normals != "auto" else "smooth", "parts": parts,
-             "smooth_fallback": 0, "unreferenced": 0}
-    if normals == "flat":
-        p, n, f = flat_split(positions, faces)
-        return Mesh(p, n, f, name, stats)
-    smooth, fallback, unreferenced = smooth_normals(positions, faces)
-    stats["smooth_fallback"], stats["unreferenced"] = fallback, unreferenced
-    n = smooth
-    if normals == "auto" and file_normals is not None:
-        mask = np.ones(len(positions), bool) if file_normal_mask is None else np.asarray(file_normal_mask)
-        n = smooth.copy()
-        fixed, recomputed = fix_file_normals(file_normals[mask], smooth[mask])
-        n[mask] = fixed
-        stats["normals_recomputed"] = recomputed
-        stats["normals_source"] = "file" if mask.all() else "mixed"
-    return Mesh(positions, n, faces.astype(np.int32), name, stats)

@@ -20,6 +20,7 @@ import numba
 import numpy as np
 
 from .._jit import kernel
+from .validate import check_mesh, check_mesh_arrays
 
 MORTON_BITS = 10  # cells per axis: 1024 (a 30-bit code; _spread3 handles 10 bits)
 
@@ -116,11 +117,13 @@ def _renumber(faces, nverts):
 
 def draw_mesh(mesh) -> DrawMesh:
     """The mesh in draw order, computed once per mesh and its array contents (see the module docstring)."""
+    check_mesh(mesh)
     fp = (id(mesh.positions), id(mesh.normals), id(mesh.faces)) + fingerprint(mesh.positions, mesh.normals,
                                                                               mesh.faces)
     cached = getattr(mesh, "_draw_mesh", None)
     if cached is not None and cached.fingerprint == fp:
         return cached
+    check_mesh_arrays(mesh)  # arrays not seen before: no index outside them, nothing non-finite
     pos = np.ascontiguousarray(mesh.positions, dtype=np.float64)
     faces = np.ascontiguousarray(mesh.faces, dtype=np.int64)
     codes = _morton_codes(pos, faces)

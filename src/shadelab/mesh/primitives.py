@@ -6,9 +6,9 @@ from importlib import resources
 
 import numpy as np
 
-from ..errors import MeshError
-from ..scene import SceneError, primitive_params
-from .loader import Mesh, build_mesh
+from ..errors import MeshError, SceneError
+from ..scene.values import primitive_params
+from .model import Mesh, build_mesh
 
 
 def make_primitive(name: str, params: dict | None = None, normals: str = "auto") -> Mesh:

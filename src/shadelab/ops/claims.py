@@ -8,10 +8,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import count_many
+from .counter import count_many
 
 OPS4 = ("add", "mul", "div", "sqrt")
-NORM_STAGES = ("interpolate", "normalize")
 WORKLOAD_TRIANGLES = 1000
 
 
@@ -69,10 +68,6 @@ def _cost(d: dict, c: dict) -> float:
 
 
 def paper_claims(measure: bool = True) -> list[dict]:
-    from ..spans.registry import METHODS
-
-    if "binary" not in METHODS:
-        raise RuntimeError("the binary method is not registered")
     out = []
     K = range(1, 7)
 

@@ -8,10 +8,10 @@ staged kernel, which would be a bug).
 
 Every float the kernels touch is a `Counted`: a float32 value whose arithmetic dunders, comparisons and
 `__array_ufunc__` (np.sqrt, np.sin, ..., and numpy scalars operating on it) each add one to the counter of
-`shadelab._jit.current_stage()`. The G-buffer rows, the method's scratch and every float input (a0, da,
+the current stage. The G-buffer rows, the method's scratch and every float input (a0, da,
 uniforms, light constants) are object-dtype arrays of `Counted`, so values stay counted through stores and
-loads. The calls are exactly those `raster.kernel.render_bands` makes: `spans.dispatch.fill_span`, then
-`shading.lighting.normalize_range` when the method's kind is KIND_RAW, then `shading.lighting.shade_range`.
+loads. The call is the one the band kernel makes for every row: `shading.stage.shade_row` (the method's
+batch loop, the normalisation for RAW methods, the lighting).
 """
 from __future__ import annotations
 
@@ -43,7 +43,6 @@ _UFUNC_OP = {
 
 
 def _count(op: str) -> None:
-    # = COUNTS[shadelab._jit.current_stage()][op] += 1, inlined for speed
     COUNTS[_STACK[-1] if _STACK else "other"][op] += 1
 
 
@@ -194,24 +193,7 @@ def plain(a: np.ndarray) -> np.ndarray:
                     np.float32).reshape(a.shape)
 
 
-# the shading set-up of each `vectors` mode ---------------------------------------------------------
-SHININESS = 32  # integer: the shade stage uses exact repeated squaring (5 squarings + 1 multiply)
-_LDIR = np.array([0.3, 0.4, 0.866], np.float64)
-
-
-def shading_setup(vectors: str):
-    """Uniform arrays (float32 / int) for `vectors` "N" (directional light, infinite viewer) or "NLV"
-    (one point light, local viewer: L is vector 1, V vector 2 of the G-buffer)."""
-    uni = np.array([0.02, 0.01, 0.01, 0.56, 0.25, 0.14, 0.5, SHININESS], np.float32)
-    lcol = np.ones((1, 3), np.float32)
-    if vectors == "N":
-        d = _LDIR / np.linalg.norm(_LDIR)
-        return dict(nvec=1, lsrc=np.array([-1], np.int64), lconst=d.astype(np.float32).reshape(1, 3),
-                    lcol=lcol, vsrc=-1, vconst=np.array([0.0, 0.0, 1.0], np.float32), uni=uni, ipow=SHININESS)
-    if vectors == "NLV":
-        return dict(nvec=3, lsrc=np.array([1], np.int64), lconst=np.zeros((1, 3), np.float32), lcol=lcol,
-                    vsrc=2, vconst=np.zeros(3, np.float32), uni=uni, ipow=SHININESS)
-    raise ValueError(f"vectors must be 'N' or 'NLV', got {vectors!r}")
+# the pipeline, run through the shading stage -----------------------------------------------------------
 
 
 def default_inputs(n: int, nvec: int, seed: int = 12345):
@@ -223,21 +205,31 @@ def default_inputs(n: int, nvec: int, seed: int = 12345):
     return a0[0], da[0]
 
 
+def _counted_lighting(light, conv):
+    """The Lighting bundle with every float value counted (conv: counted_array or the float32 identity)."""
+    scalar = Counted if conv is counted_array else np.float32
+    return light._replace(lconst=conv(light.lconst), lcol=conv(light.lcol), vconst=conv(light.vconst),
+                          ambient=conv(light.ambient), diffuse=conv(light.diffuse), ks=scalar(light.ks),
+                          shininess=scalar(light.shininess))
+
+
 def run_pipeline(spec, n, vectors="N", a0=None, da=None, stages=("interpolate", "normalize", "shade"),
                  counted=True, convert=True):
-    """Run fill_span (+ normalize_range for KIND_RAW) + shade_range on one span of n pixels.
+    """One span of n pixels through the shading stage (`shading.stage.shade_row`, what the band kernel runs
+    for a row): fill, normalise (RAW methods), light (unless "shade" is not in `stages`).
 
     With counted=True, the inputs are Counted object arrays (the counting mode); with counted=False the
     same calls run on float32 arrays (compiled when JIT is on). Returns (g, acc) as float32 arrays."""
-    from ..spans.dispatch import fill_span
-    from ..spans.registry import KIND_COLOR, KIND_RAW, parse_method
-    from ..shading.lighting import normalize_range, shade_range
-    from ..raster.kernel import MAX_K, OVERSHOOT
+    from .._jit import MethodTag
+    from ..shading.lighting import lighting_for, normalize_range, standard_scene
+    from ..shading.stage import OVERSHOOT, StageScratch, no_partial, shade_row
+    from ..spans.batch import Scratch, SpanBatch
+    from ..spans.registry import METHODS, Kind, parse_method
 
     ms = parse_method(spec)
-    u = shading_setup(vectors)
-    nvec = u["nvec"]
-    colour = ms.info.kind == KIND_COLOR  # gouraud, flat: the span's output is the final colour
+    light = lighting_for(standard_scene(vectors))
+    nvec = light.nvec
+    colour = ms.info.kind == Kind.COLOR  # gouraud, flat: the span's output is the final colour
     if a0 is None:
         if colour:
             # Gouraud gets colour x q and q; flat the face colour (its increments are unused)
@@ -249,30 +241,27 @@ def run_pipeline(spec, n, vectors="N", a0=None, da=None, stages=("interpolate", 
     conv = counted_array if counted else (lambda a, shape=None: np.zeros(shape, np.float32) if a is None
                                           else np.ascontiguousarray(a, np.float32))
     pad = max(4, C)
-    a0p = np.zeros(pad, np.float32)
-    dap = np.zeros(pad, np.float32)
-    a0p[:len(a0)] = a0
-    dap[:len(da)] = da
-    A0, DA = conv(a0p), conv(dap)
+    a0p = np.zeros((1, pad), np.float32)
+    dap = np.zeros((1, pad), np.float32)
+    a0p[0, :len(a0)] = a0
+    dap[0, :len(da)] = da
+    one = np.ones(1, np.int64)
+    batch = SpanBatch(1, one * n, one * 0, one * 0, conv(a0p), conv(dap))
     g = conv(None, (C, 1, n + OVERSHOOT))  # methods may write OVERSHOOT pixels past the span
-    tmp = conv(None, (C, 1, n + (1 << MAX_K) + 2))
-    ip = ms.iparams
-    fill_span(ms.info.method_id, ip, n, A0, DA, nvec, g, 0, 0, tmp)
+    spare = max(m.scratch for m in METHODS.values())
+    scratch = StageScratch(Scratch(conv(None, (C, 1, n + spare + 2)), conv(None, (pad,)), conv(None, (pad,))),
+                           conv(None, (C, 1, 1)), conv(None, (3, n)), conv(None, (4, n)))
+    lit = "shade" in stages and not colour
+    shade_row(MethodTag(ms.info.id), ms.iparams, batch, no_partial(batch), g, 0, 0, n if lit else 0,
+              _counted_lighting(light, conv), scratch)
     if counted:
         missing = [i for i in range(n) if any(g[c, 0, i] is UNWRITTEN for c in range(C))]
         if missing:
             raise RuntimeError(f"{ms} wrote no value at {len(missing)} of {n} pixels (first {missing[0]}): "
-                               "is it routed in spans.dispatch.fill_span?")
-    acc = None
-    # colour methods' spans are written to the frame as they are: no normalise or shade stage per pixel
-    if not colour and ("normalize" in stages or "shade" in stages):
-        if ms.info.kind == KIND_RAW:
-            normalize_range(g, nvec, 0, 0, n)
-    if not colour and "shade" in stages:
-        acc = conv(None, (3, n))
-        work = conv(None, (4, n))
-        shade_range(g, nvec, 0, 0, n, u["lsrc"], conv(u["lconst"]), conv(u["lcol"]), u["vsrc"],
-                    conv(u["vconst"]), conv(u["uni"]), u["ipow"], acc, work)
+                               "is it registered in spans.registry?")
+    if not lit and not colour and "normalize" in stages and ms.info.kind == Kind.RAW:
+        normalize_range(g, nvec, 0, 0, n)
+    acc = scratch.acc if lit else None
     if counted and not convert:
         return None, None
     if counted:
@@ -291,16 +280,24 @@ def count_job(job: dict) -> dict:
 UNWRITTEN = Counted(0.0)
 
 
-class _CountingNumpy:
-    """Stands in for `numpy` inside the kernel modules while counting: `np.float32(v)` (a number made from
-    an index or size, e.g. `ONE / np.float32(m)`) gives a Counted, so arithmetic between such numbers and
-    module constants is counted too, as compiled code executes it. Everything else is numpy's."""
+class _CountedFloat32(np.float32):
+    """`np.float32` inside the kernel modules while counting: as a dtype it is float32 (so set-up code that
+    builds float32 arrays is unchanged); called, `np.float32(v)` (a number made from an index or size,
+    e.g. `ONE / np.float32(m)`) gives a Counted, so arithmetic between such numbers and module constants is
+    counted too, as compiled code executes it. Outside a staged kernel it is numpy's."""
 
-    @staticmethod
-    def float32(v=0.0):
+    def __new__(cls, v=0.0):
         if isinstance(v, np.ndarray):
             return v.astype(np.float32)
+        if not _STACK:  # outside the kernels (set-up code such as shading.lighting_for): plain float32
+            return np.float32(_val(v))
         return Counted(_val(v))
+
+
+class _CountingNumpy:
+    """Stands in for `numpy` inside the kernel modules while counting: numpy, with `_CountedFloat32`."""
+
+    float32 = _CountedFloat32
 
     def __getattr__(self, name):
         return getattr(np, name)

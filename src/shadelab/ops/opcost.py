@@ -138,8 +138,3 @@ def measure_opcosts(n: int = 4_000_000, repeats: int = 5) -> dict:
                       "throughput_cycles": {k: v * ghz for k, v in tp.items()},
                       "ghz_implied": ghz}
     return res
-
-
-def predict_ns(counts_per_px: dict, costs_ns: dict) -> float:
-    """Σ count × cost over add, mul, div, sqrt (ns); other ops (cmp, ...) are not priced."""
-    return float(sum(counts_per_px.get(op, 0) * costs_ns[op] for op in OPS))

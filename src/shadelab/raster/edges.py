@@ -8,9 +8,10 @@ interior lies to its right (a left edge) or below it with the edge horizontal (a
 import numpy as np
 
 from .._jit import kernel
+from ..camera import SUBPIXEL
 
-SUB = 256
-HALF = 128
+SUB = SUBPIXEL
+HALF = SUBPIXEL // 2
 
 
 @kernel(inline="always")

@@ -5,9 +5,12 @@ and one self-contained HTML page.
     cmp = compare_methods(scene, ["gouraud", "phong", "binary:k=2,tail=exact"])
     cmp.metrics["gouraud"]["level_max"]
     cmp.to_html("shadelab-compare")      # -> Path to index.html
-"""
-from .comparison import (DEFAULT_METHODS, Comparison, available_defaults, compare_methods, error_levels,
-                         angle_error_deg, safe_name, split_methods)
 
-__all__ = ["DEFAULT_METHODS", "Comparison", "available_defaults", "compare_methods", "error_levels",
-           "angle_error_deg", "safe_name", "split_methods"]
+Modules: `driver` (compare_methods), `model` (Comparison), `names` (file names), `opcounts` (operation
+counts per pixel), `grid`, `heatmap`, `html` (the page and its files).
+"""
+from .driver import compare_methods
+from .model import Comparison
+from .names import safe_name
+
+__all__ = ["Comparison", "compare_methods", "safe_name"]

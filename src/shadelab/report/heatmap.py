@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import io
-from pathlib import Path
 
 import numpy as np
 
@@ -47,10 +46,3 @@ def heatmap_png(values: np.ndarray, title: str, unit: str, *, outside: np.ndarra
     buf = io.BytesIO()
     fig.savefig(buf, format="png")
     return buf.getvalue()
-
-
-def write_heatmap(path: Path, values: np.ndarray, title: str, unit: str, **kw) -> Path:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_bytes(heatmap_png(values, title, unit, **kw))
-    return path

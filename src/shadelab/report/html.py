@@ -51,10 +51,10 @@ def scene_summary(scene, ref_frame=None) -> dict:
     if ref_frame is not None:
         out.setdefault("width", ref_frame.width)
         out.setdefault("height", ref_frame.height)
-        st = ref_frame.stats or {}
-        for k in ("triangles", "triangles_drawn", "pixels_shaded", "threads"):
-            if k in st:
-                out[k] = st[k]
+        st = ref_frame.stats
+        if st is not None:
+            out.update(triangles=st.triangles, triangles_drawn=st.triangles_drawn, pixels_shaded=st.pixels_shaded,
+                       threads=st.threads)
     return out
 
 
@@ -66,6 +66,7 @@ def write_report(cmp, directory: Path, bench=None, bench_plot=None) -> Path:
     metrics.json and index.html into `directory`; return index.html's path."""
     from PIL import Image
 
+    from ..metrics import level_map
     from .heatmap import heatmap_png
 
     directory = Path(directory)
@@ -103,7 +104,7 @@ def write_report(cmp, directory: Path, bench=None, bench_plot=None) -> Path:
             sw, gl = cmp.backend_frames.get(f"software:{m}"), cmp.backend_frames.get(m)
             if sw is None or gl is None:
                 continue
-            d = np.abs(sw.rgb8().astype(np.int16) - gl.rgb8().astype(np.int16)).max(axis=-1).astype(np.float32)
+            d = level_map(sw, gl).astype(np.float32)
             png = heatmap_png(d, f"{m}: software vs OpenGL (max {int(d.max())} levels)",
                               "8-bit levels (max over R, G, B)", outside=~(sw.mask | gl.mask))
             stem = "backend-" + _stem(m)
@@ -118,12 +119,7 @@ def write_report(cmp, directory: Path, bench=None, bench_plot=None) -> Path:
                     "tile_scale": grid.tile_scale, "window_error_levels_sum": grid.window_error}
     (directory / "metrics.json").write_text(json.dumps(data, indent=2) + "\n", encoding="utf-8")
 
-    bench_data = None
-    if bench is not None:
-        try:
-            bench_data = json.loads(Path(bench).read_text(encoding="utf-8"))
-        except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-            raise ShadelabError(f"--bench: cannot read {bench}: {exc}") from None
+    bench_data = None if bench is None else read_bench(bench)
     plot_png = None
     if bench_plot is not None:
         try:
@@ -293,6 +289,20 @@ def _tail_paragraph(cmp) -> str:
     return f'<p class="explain">{general}{tail}</p>'
 
 
+def read_bench(path) -> dict:
+    """A `shadelab bench --json` report from `path` (ShadelabError naming the file when it is not one)."""
+    from ..bench import SCHEMA
+
+    try:
+        data = json.loads(Path(path).read_text(encoding="utf-8-sig"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise ShadelabError(f"--bench: cannot read {path}: {exc}") from None
+    if not isinstance(data, dict) or data.get("schema") != SCHEMA or not isinstance(data.get("suites"), dict):
+        raise ShadelabError(f"--bench: {path} is not a shadelab bench report (the JSON of "
+                            f"`shadelab bench --json`, schema {SCHEMA})")
+    return data
+
+
 def _bench_section(bench_data, bench_name, plot_png) -> str:
     parts = ['<h2 id="bench">Benchmark</h2>']
     if bench_name is not None:
@@ -300,101 +310,38 @@ def _bench_section(bench_data, bench_name, plot_png) -> str:
     if plot_png is not None:
         parts.append(f'<figure><img src="{data_uri(plot_png)}" alt="benchmark plot">'
                      f'<figcaption>Benchmark plot.</figcaption></figure>')
-    if isinstance(bench_data, dict) and isinstance(bench_data.get("suites"), dict):
+    if bench_data is not None:
         parts.append(_bench_suites(bench_data))
-    elif bench_data is not None:
-        parts.append(_generic_table(bench_data))
     return "\n".join(parts)
 
 
-_BENCH_SKIP = {"suite", "key", "samples", "params", "ratios", "extras", "extras_samples", "unit", "ratio_to",
-               "suite_note"}
+#: The columns of a bench case shown in the page's tables: (key in the case, header, format).
+_BENCH_COLUMNS = (("group", "group", "{}"), ("label", "case", "{}"), ("median", "median", "{:.4g}"),
+                  ("min", "min", "{:.4g}"), ("max", "max", "{:.4g}"), ("ratio", "ratio", "{:.3f}"),
+                  ("ratio_to", "ratio to", "{}"), ("fps", "fps", "{:.1f}"))
 
 
 def _bench_suites(data: dict) -> str:
     """A `shadelab bench --json` report: the machine, then one table of cases per suite."""
     out = []
     m = data.get("machine") or {}
-    if isinstance(m, dict) and m:
-        keys = ("cpu_model", "cores", "numba_threads", "threading_layer", "numba_version", "numpy_version", "date")
-        out.append('<p class="meta">' + " · ".join(f"{esc(k)}: <code>{esc(m[k])}</code>" for k in keys if k in m)
-                   + "</p>")
+    keys = ("cpu_model", "cores", "numba_threads", "threading_layer", "numba_version", "numpy_version", "date")
+    out.append('<p class="meta">' + " · ".join(f"{esc(k)}: <code>{esc(m[k])}</code>" for k in keys if k in m)
+               + "</p>")
     for name, suite in data["suites"].items():
-        if not isinstance(suite, dict):
-            continue
-        cases = [c for c in suite.get("cases", []) if isinstance(c, dict)]
-        unit = suite.get("unit") or (cases[0].get("unit") if cases else "")
+        cases = suite.get("cases", [])
+        unit = suite.get("unit", "")
         out.append(f"<h3>{esc(name)}{f' ({esc(unit)})' if unit else ''}</h3>")
         if suite.get("note"):
             out.append(f'<p class="meta">{esc(suite["note"])}</p>')
-        rows = []
-        for c in cases:
-            r = {k: v for k, v in c.items() if k not in _BENCH_SKIP and not isinstance(v, (list, dict))}
-            if c.get("ratio_to") and "ratio" in r:
-                r[f"vs {c['ratio_to']}"] = r.pop("ratio")
-            rows.append(r)
-        out.append(_generic_table(rows) if rows else "<p>No cases.</p>")
-    return "\n".join(out)
-
-
-def _flat(d: dict, prefix: str = "") -> dict:
-    out = {}
-    for k, v in d.items():
-        key = f"{prefix}{k}"
-        if isinstance(v, dict) and prefix == "":
-            out.update(_flat(v, key + "."))
-        elif isinstance(v, (dict, list)):
-            out[key] = json.dumps(v)[:120]
-        else:
-            out[key] = v
-    return out
-
-
-def _generic_table(data) -> str:
-    """A bench JSON as a table: a list of records, {"results"/"rows"/...: [records]}, or {name: record}."""
-    meta = {}
-    rows = None
-    if isinstance(data, list) and data and all(isinstance(r, dict) for r in data):
-        rows = data
-    elif isinstance(data, dict):
-        for key in ("results", "rows", "runs", "records", "methods", "data"):
-            v = data.get(key)
-            if isinstance(v, list) and v and all(isinstance(r, dict) for r in v):
-                rows = v
-                meta = {k: x for k, x in data.items() if k != key and not isinstance(x, (dict, list))}
-                break
-            if isinstance(v, dict) and v and all(isinstance(r, dict) for r in v.values()):
-                rows = [{"name": k, **r} for k, r in v.items()]
-                meta = {k: x for k, x in data.items() if k != key and not isinstance(x, (dict, list))}
-                break
-        if rows is None and data and all(isinstance(r, dict) for r in data.values()):
-            rows = [{"name": k, **r} for k, r in data.items()]
-    if rows is None:
-        return f"<pre>{esc(json.dumps(data, indent=2)[:20000])}</pre>"
-    flat = [_flat(r) for r in rows[:500]]
-    cols: list[str] = []
-    for r in flat:
-        for k in r:
-            if k not in cols:
-                cols.append(k)
-    out = []
-    if meta:
-        out.append('<p class="meta">' + " · ".join(f"{esc(k)}: <code>{esc(v)}</code>" for k, v in meta.items())
-                   + "</p>")
-    out.append('<div class="scroll"><table class="sortable"><thead><tr>' +
-               "".join(f"<th>{esc(c)}</th>" for c in cols) + "</tr></thead><tbody>")
-    for r in flat:
-        tds = []
-        for c in cols:
-            v = r.get(c)
-            if v is None:
-                tds.append('<td data-v="">—</td>')
-            elif isinstance(v, float):
-                tds.append(f'<td data-v="{esc(v)}">{esc(f"{v:.6g}")}</td>')
-            else:
-                tds.append(f'<td data-v="{esc(v)}">{esc(v)}</td>')
-        out.append("<tr>" + "".join(tds) + "</tr>")
-    out.append("</tbody></table></div>")
+        if suite.get("skipped") and not cases:
+            out.append(f"<p>Skipped: {esc(suite['skipped'])}</p>")
+            continue
+        head = "".join(f"<th>{esc(h)}</th>" for _, h, _ in _BENCH_COLUMNS)
+        rows = "".join("<tr>" + "".join(_cell(c.get(k), fmt) for k, _, fmt in _BENCH_COLUMNS) + "</tr>"
+                       for c in cases)
+        out.append(f'<div class="scroll"><table class="sortable"><thead><tr>{head}</tr></thead>'
+                   f"<tbody>{rows}</tbody></table></div>")
     return "\n".join(out)
 
 
@@ -405,7 +352,7 @@ def _backend_section(cmp, backend_imgs: dict) -> str:
         device = r.get("device", device)
         psnr = r.get("psnr_db")
         rows.append("<tr>" + f'<td data-v="{esc(m)}"><code>{esc(m)}</code></td>' +
-                    _cell(psnr, "{:.2f}") + _cell(r.get("max_diff"), "{:d}") +
+                    _cell(psnr, "{:.2f}") + _cell(r.get("level_max"), "{:d}") +
                     _cell(r.get("frac_over_2"), "{:.3%}") + _cell(r.get("frac_over_8"), "{:.3%}") + "</tr>")
     figs = "".join(
         f'<figure><img class="pix" src="{data_uri(png)}" alt="{esc(m)} backend difference">'
@@ -421,7 +368,7 @@ def _backend_section(cmp, backend_imgs: dict) -> str:
 
 
 def _stem(m: str) -> str:
-    from .comparison import safe_name
+    from .names import safe_name
 
     return safe_name(m)
 
@@ -484,7 +431,7 @@ def render_page(cmp, data, images, grid_png, grid, backend_imgs, bench_data, ben
         parts.append(_backend_section(cmp, backend_imgs))
     if bench_data is not None or plot_png is not None:
         parts.append(_bench_section(bench_data, bench_name, plot_png))
-    parts += [f'<footer>Written by <code>shadelab compare</code>. Metrics: {esc(cmp.metrics_source)}. '
+    parts += [f'<footer>Written by <code>shadelab compare</code>. Metrics: <code>shadelab.metrics.compare</code>. '
               f'Files beside this page: {foot_files} and the heat maps.</footer>',
               f"</main><script>{JS}</script></body></html>"]
     return "\n".join(p for p in parts if p)

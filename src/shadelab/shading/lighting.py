@@ -1,4 +1,4 @@
-"""Blinn-Phong lighting of SCENE.md, evaluated over a row range of a band's G-buffer.
+"""Blinn-Phong lighting of SCENE.md, evaluated over a row range of a G-buffer.
 
     c = ka·ambient·color + Σ_lights light.color · (kd·color·max(0, N·L) + ks·max(0, N·H)^shininess)
 
@@ -6,17 +6,92 @@ with H = normalize(L + V) and the specular term 0 where N·L <= 0. Loops run ove
 light loop outside, so numba vectorises them. The same functions light Gouraud's vertices and flat faces
 (as a one-row buffer), so there is one lighting source in the project.
 
-Uniform layout (`uni`, float32): [0:3] ka·ambient·color, [3:6] kd·color, [6] ks, [7] shininess.
-Lights: `lsrc[l]` = index of the G-buffer vector holding L (point light) or -1 with `lconst[l]` the unit
-direction (directional light); `lcol[l]` its colour. `vsrc` likewise for V (-1: infinite viewer, `vconst`).
-`ipow` >= 0: integer shininess (exact repeated squaring, vectorised); -1: general `pow`.
+`Lighting` is the bundle the kernels receive, and `lighting_for(scene)` the one place that builds it from
+a scene: the renderer, the benchmark (`standard_scene`) and the operation counter all go through it.
+The G-buffer holds the varying vectors N, then L per point light, then V for a local viewer; a
+directional light or an infinite viewer is a constant of the bundle instead.
 """
+from __future__ import annotations
+
+from typing import NamedTuple
+
 import numpy as np
 
-from .._jit import kernel
-from ..spans.scalar import ONE, ZERO
+from .. import camera as cam
+from .._jit import ONE, ZERO, kernel
 
 TINY = np.float32(1e-18)  # powers below this are set to 0: invisible (<< 1/255) and no float32 denormals
+
+
+class Lighting(NamedTuple):
+    """What the shading stage needs besides the G-buffer, with named fields (float32 unless noted)."""
+
+    nvec: int            # varying vectors in the G-buffer: N, L per point light, V (local viewer)
+    lsrc: np.ndarray     # (nl,) int64: G-buffer vector of light l's L, or -1 for a directional light
+    lconst: np.ndarray   # (nl, 3): a directional light's unit L (unused for point lights)
+    lcol: np.ndarray     # (nl, 3): light colours
+    vsrc: int            # G-buffer vector of V, or -1 for an infinite viewer
+    vconst: np.ndarray   # (3,): the infinite viewer's unit V
+    ambient: np.ndarray  # (3,): ka · ambient · color
+    diffuse: np.ndarray  # (3,): kd · color
+    ks: np.float32
+    shininess: np.float32
+    ipow: int            # integer shininess (exact repeated squaring), or -1 for the general pow
+
+
+def lighting_for(scene) -> Lighting:
+    """The lighting bundle of a scene (SCENE.md), in float32 as GL computes."""
+    m = scene.material
+    color = np.asarray(m.color, np.float32)
+    point = [li for li in scene.lights if li.type == "point"]
+    nvec = 1 + len(point) + (1 if scene.viewer == "local" else 0)
+    lsrc, lconst, lcol = [], [], []
+    pi = 0
+    for light in scene.lights:
+        if light.type == "point":
+            pi += 1
+            lsrc.append(pi)
+            lconst.append((0.0, 0.0, 0.0))
+        else:
+            d = -np.asarray(light.direction, np.float64)
+            lsrc.append(-1)
+            lconst.append(tuple(d / np.linalg.norm(d)))
+        lcol.append(light.color)
+    if scene.viewer == "local":
+        vsrc, vconst = 1 + len(point), np.zeros(3)
+    else:
+        vsrc, vconst = -1, -cam.forward(scene.camera.eye, scene.camera.target)
+    s = float(m.shininess)
+    return Lighting(
+        nvec=nvec, lsrc=np.asarray(lsrc, np.int64), lconst=np.asarray(lconst, np.float32).reshape(-1, 3),
+        lcol=np.asarray(lcol, np.float32).reshape(-1, 3), vsrc=int(vsrc), vconst=np.asarray(vconst, np.float32),
+        ambient=np.float32(m.ka) * np.asarray(scene.ambient, np.float32) * color,
+        diffuse=np.float32(m.kd) * color, ks=np.float32(m.ks), shininess=np.float32(m.shininess),
+        ipow=int(s) if s == int(s) and s <= 1 << 20 else -1)
+
+
+def point_light_positions(scene) -> np.ndarray:
+    """(L, 3) float64 positions of the point lights, in scene order (the order of the L vectors)."""
+    return np.asarray([li.position for li in scene.lights if li.type == "point"], np.float64).reshape(-1, 3)
+
+
+def standard_scene(vectors: str):
+    """The scene the benchmark and the operation counter light with: the default scene with shininess 32
+    (an integer: exact repeated squaring, 5 squarings and 1 multiply), and for `vectors` "N" one
+    directional light and an infinite viewer (only N varies), "NLV" one point light and a local viewer
+    (N, L and V vary)."""
+    from ..scene import Scene, default_scene_dict
+
+    d = default_scene_dict()
+    if vectors == "N":
+        d.update(lights=[{"type": "directional", "direction": [0.4, -0.5, -0.77], "color": [1, 1, 1]}],
+                 viewer="infinite")
+    elif vectors == "NLV":
+        d.update(lights=[{"type": "point", "position": [-3.0, 4.0, 5.0], "color": [1, 1, 1]}], viewer="local")
+    else:
+        raise ValueError(f"vectors must be 'N' or 'NLV', got {vectors!r}")
+    d["material"]["shininess"] = 32.0
+    return Scene.from_dict(d)
 
 
 @kernel(stage="normalize")
@@ -69,17 +144,17 @@ def _power_range(p, r, n, ipow, shininess):
 
 
 @kernel(stage="shade")
-def shade_range(g, nvec, row, xa, xb, lsrc, lconst, lcol, vsrc, vconst, uni, ipow, acc, work):
+def shade_range(g, row, xa, xb, light, acc, work):
     """Light pixels xa..xb-1 of row `row` of unit-vector G-buffer `g` into acc[0:3, 0:xb-xa] (unclamped).
 
-    `work` is (4, >= xb-xa) float32 scratch."""
+    `light` is a Lighting; `work` is (4, >= xb-xa) float32 scratch."""
     n = xb - xa
     for c in range(3):
-        a = uni[c]
+        a = light.ambient[c]
         ac = acc[c]
         for i in range(n):
             ac[i] = a
-    ks = uni[6]
+    ks = light.ks
     nx_ = g[0, row, xa:xb]
     ny_ = g[1, row, xa:xb]
     nz_ = g[2, row, xa:xb]
@@ -87,9 +162,9 @@ def shade_range(g, nvec, row, xa, xb, lsrc, lconst, lcol, vsrc, vconst, uni, ipo
     base = work[1]
     spec = work[2]
     kspec = work[3]
-    for li in range(lsrc.shape[0]):
-        cl = 3 * lsrc[li]
-        cv = 3 * vsrc
+    for li in range(light.lsrc.shape[0]):
+        cl = 3 * light.lsrc[li]
+        cv = 3 * light.vsrc
         lvar = cl >= 0
         vvar = cv >= 0
         # constant vectors read plane 0 (any valid plane) and are replaced by the uniform below
@@ -99,8 +174,8 @@ def shade_range(g, nvec, row, xa, xb, lsrc, lconst, lcol, vsrc, vconst, uni, ipo
         vx_ = g[cv if vvar else 0, row, xa:xb]
         vy_ = g[cv + 1 if vvar else 0, row, xa:xb]
         vz_ = g[cv + 2 if vvar else 0, row, xa:xb]
-        lcx, lcy, lcz = lconst[li, 0], lconst[li, 1], lconst[li, 2]
-        vcx, vcy, vcz = vconst[0], vconst[1], vconst[2]
+        lcx, lcy, lcz = light.lconst[li, 0], light.lconst[li, 1], light.lconst[li, 2]
+        vcx, vcy, vcz = light.vconst[0], light.vconst[1], light.vconst[2]
         for i in range(n):
             nx = nx_[i]
             ny = ny_[i]
@@ -121,10 +196,27 @@ def shade_range(g, nvec, row, xa, xb, lsrc, lconst, lcol, vsrc, vconst, uni, ipo
             diff[i] = ndl if ndl > ZERO else ZERO
             base[i] = ndh if ndh > ZERO else ZERO
             kspec[i] = ks if ndl > ZERO else ZERO
-        _power_range(base, spec, n, ipow, uni[7])
+        _power_range(base, spec, n, light.ipow, light.shininess)
         for c in range(3):
-            lc = lcol[li, c]
-            kdc = uni[3 + c]
+            lc = light.lcol[li, c]
+            kdc = light.diffuse[c]
             ac = acc[c]
             for i in range(n):
                 ac[i] += lc * (kdc * diff[i] + kspec[i] * spec[i])
+
+
+def light_points(scene, light: Lighting, P: np.ndarray, N: np.ndarray) -> np.ndarray:
+    """Lighting at n points (vertices or face centroids), clamped to [0, 1]: (n, 3) float32.
+
+    Runs the same normalise and shade kernels as the per-pixel path, on a one-row buffer."""
+    from ..geometry.vertex import point_vectors
+
+    n = P.shape[0]
+    g = point_vectors(np.ascontiguousarray(P, np.float64), np.ascontiguousarray(N, np.float64),
+                      point_light_positions(scene), np.asarray(scene.camera.eye, np.float64),
+                      scene.viewer == "local")
+    normalize_range(g, light.nvec, 0, 0, n)
+    acc = np.empty((3, n), np.float32)
+    work = np.empty((4, n), np.float32)
+    shade_range(g, 0, 0, n, light, acc, work)
+    return np.clip(acc.T, 0.0, 1.0).astype(np.float32)

@@ -1,8 +1,11 @@
 """Span methods: how the unit vectors (or colours) of one scanline span are produced.
 
-The rasterizer hands a method one span: its pixel count `n`, the attribute values at its first pixel `a0`
-and their per-pixel increments `da`; the method writes `out[c, row, x0 + i]` for i in 0..n-1.
+The rasterizer hands a method batches of spans (`spans.batch`); each method is one module here that
+registers itself in `spans.registry`, and `spans.dispatch` routes to it. Importing this package imports
+every method module, in the order `shadelab methods` lists them.
 """
-from .registry import METHODS, MethodInfo, MethodSpec, parse_method
+from . import registry
+from . import flat, gouraud, phong, phong_scalar, slerp, binary, equal_angle  # noqa: F401,E401  (register)
+from .registry import METHODS, Method, MethodSpec, parse_method, split_methods
 
-__all__ = ["METHODS", "MethodInfo", "MethodSpec", "parse_method"]
+__all__ = ["METHODS", "Method", "MethodSpec", "parse_method", "registry", "split_methods"]

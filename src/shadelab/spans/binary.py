@@ -9,7 +9,7 @@ by the paper's formula (1), computed level by level (breadth first) straight int
 
 with cos θ = left . right of the segment's unit ends.
 
-Parameters (ints in `ip`): k (1..10), tail (0 = extend, 1 = exact), divisor (0 = per-point, 1 = shared).
+Parameters (`params`, int64): k (1..10), tail (0 = extend, 1 = exact), divisor (0 = per-point, 1 = shared).
 - divisor=per-point: every interior point computes its own d = sqrt(2 + d_parent), reading d_parent from its
   parent point (stored in `tmp`, as a recursive implementation passes it down), then (left + right) / d:
   4 additions, 1 sqrt, 3 divisions, no multiplication per point (the paper's count).
@@ -29,8 +29,10 @@ Fallbacks (docs/methods.md):
 """
 import numpy as np
 
-from .._jit import kernel
-from .scalar import ONE, TWO, ZERO, lerp_at, normalize3, span_vector, step3, store3
+from .._jit import ONE, TWO, ZERO, kernel
+from .counts import NORMALIZE3, SCALE3, STEP3, add, ops, zero
+from .registry import Inputs, Kind, Method, Param, register
+from .scalar import lerp_at, normalize3, span_vector, step3, store3
 
 STABLE_D1SQ = np.float32(0.0625)  # d_1 < 0.25
 DEGEN_D1SQ = np.float32(1e-6)     # |A + B| < 1e-3
@@ -210,9 +212,12 @@ def _plan_segment(L0, last, S, k, tail, dx, dy, dz, Dx, Dy, Dz):
 
 
 @kernel(stage="normalize", inline="always")
-def fill_binary(n, a0, da, c, out, row, x0, tmp, k, tail, divisor):
+def fill_binary(n, a0, da, c, out, row, x0, tmp, params):
     """The vector whose components start at c of one span, by combined linear + binary interpolation; see
     the module docstring."""
+    k = params[0]
+    tail = params[1]
+    divisor = params[2]
     S = 1 << k
     fS = np.float32(S)
     shared = divisor == 1
@@ -246,3 +251,67 @@ def fill_binary(n, a0, da, c, out, row, x0, tmp, k, tail, divisor):
                                fallback, tmp, shared, rx, ry, rz, dx, dy, dz)
         ax, ay, az = bx, by, bz
         L0 += size
+
+
+# ------------------------------------------------------------------------------------- closed forms
+
+
+def bisect_points(m: int, kk: int) -> int:
+    """Points that bisect_segment computes in a segment of 2^kk pixels whose last in-span offset is m:
+    level j (1..kk) computes one point per interval of 2^(kk-j+1) pixels starting before m."""
+    S = 1 << kk
+    return sum(-(-m * (1 << (j - 1)) // S) for j in range(1, kk + 1))
+
+
+def _bisect_counts(m, kk, shared):
+    """Counts of one segment's bisection (non-degenerate ends)."""
+    P = bisect_points(m, kk)
+    # cos = A.B (3 mul, 2 add), d0 = cos + cos, d1^2 = 2 + d0; stability test + 2 zero-end tests
+    c = ops(mul=3, add=4, cmp=3)
+    if shared:
+        # d_j: sqrt (+ 1 add for j >= 2) and 1/d_j once per level; each point 3 add + 3 mul
+        return add(c, ops(add=3 * P + (kk - 1), mul=3 * P, div=kk, sqrt=kk))
+    # level 1: (A+B)/d_1: 3 add, 3 div, 1 sqrt; deeper points: d = sqrt(2 + d_parent) (+1 add)
+    return add(c, ops(add=4 * P - 1, div=3 * P, sqrt=P))
+
+
+def counts(X, p):
+    """Segment ends by DDA (3 add) and normalize3; each segment's bisection; the exact tail's segments."""
+    k, exact, shared = int(p["k"]), p["tail"] == "exact", p["divisor"] == "shared"
+    S = 1 << k
+    ip, nm = zero(), dict(NORMALIZE3)
+    if X == 1:
+        return ip, nm
+    last = X - 1
+    add(ip, SCALE3)
+    nseg = last // S if exact else -(-last // S)
+    for s in range(nseg):
+        add(ip, STEP3)
+        add(nm, NORMALIZE3)
+        add(nm, _bisect_counts(min(S, last - s * S), k, shared))
+    if exact:
+        rem = last - nseg * S
+        for b in range(k - 1, -1, -1):
+            if rem & (1 << b):
+                add(ip, SCALE3)
+                add(ip, STEP3)
+                add(nm, NORMALIZE3)
+                if b > 0:
+                    add(nm, _bisect_counts(1 << b, b, shared))
+    return ip, nm
+
+
+K = Param("k", 2, "int", "segments of 2^k pixels", lo=1, hi=10)
+TAIL = Param("tail", "extend", "choice",
+             "extend: the last segment reaches past the span end (extrapolated endpoint, the paper's rule); "
+             "exact: the remainder is covered by smaller power-of-two segments ending on the span",
+             choices=("extend", "exact"))
+DIVISOR = Param("divisor", "per-point", "choice",
+                "per-point: every interior point computes d = sqrt(2 + d_parent) and 3 divisions (the paper's "
+                "count); shared: d_j and 1/d_j once per level per segment, 3 multiplications per point",
+                choices=("per-point", "shared"))
+
+METHOD = register(Method("binary", Kind.UNIT, Inputs.VECTORS,
+                         "the paper: DDA to 2^k-pixel segment ends, normalise those, bisect the interior by (1)",
+                         params=(K, TAIL, DIVISOR), span=fill_binary, counts=counts,
+                         scratch=(1 << K.hi) + 2))

@@ -23,8 +23,10 @@ zero vector where that is 0.
 """
 import numpy as np
 
-from .._jit import kernel
-from .scalar import HALF, ZERO, lerp_at, normalize3, span_vector, store3
+from .._jit import HALF, ZERO, kernel
+from .counts import LERP3, NORMALIZE3, add, ops, zero
+from .registry import Inputs, Kind, Method, Param, register
+from .scalar import lerp_at, normalize3, span_vector, store3
 
 FOUR = np.float32(4.0)
 ANTI_ANGLE = np.float32(np.pi - 1e-3)
@@ -72,7 +74,8 @@ def equal_angle_segment(out, c, row, x0, L0, m, ax, ay, az, bx, by, bz, rx, ry, 
 
 
 @kernel(stage="normalize", inline="always")
-def fill_equal_angle(n, a0, da, c, out, row, x0, k):
+def fill_equal_angle(n, a0, da, c, out, row, x0, tmp, params):
+    k = params[0]
     last = n - 1
     S = last if k == 0 else 1 << k
     rx, ry, rz, dx, dy, dz = span_vector(a0, da, c)
@@ -91,3 +94,41 @@ def fill_equal_angle(n, a0, da, c, out, row, x0, k):
             equal_angle_segment(out, c, row, x0, L0, m, ax, ay, az, bx, by, bz, rx, ry, rz, dx, dy, dz)
         ax, ay, az = bx, by, bz
         L0 = L1
+
+
+def _segment_counts(m):
+    # cross, |cross|^2, sqrt, dot, atan2; 2 zero-end tests, antiparallel test
+    c = ops(mul=12, add=7, sqrt=1, trig=1, cmp=3)
+    add(c, ops(add=3))                            # E = B - A
+    add(c, ops(mul=3, add=2))                     # p = E.A
+    add(c, ops(mul=3, add=3))                     # E - p A
+    add(c, NORMALIZE3)                            # T
+    add(c, ops(div=1, mul=4, trig=2))             # phi = th/m, sin(phi/2), kappa = 4 sh sh, sin(phi), kappa/2
+    add(c, ops(mul=6, add=3))                     # u_0 = sin(phi) T + (kappa/2) A
+    add(c, ops(mul=3, add=6), m - 1)              # per interior pixel: u -= kappa v; v += u
+    return c
+
+
+def counts(X, p):
+    k = int(p["k"])
+    ip, nm = zero(), dict(NORMALIZE3)
+    last = X - 1
+    if last < 1:
+        return ip, nm
+    S = last if k == 0 else 1 << k
+    L0 = 0
+    while L0 < last:
+        m = min(S, last - L0)
+        add(ip, LERP3)
+        add(nm, NORMALIZE3)
+        if m > 1:
+            add(nm, _segment_counts(m))
+        L0 += m
+    return ip, nm
+
+
+K = Param("k", 0, "int", "re-anchor on the normalised lerp every 2^k pixels (0: only at the span ends)", lo=0, hi=10)
+
+METHOD = register(Method("equal-angle", Kind.UNIT, Inputs.VECTORS,
+                         "Barrera et al. 2004: v+ = 2cos(phi) v - v- (difference form), re-anchored every 2^k px",
+                         params=(K,), span=fill_equal_angle, counts=counts))

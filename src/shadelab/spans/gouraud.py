@@ -1,22 +1,27 @@
-"""`gouraud` and `flat`: methods whose span output is a final colour."""
-from .._jit import kernel
-from .scalar import ONE, lerp_at
+"""`gouraud`: lighting at the vertices (clamped there, as fixed-function GL does), colour interpolated."""
+from .._jit import ONE, kernel
+from .counts import zero
+from .registry import Inputs, Kind, Method, register
+from .scalar import lerp_at
 
 
 @kernel(stage="interpolate", inline="always")
-def fill_gouraud(n, a0, da, out, row, x0):
+def fill_gouraud(n, a0, da, c, out, row, x0, tmp, params):
     """Colour x q and q are linear along the span (q = 1/w, or 1 for affine); colour = (colour x q) / q."""
     for i in range(n):
         q = lerp_at(a0[3], da[3], i)
         inv = ONE / q
-        for c in range(3):
-            out[c, row, x0 + i] = lerp_at(a0[c], da[c], i) * inv
+        for k in range(3):
+            out[k, row, x0 + i] = lerp_at(a0[k], da[k], i) * inv
 
 
-@kernel(stage="shade", inline="always")
-def fill_flat(n, a0, out, row, x0):
-    """The face's colour, computed once per face in the vertex stage."""
-    for c in range(3):
-        v = a0[c]
-        for i in range(n):
-            out[c, row, x0 + i] = v
+def counts(X, p):
+    """Per pixel: q = a + i d (1 mul, 1 add), 1/q, 3 x (a + i d) * inv; counted as colour, not vectors."""
+    from .counts import ops
+
+    return ops(add=4 * X, mul=7 * X, div=X), zero()
+
+
+METHOD = register(Method("gouraud", Kind.COLOR, Inputs.COLOR,
+                         "lighting at the vertices, clamped there, colour interpolated (fixed-function GL)",
+                         span=fill_gouraud, counts=counts))

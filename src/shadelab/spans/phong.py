@@ -5,13 +5,19 @@ along long spans). Spans of up to LONG pixels (nearly all of a 100-pixel triangl
 chunks of 8 pixels: with numba's SLP vectoriser on (see `shadelab._jit`) a chunk is one vector multiply-add
 and one store per component, where a loop over a span of ~6 pixels would run entirely in its scalar
 remainder. The up to 7 pixels written past the span are allowed by the span contract (the next span in x
-order overwrites them). Longer spans take a plain loop that LLVM's loop vectoriser unrolls. The shade
-stage then normalises a whole row of the band in one vectorised rsqrt loop and lights it: the blocked
-two-pass layout of the span prototype.
+order overwrites them). Longer spans take a plain loop that LLVM's loop vectoriser unrolls. The shading
+stage then normalises a whole row in one vectorised rsqrt loop and lights it: the blocked two-pass layout
+of the span prototype.
+
+Its batch loop is its own: vectors one by one (or three at a time) over the whole batch, not a span's
+vectors together, because its component loops of constant trip count measured 1.5x faster than one loop
+over 3*nvec components (docs/design.md).
 """
 import numba
 
 from .._jit import kernel
+from .counts import ops
+from .registry import Inputs, Kind, Method, register
 from .scalar import lerp_at
 
 LANES = 8
@@ -40,9 +46,9 @@ def fill_phong(n, A0, DA, s, c0, nc, out, row, x0):
 
     Callers pass nc as a literal, so the component loop has a constant trip count once inlined: 1.5x faster
     on 6-pixel spans than a loop over a run-time 3*nvec components; reading A0[s, c] directly, not through a
-    row view, 10 % faster again. Whole 8-pixel chunks; the first is written unconditionally (a span has at least one
-    pixel), so the loop branch of spans of 1..8 pixels, most of a 100-pixel triangle's, is always predicted
-    (1.7 -> 1.2 ns/px measured)."""
+    row view, 10 % faster again. Whole 8-pixel chunks; the first is written unconditionally (a span has at
+    least one pixel), so the loop branch of spans of 1..8 pixels, most of a 100-pixel triangle's, is always
+    predicted (1.7 -> 1.2 ns/px measured)."""
     for cc in range(nc):
         c = c0 + cc
         a = A0[s, c]
@@ -54,3 +60,52 @@ def fill_phong(n, A0, DA, s, c0, nc, out, row, x0):
             for lane in range(LANES):
                 i = b + lane
                 out[c, row, numba.uint64(x0 + i)] = lerp_at(a, d, i)
+
+
+@kernel
+def _phong_vectors(b, j0, nvec, out):
+    # vectors j0..nvec-1 one by one over the whole batch, so the span loop handles one vector
+    for j in range(j0, nvec):
+        for s in range(b.count):
+            if b.ns[s] <= LONG:
+                fill_phong(b.ns[s], b.A0, b.DA, s, 3 * j, 3, out, b.rows[s], b.xs[s])
+            else:
+                fill_phong_long(b.ns[s], b.A0, b.DA, s, 3 * j, out, b.rows[s], b.xs[s])
+
+
+@kernel
+def _phong_three(b, nvec, out):
+    # nvec >= 3: three vectors (9 components) per pass over the batch, then the rest one by one. A function
+    # of its own: in `_phong_vectors` the extra loop made the single-vector case 10 % slower
+    j = 0
+    while j + 3 <= nvec:
+        for s in range(b.count):
+            if b.ns[s] <= LONG:
+                fill_phong(b.ns[s], b.A0, b.DA, s, 3 * j, 9, out, b.rows[s], b.xs[s])
+            else:
+                for q in range(3):
+                    fill_phong_long(b.ns[s], b.A0, b.DA, s, 3 * (j + q), out, b.rows[s], b.xs[s])
+        j += 3
+    if j < nvec:
+        _phong_vectors(b, j, nvec, out)
+
+
+@kernel
+def phong_batch(b, nvec, out, scratch, params):
+    if nvec >= 3:
+        _phong_three(b, nvec, out)
+    else:
+        _phong_vectors(b, 0, nvec, out)
+
+
+def counts(X, p):
+    """a + i*d per component: up to 32 pixels in whole 8-pixel chunks (8*ceil(X/8) pixels: the vector
+    stores write up to 7 past the span), longer spans exactly X; the shading stage's normalisation over the
+    X span pixels: dot, d > 0, 1/sqrt (1 div), 3 mul."""
+    W = 8 * -(-X // 8) if X <= LONG else X
+    return ops(add=3 * W, mul=3 * W), ops(add=2 * X, mul=6 * X, div=X, sqrt=X, cmp=X)
+
+
+METHOD = register(Method("phong", Kind.RAW, Inputs.VECTORS,
+                         "exact Phong, fastest path: lerp into a block, then vectorised rsqrt normalise + shade",
+                         batch=phong_batch, counts=counts))

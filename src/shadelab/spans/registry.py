@@ -1,28 +1,43 @@
-"""Span methods by name: their parameters, what they output, and the spec strings `NAME[:key=value,...]`.
+"""The span methods, by name: the one list that dispatch, operation counting, the CLI and the docs read.
 
-A method is described here once; `dispatch.fill_spans` routes a batch of spans to its kernel by
-`method_id`. Adding a method means a kernel module, one `MethodInfo` below and its batch loop and branch in
-`dispatch.py`, never a change to the rasterizer.
+Each method is one module in `spans/` that ends with `register(Method(...))`: its name, what it writes
+(`Kind`), what the rasterizer must hand it (`Inputs`), its parameters with their bounds, its batch loop
+(the compiled function that fills a batch of spans) and its closed-form operation counts. `spans.dispatch`
+derives the kernels' dispatch from this list (one compiled specialisation per method, on first use), so a
+method that is registered is routed, counted and documented, and one that is not does not exist.
+
+Spec strings: `NAME[:key=value,...]`, e.g. `binary:k=2,tail=exact`; `split_methods` splits a list of them.
 """
 from __future__ import annotations
 
+import zlib
 from dataclasses import dataclass, field
+from enum import IntEnum
+from typing import Callable
 
 import numpy as np
 
 from ..errors import MethodSpecError
 
-# What a method writes into the band's G-buffer for each pixel of its span.
-KIND_RAW = 0    # unnormalised vectors: the shade stage normalises them (vectorised) and lights
-KIND_UNIT = 1   # unit vectors: the shade stage lights them as they are
-KIND_COLOR = 2  # final RGB: written to the frame as is
 
-# Which attributes the rasterizer hands to the method at the span's ends.
-ATTR_VECTORS = 0  # N, L per point light, V for a local viewer (x 1/w with perspective)
-ATTR_COLOR = 1    # Gouraud vertex colour x q, and q (q = 1/w with perspective, 1 with affine)
-ATTR_FACE = 2     # the face's flat colour (constant over the span)
+class Kind(IntEnum):
+    """What a method writes into the G-buffer for each pixel of its span."""
 
-FLAT, GOURAUD, PHONG, PHONG_SCALAR, SLERP, BINARY, EQUAL_ANGLE = range(7)
+    RAW = 0    # unnormalised vectors: the shading stage normalises them (vectorised), then lights them
+    UNIT = 1   # unit vectors: the shading stage lights them as they are
+    COLOR = 2  # final RGB: written to the frame as is (clamped)
+
+
+class Inputs(IntEnum):
+    """What the rasterizer hands a method at the first pixel of each span (and per pixel in x)."""
+
+    VECTORS = 0  # N, L per point light, V for a local viewer (x 1/w with perspective)
+    COLOR = 1    # Gouraud vertex colour x q, and q (q = 1/w with perspective, 1 with affine)
+    FACE = 2     # the face's flat colour (constant over the span)
+
+
+#: Parameters the kernels receive per method, as int64 (ints as they are, choices as their index).
+MAX_PARAMS = 4
 
 
 @dataclass(frozen=True)
@@ -34,6 +49,11 @@ class Param:
     lo: int | None = None
     hi: int | None = None
     choices: tuple[str, ...] = ()
+
+    @property
+    def values_text(self) -> str:
+        """The allowed values as a user reads them: `1..10` or `extend|exact`."""
+        return "|".join(self.choices) if self.kind == "choice" else f"{self.lo}..{self.hi}"
 
     def parse(self, method: str, text: str):
         if self.kind == "int":
@@ -50,30 +70,45 @@ class Param:
 
 
 @dataclass(frozen=True)
-class MethodInfo:
+class Method:
+    """One span method, as its module registers it.
+
+    span:    the span kernel `(n, a0, da, c, out, row, x0, tmp, params)` that fills one vector (components
+             c..c+2) of one span; `spans.batch.generic_batch` loops it over a batch (docs/span-interface.md);
+    batch:   or a batch loop of the method's own, `(batch, nvec, out, scratch, params)` (phong has one);
+    counts:  closed-form operation counts `(X, params) -> (interpolate, normalize)` per vector of one span
+             of X pixels (`spans.counts` helpers), checked against the counted kernels in the tests;
+    scratch: extra pixels past a span's end the method may use in its scratch `tmp`, for its largest
+             parameters (the kernels size `tmp` from the largest over the registry);
+    id:      the method's number in the kernels (set by `register`).
+    """
+
     name: str
-    method_id: int
-    kind: int
-    attrs: int
+    kind: Kind
+    inputs: Inputs
     summary: str
     params: tuple[Param, ...] = ()
-    interpolates_normals: bool = True
+    span: Callable | None = field(default=None, compare=False, repr=False)
+    batch: Callable | None = field(default=None, compare=False, repr=False)
+    counts: Callable | None = field(default=None, compare=False, repr=False)
+    scratch: int = 0
+    id: int = -1
+
+    @property
+    def interpolates_normals(self) -> bool:
+        return self.inputs == Inputs.VECTORS
 
     def encode(self, values: dict) -> np.ndarray:
         """Parameters as the int64 array the kernels read (ints as is, choices as their index)."""
-        out = []
-        for p in self.params:
-            v = values[p.name]
-            out.append(p.choices.index(v) if p.kind == "choice" else int(v))
-        out += [0] * (4 - len(out))
-        return np.asarray(out, dtype=np.int64)
+        out = [p.choices.index(values[p.name]) if p.kind == "choice" else int(values[p.name]) for p in self.params]
+        return np.asarray(out + [0] * (MAX_PARAMS - len(out)), dtype=np.int64)
 
 
 @dataclass(frozen=True)
 class MethodSpec:
     """A parsed spec string: the method and its full parameter set (defaults filled in)."""
 
-    info: MethodInfo
+    info: Method
     params: dict = field(default_factory=dict)
 
     @property
@@ -90,48 +125,55 @@ class MethodSpec:
         return self.info.name + ":" + ",".join(f"{p.name}={self.params[p.name]}" for p in self.info.params)
 
 
-_K = Param("k", 2, "int", "segments of 2^k pixels", lo=1, hi=10)
-_TAIL = Param("tail", "extend", "choice",
-              "extend: the last segment reaches past the span end (extrapolated endpoint, the paper's rule); "
-              "exact: the remainder is covered by smaller power-of-two segments ending on the span",
-              choices=("extend", "exact"))
-_DIVISOR = Param("divisor", "per-point", "choice",
-                 "per-point: every interior point computes d = sqrt(2 + d_parent) and 3 divisions (the paper's "
-                 "count); shared: d_j and 1/d_j once per level per segment, 3 multiplications per point",
-                 choices=("per-point", "shared"))
-_K_EA = Param("k", 0, "int", "re-anchor on the normalised lerp every 2^k pixels (0: only at the span ends)",
-              lo=0, hi=10)
+#: The methods `shadelab compare`, `shadelab ops` and the frame benchmarks use when none are given.
+DEFAULT_METHODS = ("gouraud", "phong", "phong-scalar", "slerp", "binary:k=2", "binary:k=2,tail=exact",
+                   "equal-angle")
 
-METHODS: dict[str, MethodInfo] = {}
+#: name -> Method, in registration order (the order of `shadelab methods`).
+METHODS: dict[str, Method] = {}
+#: kernel id -> Method.
+BY_ID: dict[int, Method] = {}
 
 
-def register(info: MethodInfo) -> MethodInfo:
-    METHODS[info.name] = info
-    return info
+def register(method: Method) -> Method:
+    """Add a method to the registry and return it with its kernel id set.
+
+    Methods of this package are numbered in registration order. A method registered from elsewhere (a
+    user's module, a test) gets an id derived from its batch loop's source, so a compiled specialisation
+    of the kernels cached for one version of it is never taken for another."""
+    if method.name in METHODS:
+        raise MethodSpecError(f"method {method.name!r} is already registered")
+    if len(method.params) > MAX_PARAMS:
+        raise MethodSpecError(f"method {method.name!r}: at most {MAX_PARAMS} parameters")
+    if (method.span is None) == (method.batch is None):
+        raise MethodSpecError(f"method {method.name!r}: give a span kernel or a batch loop (one of them)")
+    fn = method.batch if method.batch is not None else method.span
+    module = getattr(fn, "__module__", "") or ""
+    if module.startswith(__name__.rsplit(".", 1)[0] + "."):
+        mid = len([m for m in BY_ID if m < 1000])
+    else:
+        import inspect
+
+        try:
+            src = inspect.getsource(getattr(fn, "py_func", fn))
+        except (OSError, TypeError):
+            src = method.name
+        mid = 1000 + zlib.crc32(f"{method.name}\n{src}".encode()) % 1_000_000
+    m = Method(**{**method.__dict__, "id": mid})
+    METHODS[m.name] = m
+    BY_ID[mid] = m
+    return m
 
 
-register(MethodInfo("flat", FLAT, KIND_COLOR, ATTR_FACE,
-                    "one colour per face: lighting at the centroid with the face normal, clamped",
-                    interpolates_normals=False))
-register(MethodInfo("gouraud", GOURAUD, KIND_COLOR, ATTR_COLOR,
-                    "lighting at the vertices, clamped there, colour interpolated (fixed-function GL)",
-                    interpolates_normals=False))
-register(MethodInfo("phong", PHONG, KIND_RAW, ATTR_VECTORS,
-                    "exact Phong, fastest path: lerp into a block, then vectorised rsqrt normalise + shade"))
-register(MethodInfo("phong-scalar", PHONG_SCALAR, KIND_UNIT, ATTR_VECTORS,
-                    "classic Phong as the paper counts it: per pixel N += dN, sqrt, 3 divisions per vector"))
-register(MethodInfo("slerp", SLERP, KIND_UNIT, ATTR_VECTORS,
-                    "angular interpolation per pixel between the span's normalised ends (2 sines per pixel)"))
-register(MethodInfo("binary", BINARY, KIND_UNIT, ATTR_VECTORS,
-                    "the paper: DDA to 2^k-pixel segment ends, normalise those, bisect the interior by (1)",
-                    params=(_K, _TAIL, _DIVISOR)))
-register(MethodInfo("equal-angle", EQUAL_ANGLE, KIND_UNIT, ATTR_VECTORS,
-                    "Barrera et al. 2004: v+ = 2cos(phi) v - v- (difference form), re-anchored every 2^k px",
-                    params=(_K_EA,)))
+def unregister(name: str) -> None:
+    """Remove a method registered from outside the package (for tests and experiments)."""
+    m = METHODS.pop(name)
+    BY_ID.pop(m.id, None)
 
 
 def parse_method(spec: "str | MethodSpec") -> MethodSpec:
-    """Parse `NAME[:key=value,...]`; unknown names or keys and bad values raise MethodSpecError."""
+    """Parse `NAME[:key=value,...]`; unknown names or keys, repeated keys and bad values raise
+    MethodSpecError."""
     if isinstance(spec, MethodSpec):
         return spec
     if not isinstance(spec, str) or not spec.strip():
@@ -143,6 +185,7 @@ def parse_method(spec: "str | MethodSpec") -> MethodSpec:
     info = METHODS[name]
     values = {p.name: p.default for p in info.params}
     by_name = {p.name: p for p in info.params}
+    seen: set[str] = set()
     if rest.strip():
         for item in rest.split(","):
             key, eq, val = item.partition("=")
@@ -152,5 +195,52 @@ def parse_method(spec: "str | MethodSpec") -> MethodSpec:
             if key not in by_name:
                 known = ", ".join(by_name) or "none"
                 raise MethodSpecError(f"{name}: unknown parameter {key!r} (parameters: {known})")
+            if key in seen:
+                raise MethodSpecError(f"{name}: parameter {key!r} given twice in {spec.strip()!r}")
+            seen.add(key)
             values[key] = by_name[key].parse(name, val)
     return MethodSpec(info, values)
+
+
+#: The method-list grammar, as `--help` and the README state it.
+METHOD_LIST_HELP = ("method specs separated by ',' or ';': a ',' followed by key=value continues the "
+                    "method before it (binary:k=2,tail=exact is one method; binary,tail=exact is "
+                    "binary:tail=exact), ';' always ends a method")
+
+
+def split_methods(text) -> list[str]:
+    """Split a method list (see METHOD_LIST_HELP) into spec strings; a list of strings is split item by item.
+
+    'phong,binary:k=2,tail=exact;slerp' -> ['phong', 'binary:k=2,tail=exact', 'slerp']. A key=value with no
+    method before it (at the start, or right after a ';') is a MethodSpecError. The specs are not parsed
+    here: `parse_method` reports unknown names and parameters."""
+    if not isinstance(text, str):
+        return [s for t in text for s in split_methods(t)]
+    specs: list[str] = []
+    for chunk in text.split(";"):
+        current: str | None = None
+        for tok in (t.strip() for t in chunk.split(",")):
+            if not tok:
+                continue
+            continues = "=" in tok and ":" not in tok.partition("=")[0]
+            if continues:
+                if current is None:
+                    raise MethodSpecError(f"methods: {tok!r} is a parameter with no method before it in "
+                                          f"{text.strip()!r} ({METHOD_LIST_HELP})")
+                current += ("," if ":" in current else ":") + tok
+            else:
+                if current is not None:
+                    specs.append(current)
+                current = tok
+        if current is not None:
+            specs.append(current)
+    return specs
+
+
+def methods_table() -> list[dict]:
+    """Every method with its parameters, as `shadelab methods --json` prints it (and the viewer serves)."""
+    return [{"name": m.name, "summary": m.summary, "kind": m.kind.name.lower(), "inputs": m.inputs.name.lower(),
+             "params": [{"name": p.name, "default": p.default, "type": p.kind,
+                         **({"choices": list(p.choices)} if p.kind == "choice" else {"min": p.lo, "max": p.hi}),
+                         "values_text": p.values_text, "help": p.help} for p in m.params]}
+            for m in METHODS.values()]

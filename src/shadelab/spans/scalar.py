@@ -5,12 +5,7 @@ through them uncompiled (see `shadelab._jit`).
 """
 import numpy as np
 
-from .._jit import kernel
-
-ZERO = np.float32(0.0)
-ONE = np.float32(1.0)
-TWO = np.float32(2.0)
-HALF = np.float32(0.5)
+from .._jit import ZERO, kernel
 
 
 @kernel(stage="normalize", inline="always")

@@ -17,8 +17,10 @@ Fallbacks (docs/methods.md):
 """
 import numpy as np
 
-from .._jit import kernel
-from .scalar import ONE, ZERO, lerp_at, normalize3, span_vector, store3
+from .._jit import ONE, ZERO, kernel
+from .counts import LERP3, NORMALIZE3, add, ops, zero
+from .registry import Inputs, Kind, Method, register
+from .scalar import lerp_at, normalize3, span_vector, store3
 
 TINY_ANGLE = np.float32(1e-9)
 ANTI_MARGIN = 1e-3
@@ -27,7 +29,7 @@ HALF_PI = np.float32(np.pi / 2)
 
 
 @kernel(stage="normalize", inline="always")
-def fill_slerp(n, a0, da, c, out, row, x0):
+def fill_slerp(n, a0, da, c, out, row, x0, tmp, params):
     rx, ry, rz, dx, dy, dz = span_vector(a0, da, c)
     ax, ay, az = normalize3(rx, ry, rz)
     if n == 1:
@@ -64,3 +66,23 @@ def fill_slerp(n, a0, da, c, out, row, x0):
             wa = np.sin(xa if xa <= HALF_PI else dl + xb) * s
             wb = np.sin(xb if xb <= HALF_PI else dl + xa) * s
             store3(out, c, row, x0 + i, wa * ax + wb * bx, wa * ay + wb * by, wa * az + wb * bz)
+
+
+def counts(X, p):
+    """Ends at angle θ <= π/2 apart, and every pixel's angles <= π/2 (spans of the workload, <= 20°)."""
+    ip, nm = zero(), dict(NORMALIZE3)
+    if X == 1:
+        return ip, nm
+    add(ip, LERP3)    # the far end a0 + (n-1) da
+    add(nm, NORMALIZE3)
+    # cross (6 mul, 3 add), |cross|^2 (3 mul, 2 add), sqrt, dot (3 mul, 2 add), θ = atan2, 1/(n-1),
+    # 2 zero-end tests, 2 angle tests, δ = atan2(sn, -cs) (1 neg), θ > π/2 test, 1/sin
+    add(nm, ops(mul=12, add=7, sqrt=1, trig=3, div=2, cmp=5, neg=1))
+    # per pixel: xb = i/(n-1)·θ, xa = (n-1-i)/(n-1)·θ, 2 tests, 2 sin, 2 × ·s, 3 × (wa A + wb B)
+    add(nm, ops(mul=12, add=3, trig=2, cmp=2), X)
+    return ip, nm
+
+
+METHOD = register(Method("slerp", Kind.UNIT, Inputs.VECTORS,
+                         "angular interpolation per pixel between the span's normalised ends (2 sines per pixel)",
+                         span=fill_slerp, counts=counts))

@@ -1,0 +1,285 @@
+"""`GLRenderer`: a mesh uploaded once to the (shared, per-thread) GL context, drawn for any scene.
+
+It draws by the conventions of SCENE.md, so the software renderer can be checked against it:
+model M = T·Rz·Ry·Rx·S, normals by the inverse transpose of M and normalized in the vertex shader,
+view = gluLookAt, projection = gluPerspective(fov, W/H, near, far) (`shadelab.camera`); float32 colour
+(RGBA32F) and depth (DEPTH_COMPONENT32F), depth test LESS, cleared to 1.0, no culling; colour is clamped
+on readback and made 8-bit by `shadelab.frame.to_rgb8`.
+
+Row order. Clip-space y is negated in the vertex shader, so GL's window y equals the image
+y_w = (1 - y_ndc)·H/2 of SCENE.md, and GL row 0 (the first row glReadPixels returns) is image row 0:
+rows are read back in order, never flipped. GL's tie rule, applied to these window coordinates,
+is then the top-left rule in image terms (tests/test_gl.py checks exact pixel-centre ties).
+
+The mesh is drawn in the software renderer's draw order (`shadelab.mesh.order`), so depth ties resolve
+alike in both backends.
+"""
+from __future__ import annotations
+
+import time
+from typing import Any
+
+import numpy as np
+
+from ... import camera as cam
+from ...errors import MethodSpecError, ShadelabError
+from ...frame import Frame, FrameStats, StageSeconds
+from ...mesh.order import draw_mesh
+from .context import shared_context
+from .glsl import shader_sources
+
+#: The methods this backend draws.
+GL_METHODS = ("phong", "gouraud")
+#: Most lights a scene may have here (two vec4-sized uniforms per light; llvmpipe allows 16384 floats).
+MAX_LIGHTS = 1024
+
+
+def check_method(method) -> str:
+    """The GL method name for a spec string or MethodSpec; MethodSpecError for one GL does not draw."""
+    name = str(method).strip().lower()
+    if name not in GL_METHODS:
+        raise MethodSpecError(f"method {str(method)!r}: the OpenGL backend has only {', '.join(GL_METHODS)}")
+    return name
+
+
+def _f32(a) -> np.ndarray:
+    return np.ascontiguousarray(np.asarray(a, dtype=np.float64).astype(np.float32))
+
+
+def scene_uniforms(scene, width: int, height: int, kx: int, ky: int) -> dict[str, Any]:
+    """The shaders' uniform values for `scene` (matrices cast once from float64, SCENE.md)."""
+    tr, c, m = scene.transform, scene.camera, scene.material
+    model = cam.model_matrix(tr.scale, tr.rotate_deg, tr.translate)
+    view = cam.look_at(c.eye, c.target, c.up)
+    proj = cam.perspective(c.fov_y_deg, width / height, c.near, c.far)
+    u = {
+        "u_mvp": _f32((proj @ view @ model).T),       # GL reads matrices column-major
+        "u_model": _f32(model.T),
+        "u_normal_matrix": _f32(cam.normal_matrix(model).T),
+        "u_clip_scale": (2.0 ** -kx, -(2.0 ** -ky)),
+        "u_eye": tuple(float(v) for v in c.eye),
+        "u_view_dir": tuple(float(v) for v in -cam.forward(c.eye, c.target)),
+        "u_local_viewer": 1 if scene.viewer == "local" else 0,
+        "u_ambient": tuple(float(v) for v in scene.ambient),
+        "u_color": tuple(float(v) for v in m.color),
+        "u_ka": float(m.ka), "u_kd": float(m.kd), "u_ks": float(m.ks), "u_shininess": float(m.shininess),
+    }
+    if scene.lights:
+        lv = np.zeros((len(scene.lights), 4), dtype=np.float64)
+        lc = np.zeros((len(scene.lights), 3), dtype=np.float64)
+        for i, li in enumerate(scene.lights):
+            if li.type == "point":
+                lv[i, :3], lv[i, 3] = li.position, 1.0
+            else:
+                d = np.asarray(li.direction, dtype=np.float64)
+                lv[i, :3] = -d / np.linalg.norm(d)
+            lc[i] = li.color
+        u["u_light"] = _f32(lv)
+        u["u_light_color"] = _f32(lc)
+    return u
+
+
+class _Targets:
+    """Colour, normal and depth renderbuffers of one size, and their framebuffer."""
+
+    def __init__(self, glc, width: int, height: int):
+        ctx = glc.ctx
+        size = (width, height)
+        self.width, self.height = width, height
+        self.color = ctx.renderbuffer(size, 4, dtype="f4")
+        self.normal = ctx.renderbuffer(size, 4, dtype="f4")
+        self.depth, self.depth_bits = glc.depth_buffer(size)
+        self.fbo = ctx.framebuffer([self.color, self.normal], self.depth)
+        self.kx, self.ky = glc.guard(width, height)
+
+    def release(self) -> None:
+        for obj in (self.fbo, self.color, self.normal, self.depth):
+            try:
+                obj.release()
+            except Exception:  # pragma: no cover - best effort
+                pass
+
+
+class GLRenderer:
+    """One mesh on the GPU (or llvmpipe), drawn with any scene's camera, lights and material.
+
+    `render(scene, method)` -> Frame; `time_frames(scene, method, n)` -> n per-frame seconds (clear +
+    draw + glFinish, no upload or readback). `threads`: llvmpipe threads (LP_NUM_THREADS), see
+    `context`: only the process's first context picks it up. `release()` frees the GPU objects (the
+    context itself is shared and stays); a GLRenderer is also a context manager.
+    """
+
+    def __init__(self, mesh, threads: int | None = None):
+        t0 = time.perf_counter()
+        self._glc = shared_context(threads)
+        ctx = self._glc.ctx
+        self.mesh = mesh
+        drawn = draw_mesh(mesh)  # the software renderer's draw order, so depth ties resolve alike
+        faces = np.ascontiguousarray(drawn.faces, dtype=np.int32)
+        self.triangles = int(faces.shape[0])
+        inter = np.empty((drawn.positions.shape[0], 6), dtype=np.float32)
+        inter[:, :3], inter[:, 3:] = drawn.positions, drawn.normals
+        self._vbo = ctx.buffer(inter.tobytes())
+        self._ibo = ctx.buffer(faces.tobytes())
+        self._vaos: dict[tuple, Any] = {}
+        self._targets: _Targets | None = None
+        self.upload_seconds = time.perf_counter() - t0
+        self._pending_setup = self.upload_seconds
+
+    @property
+    def device(self) -> str:
+        return f"{self._glc.renderer} ({self._glc.version})"
+
+    @property
+    def threads(self) -> int | None:
+        return self._glc.threads
+
+    @property
+    def depth_bits(self) -> int | None:
+        """Bits of the depth buffer of the last size drawn (32: DEPTH_COMPONENT32F), None before a render."""
+        return None if self._targets is None else self._targets.depth_bits
+
+    # ----------------------------------------------------------------- internals
+
+    def _check_scene(self, scene) -> None:
+        n = len(scene.lights)
+        if n > MAX_LIGHTS:
+            raise ShadelabError(f"lights: the OpenGL backend draws at most {MAX_LIGHTS} lights, the scene has {n}")
+        w, h = scene.image.width, scene.image.height
+        lim = min(self._glc.max_renderbuffer, *self._glc.max_viewport)
+        if w > lim or h > lim:
+            raise ShadelabError(f"image: {w} x {h} is larger than this OpenGL implementation draws "
+                                f"({lim} x {lim} at most)")
+
+    def _targets_for(self, w: int, h: int) -> _Targets:
+        t = self._targets
+        if t is None or (t.width, t.height) != (w, h):
+            if t is not None:
+                t.release()
+            t = self._targets = _Targets(self._glc, w, h)
+        return t
+
+    def _vao(self, method: str, interpolation: str, n_lights: int):
+        key = (method, interpolation, n_lights)
+        vao = self._vaos.get(key)
+        if vao is None:
+            vs, fs = shader_sources(method, interpolation, n_lights)
+            try:
+                prog = self._glc.ctx.program(vertex_shader=vs, fragment_shader=fs)
+            except Exception as e:
+                raise ShadelabError(f"OpenGL backend: shader for {method!r} failed to build: {e}"
+                                    .replace("\n", " ")) from None
+            vao = self._glc.ctx.vertex_array(prog, [(self._vbo, "3f 3f", "in_pos", "in_normal")],
+                                             index_buffer=self._ibo, index_element_size=4)
+            self._vaos[key] = vao
+        return vao
+
+    def _prepare(self, scene, method: str):
+        """Targets of the scene's size and the method's program with the scene's uniforms set."""
+        self._check_scene(scene)
+        w, h = scene.image.width, scene.image.height
+        t = self._targets_for(w, h)
+        vao = self._vao(method, scene.interpolation, len(scene.lights))
+        prog = vao.program
+        for name, value in scene_uniforms(scene, w, h, t.kx, t.ky).items():
+            try:
+                u = prog[name]
+            except KeyError:  # optimized out of this method's shaders
+                continue
+            if isinstance(value, np.ndarray):
+                u.write(value.tobytes())
+            else:
+                u.value = value
+        return t, vao
+
+    def _draw(self, scene, t: _Targets, vao) -> None:
+        import moderngl
+
+        ctx = self._glc.ctx
+        t.fbo.use()
+        bg = scene.image.background
+        t.fbo.clear(float(bg[0]), float(bg[1]), float(bg[2]), 1.0, depth=1.0)
+        ctx.disable(moderngl.CULL_FACE | moderngl.BLEND)
+        ctx.enable(moderngl.DEPTH_TEST)
+        ctx.depth_func = "<"
+        self._glc.set_viewport(t.width, t.height, t.kx, t.ky)
+        vao.render(moderngl.TRIANGLES)
+        ctx.finish()
+
+    # ----------------------------------------------------------------- public
+
+    def render(self, scene, method: str = "phong", out: Frame | None = None) -> Frame:
+        method = check_method(method)
+        t0 = time.perf_counter()
+        t, vao = self._prepare(scene, method)
+        t1 = time.perf_counter()
+        self._draw(scene, t, vao)
+        t2 = time.perf_counter()
+        w, h = t.width, t.height
+        rgba = np.frombuffer(t.fbo.read(components=4, attachment=0, dtype="f4"), dtype=np.float32).reshape(h, w, 4)
+        n4 = np.frombuffer(t.fbo.read(components=4, attachment=1, dtype="f4"), dtype=np.float32).reshape(h, w, 4)
+        depth = np.frombuffer(t.fbo.read(components=1, attachment=-1, dtype="f4"), dtype=np.float32).reshape(h, w)
+        mask = depth < np.float32(1.0)
+        if out is not None:
+            if out.width != w or out.height != h:
+                raise ShadelabError(f"out: the frame is {out.width}x{out.height}, the scene draws {w}x{h}")
+            color, nrm, dst_depth, dst_mask = out.color, out.normal, out.depth, out.mask
+        else:
+            color, nrm = np.empty((h, w, 3), np.float32), np.empty((h, w, 3), np.float32)
+            dst_depth, dst_mask = np.empty((h, w), np.float32), np.empty((h, w), bool)
+        np.clip(rgba[..., :3], np.float32(0.0), np.float32(1.0), out=color)
+        dst_depth[...] = depth
+        dst_mask[...] = mask
+        nrm[...] = n4[..., :3]
+        nrm[~mask] = 0.0
+        # primitive index + 1 of each covered pixel, from the two alpha channels (see glsl)
+        ids = rgba[..., 3][mask].astype(np.int64) + (n4[..., 3][mask].astype(np.int64) << 16)
+        drawn = int(np.unique(ids).size)
+        t3 = time.perf_counter()
+        setup = (t1 - t0) + self._pending_setup
+        self._pending_setup = 0.0
+        stats = FrameStats(
+            backend="opengl", method=method, width=w, height=h, triangles=self.triangles,
+            triangles_drawn=drawn, pixels_shaded=int(np.count_nonzero(mask)), threads=self.threads,
+            degenerate_skipped=int(self.mesh.stats.get("degenerate_skipped", 0)),
+            normals_recomputed=int(self.mesh.stats.get("normals_recomputed", 0)), device=self.device,
+            seconds=StageSeconds(setup=setup, raster_shade=t2 - t1, readback=t3 - t2, total=setup + (t3 - t1)))
+        if out is not None:
+            out.method, out.stats = method, stats
+            return out
+        return Frame(color=color, depth=dst_depth, mask=dst_mask, normal=nrm, method=method, stats=stats)
+
+    def time_frames(self, scene, method: str = "phong", n: int = 10) -> list[float]:
+        """Seconds of each of n frames: clear, draw, glFinish (programs built and data uploaded first)."""
+        method = check_method(method)
+        t, vao = self._prepare(scene, method)
+        self._draw(scene, t, vao)  # warm-up: shader JIT, first-touch of buffers
+        out = []
+        for _ in range(int(n)):
+            t0 = time.perf_counter()
+            self._draw(scene, t, vao)
+            out.append(time.perf_counter() - t0)
+        return out
+
+    def release(self) -> None:
+        for vao in self._vaos.values():
+            for obj in (vao, vao.program):
+                try:
+                    obj.release()
+                except Exception:  # pragma: no cover
+                    pass
+        self._vaos.clear()
+        if self._targets is not None:
+            self._targets.release()
+            self._targets = None
+        for obj in (self._vbo, self._ibo):
+            try:
+                obj.release()
+            except Exception:  # pragma: no cover
+                pass
+
+    def __enter__(self) -> GLRenderer:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.release()

@@ -1,0 +1,125 @@
+"""The software backend: shadelab's own pipeline.
+
+draw order (`mesh.order`) -> vertex stage (`geometry`) -> lighting at vertices or faces where the method
+wants colours (`shading.lighting`) -> clip and project -> bin triangles into bands of rows (`raster.bins`)
+-> the band kernel (`band`: depth pass, span pass, the shading stage) -> Frame.
+"""
+from __future__ import annotations
+
+import time
+from contextlib import contextmanager
+
+import numba
+import numpy as np
+
+from ..._jit import MethodTag
+from ...errors import ShadelabError
+from ...frame import Frame, FrameStats, StageSeconds
+from ...geometry.setup import screen_geometry, world_vertices
+from ...geometry.vertex import face_points
+from ...mesh.order import draw_mesh
+from ...raster.bins import bin_triangles
+from ...shading.lighting import light_points, lighting_for, point_light_positions
+from ...spans.registry import METHODS, Inputs, parse_method
+from .band import BandParams, Bins, ScreenGeometry, Targets, render_bands
+
+BAND_H = 8  # rows per band: a band's G-buffer (9 planes x 8 rows x 1024 px) stays in L2
+
+
+@contextmanager
+def thread_count(n: int | None):
+    """numba's thread count set to `n` (None: all cores) for the duration; ShadelabError when out of range."""
+    old = numba.get_num_threads()
+    top = numba.config.NUMBA_NUM_THREADS
+    if n is not None and (isinstance(n, bool) or not isinstance(n, (int, np.integer))):
+        raise ShadelabError(f"threads: must be an integer in 1..{top}, got {n!r}")
+    want = top if n is None else int(n)
+    if want < 1 or want > top:
+        raise ShadelabError(f"threads: must be in 1..{top}, got {n}")
+    numba.set_num_threads(want)
+    try:
+        yield want
+    finally:
+        numba.set_num_threads(old)
+
+
+def scratch_pad() -> int:
+    """Pixels past a span's end the registered methods may use in their scratch (the largest)."""
+    return max(m.scratch for m in METHODS.values())
+
+
+def _geometry(scene, dm, inputs) -> ScreenGeometry:
+    """Window-space triangles of the draw mesh `dm`, with Gouraud's vertex colours or flat's face colours
+    lit here when the method's inputs are colours."""
+    wv = world_vertices(scene, dm)
+    light = lighting_for(scene)
+    vert_color = light_points(scene, light, wv.P, wv.N) if inputs == Inputs.COLOR else None
+    if inputs == Inputs.FACE:
+        centroid, fn = face_points(wv.P, wv.faces)
+        face_color = light_points(scene, light, centroid, fn)
+    else:
+        face_color = np.zeros((wv.faces.shape[0], 3), np.float32)
+    return ScreenGeometry(*screen_geometry(scene, wv, point_light_positions(scene), vert_color), face_color)
+
+
+def _device() -> str:
+    import llvmlite.binding as ll
+
+    return f"numba {numba.__version__} on {ll.get_host_cpu_name()}"
+
+
+def _frame_buffers(out: Frame | None, W: int, H: int):
+    if out is not None:
+        if out.width != W or out.height != H:
+            raise ShadelabError(f"out: the frame is {out.width}x{out.height}, the scene draws {W}x{H}")
+        return out.color, out.normal, out.depth, out.mask
+    return (np.empty((H, W, 3), np.float32), np.empty((H, W, 3), np.float32), np.empty((H, W), np.float32),
+            np.empty((H, W), bool))
+
+
+class SoftwareBackend:
+    """shadelab's numba rasterizer. Keeps nothing between frames but what `out=` hands back."""
+
+    name = "software"
+
+    def __init__(self, threads: int | None = None):
+        self.threads = threads
+
+    @property
+    def methods(self) -> tuple[str, ...]:
+        return tuple(METHODS)
+
+    def render(self, scene, spec, mesh, threads: int | None = None, out: Frame | None = None) -> Frame:
+        t_start = time.perf_counter()
+        spec = parse_method(spec)
+        info = spec.info
+        W, H = scene.image.width, scene.image.height
+        threads = self.threads if threads is None else threads
+        with thread_count(threads) as nthreads:  # the setup kernels are parallel too: one count for all
+            t0 = time.perf_counter()
+            geo = _geometry(scene, draw_mesh(mesh), info.inputs)
+            bins = Bins(*bin_triangles(geo.X, geo.Y, geo.tris, W, H, BAND_H))
+            color, normal, depth, mask = _frame_buffers(out, W, H)
+            owner = np.empty((H, W), np.int32)
+            bp = BandParams(W, H, BAND_H, np.asarray(scene.image.background, np.float32), scratch_pad())
+            t_setup = time.perf_counter() - t0
+            t0 = time.perf_counter()
+            render_bands(MethodTag(info.id), spec.iparams, geo, bins, lighting_for(scene), bp,
+                         Targets(color, normal, depth, owner))
+            np.greater_equal(owner, 0, out=mask)
+            t_raster = time.perf_counter() - t0
+        drawn = np.zeros(mesh.faces.shape[0], bool)
+        drawn[geo.tri_face[owner[mask]]] = True
+        stats = FrameStats(
+            backend=self.name, method=str(spec), width=W, height=H, triangles=int(mesh.faces.shape[0]),
+            triangles_drawn=int(np.count_nonzero(drawn)), pixels_shaded=int(np.count_nonzero(mask)),
+            threads=nthreads, degenerate_skipped=int(mesh.stats.get("degenerate_skipped", 0)),
+            normals_recomputed=int(mesh.stats.get("normals_recomputed", 0)), device=_device(),
+            seconds=StageSeconds(setup=t_setup, raster_shade=t_raster, total=time.perf_counter() - t_start))
+        if out is not None:
+            out.method, out.stats = str(spec), stats
+            return out
+        return Frame(color=color, depth=depth, mask=mask, normal=normal, method=str(spec), stats=stats)
+
+    def close(self) -> None:
+        pass

@@ -1,0 +1,77 @@
+"""Scenes made for a mesh: a camera framing its bounding box from a direction, a light fixed to the camera.
+
+The benchmark's mesh scenes, the sweep's views and the turntables all start here, so "the camera framing
+the mesh like the examples" means one thing.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .defaults import default_scene_dict
+
+FOV_DEG = 35.0
+
+
+def framed_scene_dict(mesh_path, width: int, height: int, bounds, view=(0.0, 0.25, 1.0)) -> dict:
+    """A scene that frames the mesh's bounding box seen from direction `view` (from the box centre
+    towards the eye; Y up), with a point light up-left of the eye and a local viewer (N, L, V
+    interpolated: nvec = 3). `mesh_path` goes into the scene as given (str)."""
+    lo, hi = (np.asarray(v, np.float64) for v in bounds)
+    c = (lo + hi) / 2
+    r = float(np.linalg.norm(hi - lo) / 2) or 1.0
+    aspect = width / height
+    half = np.radians(FOV_DEG / 2)
+    fit = min(np.tan(half), np.tan(half) * aspect)
+    dist = 0.9 * r / fit  # the bounding sphere is looser than the box: 0.9 still keeps the mesh inside
+    view = np.asarray(view, np.float64)
+    view /= np.linalg.norm(view)
+    eye = c + dist * view
+    # Y up, unless the view is (nearly) vertical: then -z is up, so the camera is never degenerate
+    up = np.array([0.0, 1.0, 0.0]) if abs(view[1]) < 0.999 else np.array([0.0, 0.0, -1.0])
+    right = np.cross(up, view)
+    right /= np.linalg.norm(right)
+    ldir = view - 0.6 * right + 0.7 * up
+    light = c + 3.0 * dist * ldir / np.linalg.norm(ldir)
+    d = default_scene_dict()
+    d.update({
+        "mesh": {"path": str(mesh_path)},
+        "transform": {"scale": [1.0, 1.0, 1.0], "rotate_deg": [0.0, 0.0, 0.0], "translate": [0.0, 0.0, 0.0]},
+        "camera": {"eye": eye.tolist(), "target": c.tolist(), "up": up.tolist(), "fov_y_deg": FOV_DEG,
+                   "near": max(dist - 1.5 * r, 1e-3 * dist), "far": dist + 1.5 * r},
+        "image": {"width": int(width), "height": int(height), "background": [0.05, 0.05, 0.08]},
+        "lights": [{"type": "point", "position": light.tolist(), "color": [1.0, 1.0, 1.0]}],
+    })
+    return d
+
+
+def sphere_directions(n: int) -> np.ndarray:
+    """(n, 3) unit vectors spread evenly over the sphere (Fibonacci lattice; the first near +z, Y up)."""
+    if n < 1:
+        raise ValueError(f"n must be >= 1, got {n}")
+    i = np.arange(n) + 0.5
+    y = 1.0 - 2.0 * i / n
+    r = np.sqrt(np.maximum(0.0, 1.0 - y * y))
+    phi = i * math.pi * (3.0 - math.sqrt(5.0))
+    return np.stack([r * np.sin(phi), y, r * np.cos(phi)], axis=1)
+
+
+def orbit(eye, target, azimuth_deg: float, elevation_deg: float = 0.0, up=(0.0, 1.0, 0.0)) -> np.ndarray:
+    """`eye` turned about the vertical axis through `target` by azimuth (degrees, counter-clockwise seen
+    from above) and raised by elevation (degrees, towards `up`), at the same distance."""
+    e = np.asarray(eye, np.float64) - np.asarray(target, np.float64)
+    u = np.asarray(up, np.float64)
+    u /= np.linalg.norm(u)
+    dist = float(np.linalg.norm(e))
+    horiz = e - np.dot(e, u) * u
+    base_el = math.atan2(float(np.dot(e, u)), float(np.linalg.norm(horiz)) or 1e-300)
+    if np.linalg.norm(horiz) < 1e-12 * max(dist, 1e-300):
+        horiz = np.cross(u, [1.0, 0.0, 0.0] if abs(u[0]) < 0.9 else [0.0, 0.0, 1.0])
+    h = horiz / np.linalg.norm(horiz)
+    side = np.cross(u, h)
+    az = math.radians(azimuth_deg)
+    h2 = math.cos(az) * h + math.sin(az) * side
+    el = base_el + math.radians(elevation_deg)
+    el = max(-math.pi / 2 + 1e-4, min(math.pi / 2 - 1e-4, el))  # never onto the up axis (degenerate camera)
+    return np.asarray(target, np.float64) + dist * (math.cos(el) * h2 + math.sin(el) * u)

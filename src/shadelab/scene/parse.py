@@ -1,0 +1,196 @@
+"""Reading and validating scene files: JSON -> `Scene`, every error naming its key path (and the file)."""
+from __future__ import annotations
+
+import json
+import math
+import numbers
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
+
+from ..errors import SceneError
+from .model import Camera, ImageSpec, Light, Material, MeshRef, Scene, Transform
+from ..paths import expand_mesh_path
+from .values import (INTERPOLATIONS, LIGHT_TYPES, MESH_EXTENSIONS, NORMALS_MODES, TOP_KEYS, UP_PARALLEL_RTOL,
+                     VIEWERS, check_image_size, choice, color, integer, is_bool, no_unknown, number,
+                     primitive_params, show, show_number, vec3)
+
+
+def load_scene(path: str | Path) -> Scene:
+    """Read and validate a scene JSON file; every error names the file (and the key)."""
+    p = Path(path).expanduser().resolve()
+    try:
+        text = p.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise SceneError(f"{p}: scene file not found") from None
+    except (OSError, UnicodeDecodeError) as e:
+        raise SceneError(f"{p}: cannot read scene file: {e}") from None
+    try:
+        d = json.loads(text)
+    except json.JSONDecodeError as e:
+        raise SceneError(f"{p}: invalid JSON at line {e.lineno}, column {e.colno}: {e.msg}") from None
+    try:
+        scene = parse_scene(d, p.parent)
+    except SceneError as e:
+        raise SceneError(f"{e} (in {p})") from None
+    return replace(scene, source=p)
+
+
+
+def parse_scene(d: Any, base_dir: Path) -> Scene:
+    if not isinstance(d, dict):
+        raise SceneError(f"scene: must be a JSON object, got {show(d)}")
+    no_unknown(d, TOP_KEYS, "")
+    if "version" not in d:
+        raise SceneError("version: missing (must be 1)")
+    v = d["version"]
+    if is_bool(v) or not isinstance(v, numbers.Integral) or v != 1:
+        raise SceneError(f"version: must be 1, got {show(v)}")
+    if "mesh" not in d:
+        raise SceneError("mesh: missing (required: {\"path\": FILE} or {\"primitive\": NAME})")
+    mesh = _parse_mesh(d["mesh"], base_dir)
+    transform = _parse_transform(d.get("transform", {}))
+    normals = choice(d.get("normals", "auto"), "normals", NORMALS_MODES)
+    if "camera" not in d:
+        raise SceneError("camera: missing (camera.eye and camera.target are required)")
+    camera = _parse_camera(d["camera"])
+    image = _parse_image(d.get("image", {}))
+    ambient = color(d.get("ambient", [0.0, 0.0, 0.0]), "ambient")
+    if "lights" in d:
+        lights = _parse_lights(d["lights"])
+    else:
+        lights = (Light("point", camera.eye, None, (1.0, 1.0, 1.0)),)
+    material = _parse_material(d.get("material", {}))
+    viewer = choice(d.get("viewer", "local"), "viewer", VIEWERS)
+    interpolation = choice(d.get("interpolation", "perspective"), "interpolation", INTERPOLATIONS)
+    return Scene(mesh, transform, normals, camera, image, ambient, lights, material, viewer, interpolation)
+
+
+def _parse_mesh(m: Any, base_dir: Path) -> MeshRef:
+    if not isinstance(m, dict):
+        raise SceneError(f"mesh: must be an object, got {show(m)}")
+    has_path, has_prim = "path" in m, "primitive" in m
+    if has_path and has_prim:
+        raise SceneError("mesh: give either \"path\" or \"primitive\", not both")
+    if not has_path and not has_prim:
+        raise SceneError(f"mesh: needs \"path\" or \"primitive\", got {show(m)}")
+    if has_prim:
+        name = m["primitive"]
+        params = primitive_params(name, {k: v for k, v in m.items() if k != "primitive"})
+        return MeshRef(None, name, params)
+    no_unknown(m, ("path",), "mesh")
+    p = m["path"]
+    if not isinstance(p, str) or not p.strip():
+        raise SceneError(f"mesh.path: must be a non-empty string, got {show(p)}")
+    path = Path(expand_mesh_path(p)).expanduser()
+    if not path.is_absolute():
+        path = base_dir / path
+    path = path.resolve()
+    if path.suffix.lower() not in MESH_EXTENSIONS:
+        raise SceneError(f"mesh.path: unsupported extension {show(path.suffix)} in {path} "
+                         f"(supported: {', '.join(MESH_EXTENSIONS)})")
+    if not path.is_file():
+        raise SceneError(f"mesh.path: file not found: {path}")
+    return MeshRef(path, None, {})
+
+
+def _parse_transform(t: Any) -> Transform:
+    if not isinstance(t, dict):
+        raise SceneError(f"transform: must be an object, got {show(t)}")
+    no_unknown(t, ("scale", "rotate_deg", "translate"), "transform")
+    s = t.get("scale", 1.0)
+    if isinstance(s, numbers.Real) and not is_bool(s):
+        x = number(s, "transform.scale")
+        if x == 0.0:
+            raise SceneError("transform.scale: must be non-zero (a zero scale makes the normal matrix singular), got 0")
+        scale = (x, x, x)
+    else:
+        scale = vec3(s, "transform.scale")
+        for i, x in enumerate(scale):
+            if x == 0.0:
+                raise SceneError(f"transform.scale[{i}]: must be non-zero (a zero scale makes the normal "
+                                 f"matrix singular), got 0")
+    return Transform(scale, vec3(t.get("rotate_deg", [0, 0, 0]), "transform.rotate_deg"),
+                     vec3(t.get("translate", [0, 0, 0]), "transform.translate"))
+
+
+def _parse_camera(c: Any) -> Camera:
+    if not isinstance(c, dict):
+        raise SceneError(f"camera: must be an object, got {show(c)}")
+    no_unknown(c, ("eye", "target", "up", "fov_y_deg", "near", "far"), "camera")
+    for k in ("eye", "target"):
+        if k not in c:
+            raise SceneError(f"camera.{k}: missing (required)")
+    eye = vec3(c["eye"], "camera.eye")
+    target = vec3(c["target"], "camera.target")
+    up = vec3(c.get("up", [0.0, 1.0, 0.0]), "camera.up")
+    fov = number(c.get("fov_y_deg", 45.0), "camera.fov_y_deg")
+    if not 0.0 < fov < 180.0:
+        raise SceneError(f"camera.fov_y_deg: must be in (0, 180), got {show_number(fov)}")
+    near = number(c.get("near", 0.1), "camera.near")
+    if near <= 0.0:
+        raise SceneError(f"camera.near: must be > 0, got {show_number(near)}")
+    far = number(c.get("far", 100.0), "camera.far")
+    if far <= near:
+        raise SceneError(f"camera.far: must be > camera.near ({show_number(near)}), got {show_number(far)}")
+    f = tuple(t - e for t, e in zip(target, eye))
+    fn = math.sqrt(sum(x * x for x in f))
+    if fn == 0.0:
+        raise SceneError(f"camera.target: must differ from camera.eye, both are {show(list(eye))}")
+    un = math.sqrt(sum(x * x for x in up))
+    cr = (f[1] * up[2] - f[2] * up[1], f[2] * up[0] - f[0] * up[2], f[0] * up[1] - f[1] * up[0])
+    if math.sqrt(sum(x * x for x in cr)) <= UP_PARALLEL_RTOL * fn * un:
+        raise SceneError(f"camera.up: must be non-zero and not parallel to the view direction "
+                         f"{show([round(x / fn, 6) for x in f])}, got {show(list(up))}")
+    return Camera(eye, target, up, fov, near, far)
+
+
+def _parse_image(im: Any) -> ImageSpec:
+    if not isinstance(im, dict):
+        raise SceneError(f"image: must be an object, got {show(im)}")
+    no_unknown(im, ("width", "height", "background"), "image")
+    w = integer(im.get("width", 512), "image.width", min_value=1)
+    h = integer(im.get("height", 512), "image.height", min_value=1)
+    check_image_size(w, h)
+    bg = color(im.get("background", [0.0, 0.0, 0.0]), "image.background", max_value=1.0)
+    return ImageSpec(w, h, bg)
+
+
+def _parse_lights(ls: Any) -> tuple[Light, ...]:
+    if not isinstance(ls, list):
+        raise SceneError(f"lights: must be a list, got {show(ls)}")
+    out = []
+    for i, li in enumerate(ls):
+        key = f"lights[{i}]"
+        if not isinstance(li, dict):
+            raise SceneError(f"{key}: must be an object, got {show(li)}")
+        if "type" not in li:
+            raise SceneError(f"{key}.type: missing (\"point\" or \"directional\")")
+        typ = li["type"]
+        if not isinstance(typ, str) or typ not in LIGHT_TYPES:
+            raise SceneError(f"{key}.type: must be \"point\" or \"directional\", got {show(typ)}")
+        vec_key = "position" if typ == "point" else "direction"
+        no_unknown(li, ("type", vec_key, "color"), key, extra=f" for a {typ} light")
+        if vec_key not in li:
+            raise SceneError(f"{key}.{vec_key}: missing (required for a {typ} light)")
+        vec = vec3(li[vec_key], f"{key}.{vec_key}")
+        if typ == "directional" and vec == (0.0, 0.0, 0.0):
+            raise SceneError(f"{key}.direction: must be non-zero, got [0, 0, 0]")
+        rgb = color(li.get("color", [1.0, 1.0, 1.0]), f"{key}.color")
+        out.append(Light(typ, vec if typ == "point" else None, vec if typ == "directional" else None, rgb))
+    return tuple(out)
+
+
+def _parse_material(m: Any) -> Material:
+    if not isinstance(m, dict):
+        raise SceneError(f"material: must be an object, got {show(m)}")
+    no_unknown(m, ("color", "ka", "kd", "ks", "shininess"), "material")
+    return Material(
+        color(m.get("color", [0.8, 0.8, 0.8]), "material.color"),
+        number(m.get("ka", 0.1), "material.ka", ge=0.0),
+        number(m.get("kd", 0.7), "material.kd", ge=0.0),
+        number(m.get("ks", 0.3), "material.ks", ge=0.0),
+        number(m.get("shininess", 32.0), "material.shininess", ge=0.0),
+    )
+
+
