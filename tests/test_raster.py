@@ -112,3 +112,73 @@ def test_band_height_does_not_change_coverage():
     ref = rasterize_ids(tris, 32, 30, z=z, band_h=8)
     for bh in (1, 3, 16, 64):
         assert np.array_equal(rasterize_ids(tris, 32, 30, z=z, band_h=bh), ref)
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.tuples(vertex, vertex, vertex), st.integers(0, 3))
+def test_edge_walk_equals_row_span(tri, shift):
+    """The depth pass walks the edges of tall triangles row by row (two integer divisions per edge, then
+    additions): every row's span must be exactly what row_span computes from scratch."""
+    from shadelab.raster.edges import edge_bound, edge_step, edge_walk, pixel_range, row_span, triangle_edges
+
+    P = np.asarray(tri, np.float64) * (1 + shift)  # taller triangles too
+    X = np.rint(P[:, 0] * 256).astype(np.int64)
+    Y = np.rint(P[:, 1] * 256).astype(np.int64)
+    e = np.empty((3, 4), np.int64)
+    if triangle_edges(X, Y, 0, 1, 2, e) == 0:
+        return
+    w, h = 4 * W, 4 * H
+    p0, p1 = pixel_range(X, 0, 1, 2, w)
+    j0, j1 = pixel_range(Y, 0, 1, 2, h)
+    assume(p0 <= p1 and j0 <= j1)
+    walks = [edge_walk(e, k, j0) for k in range(3)]
+    for j in range(j0, j1 + 1):
+        lo, hi = p0, p1
+        for k in range(3):
+            lo, hi = edge_bound(e, k, walks[k][0], lo, hi)
+            f, m, a, dq, dr = walks[k]
+            walks[k] = (*edge_step(f, m, a, dq, dr), a, dq, dr)
+        want = row_span(e, j, w, p0, p1)
+        if want[0] > want[1]:
+            assert lo > hi, (j, (lo, hi), want)
+        else:
+            assert (lo, hi) == want, j
+
+
+def test_rasterize_ids_refuses_coordinates_past_the_fixed_point_range():
+    import pytest
+
+    from shadelab.errors import ShadelabError
+    from shadelab.geometry.clip import MAX_WINDOW_PX
+
+    ok = [[(0.5, 0.5), (MAX_WINDOW_PX, 0.5), (0.5, 8.5)]]     # at the limit: exact, and covers its pixels
+    assert (rasterize_ids(ok, 8, 8) >= 0).sum() > 20
+    for bad in ([[(0.0, 0.0), (1e7, 0.0), (0.0, 5.0)]], [[(0.0, 0.0), (np.nan, 0.0), (0.0, 5.0)]]):
+        with pytest.raises(ShadelabError, match="within"):
+            rasterize_ids(bad, 8, 8)
+
+
+def test_guard_band_keeps_window_coordinates_in_the_exact_range():
+    """A triangle far larger than the view (corners 1e8 units away) is clipped to the guard band: every
+    window coordinate stays within MAX_WINDOW_PX, where the int64 edge functions are exact, and the
+    triangle covers the whole image."""
+    import shadelab
+    from shadelab.camera import SUBPIXEL
+    from shadelab.geometry.clip import MAX_WINDOW_PX, clip_guard
+    from shadelab.geometry.setup import screen_geometry, world_vertices
+    from shadelab.mesh.model import build_mesh
+    from shadelab.scene import Scene
+
+    mesh = build_mesh(np.array([[-1e8, -1e8, -5.0], [1e8, -1e8, -5.0], [0.0, 1e8, -5.0]]),
+                      np.array([[0, 1, 2]]), "giant", "flat")
+    sc = Scene.from_dict({"version": 1, "mesh": {"primitive": "sphere"}, "image": {"width": 40, "height": 30},
+                          "camera": {"eye": [0, 0, 0], "target": [0, 0, -1], "near": 0.1, "far": 1e9}})
+    wv = world_vertices(sc, mesh)
+    X, Y, Z, attr, tris, tri_face = screen_geometry(sc, wv, np.zeros((0, 3)), None)
+    used = np.unique(tris)
+    # the guard band is |x|, |y| <= guard * w in clip space: the window coordinates it allows, with margin
+    limit = (clip_guard(40, 30) * 40 / 2 + 40) * SUBPIXEL
+    assert np.abs(X[used]).max() <= limit <= MAX_WINDOW_PX * SUBPIXEL * 1.01
+    assert np.abs(Y[used]).max() <= limit
+    f = shadelab.render(sc, "flat", mesh=mesh)
+    assert f.mask.all()

@@ -20,12 +20,23 @@ import numba
 import numpy as np
 
 FASTMATH = frozenset({"nsz", "arcp", "contract", "afn", "reassoc"})
+#: what every kernel (and every overload the kernels call) is compiled with
+JIT_OPTIONS = {"cache": True, "error_model": "numpy", "fastmath": set(FASTMATH), "nogil": True}
 
 # LLVM's SLP (straight-line) vectoriser, off in numba by default: `spans.phong` writes 8-pixel chunks that
 # only it turns into vector stores. numba reads this flag whenever it compiles, so it applies to every
 # numba function compiled in this process after shadelab is imported (a speed setting, not a semantic one).
 numba.config.SLP_VECTORIZE = 1
 COUNTING = os.environ.get("SHADELAB_COUNTING") == "1"
+
+# numba's SSA pass checks its own invariants on code it has inlined and warns ("variable ... is not in
+# scope: please report") about the batch loops inlined into the kernels; the code is right (the pinned
+# images and the counted kernels say so) and a user can do nothing about it, so it is not shown
+import warnings  # noqa: E402
+
+from numba.core.errors import NumbaIRAssumptionWarning  # noqa: E402
+
+warnings.filterwarnings("ignore", category=NumbaIRAssumptionWarning)
 
 
 def _source_digest() -> str:
@@ -52,12 +63,6 @@ def _cache_dir() -> str:
 # Compiled kernels are cached per version of the whole source tree (see _source_digest).
 numba.config.CACHE_DIR = _cache_dir()
 
-
-def kernels_cached() -> bool:
-    """Whether numba's cache for this version of the kernels holds anything yet (False: the next render
-    compiles them, which takes a minute or two)."""
-    root = Path(numba.config.CACHE_DIR)
-    return root.is_dir() and any(root.rglob("*.nbi"))
 
 #: float32 constants for kernels: numba promotes float32 op float64 to float64, so kernels use these.
 ZERO = np.float32(0.0)
@@ -111,7 +116,7 @@ def kernel(fn=None, *, stage: str | None = None, parallel: bool = False, inline:
     def deco(f):
         if COUNTING:
             return _staged(f, stage)
-        opts = dict(cache=True, error_model="numpy", fastmath=set(FASTMATH), nogil=True)
+        opts = dict(JIT_OPTIONS, fastmath=set(FASTMATH))
         if parallel:
             opts["parallel"] = True
         if inline != "never":

@@ -115,6 +115,10 @@ class Frame:
     normal: np.ndarray
     method: str = "phong"
     stats: FrameStats | None = None
+    #: what the software backend needs to redraw into this frame (`out=`) without clearing it whole:
+    #: per row, the pixels [x0, x1) that may differ from the background, and that background
+    _extents: np.ndarray | None = field(default=None, repr=False, compare=False)
+    _background: tuple | None = field(default=None, repr=False, compare=False)
 
     @property
     def width(self) -> int:

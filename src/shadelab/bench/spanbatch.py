@@ -16,7 +16,7 @@ import numpy as np
 
 from .._jit import MethodTag, kernel
 from ..shading.lighting import lighting_for, normalize_range, standard_scene
-from ..shading.stage import OVERSHOOT, StageScratch, no_partial, shade_row
+from ..shading.stage import OVERSHOOT, StageScratch, no_runs, shade_row
 from ..spans import batch as spb
 from ..spans.dispatch import method_kind
 from ..spans.registry import METHODS, Kind
@@ -38,6 +38,7 @@ def run_span_batch(method, params, lengths, offsets, a0, da, out, light, scratch
     # (full-length arrays would add ~16 bytes of memory traffic per span that the renderer never has)
     xs = np.empty(most, np.int64)
     rows = np.zeros(most, np.int64)
+    none = no_runs(xs)
     for b in range(nb):
         s0, s1 = offsets[b], offsets[b + 1]
         x = 0
@@ -46,12 +47,12 @@ def run_span_batch(method, params, lengths, offsets, a0, da, out, light, scratch
             x += lengths[s]
         batch = spb.SpanBatch(s1 - s0, lengths[s0:s1], xs, rows, a0[s0:s1], da[s0:s1])
         if shade:
-            shade_row(method, params, batch, no_partial(batch), out, 0, 0, x, light, scratch)
+            shade_row(method, params, batch, none, out, 0, 0, x, light, scratch)
             if x > 0:
                 check += scratch.acc[0, x - 1]
         else:
             # the stage without its lighting: fill, and the normalisation a RAW method needs
-            shade_row(method, params, batch, no_partial(batch), out, 0, 0, 0, light, scratch)
+            shade_row(method, params, batch, none, out, 0, 0, 0, light, scratch)
             if x > 0:
                 if method_kind(method) == RAW:
                     normalize_range(out, light.nvec, 0, 0, x)
@@ -80,8 +81,7 @@ def stage_scratch(C: int, width: int, na: int, longest: int) -> StageScratch:
     pad = max(m.scratch for m in METHODS.values())
     return StageScratch(spb.Scratch(np.zeros((C, 1, longest + pad + 2), np.float32), np.zeros(na, np.float32),
                                     np.zeros(na, np.float32)),
-                        np.zeros((C, 1, 1), np.float32), np.zeros((3, width), np.float32),
-                        np.zeros((4, width), np.float32))
+                        np.zeros((3, width), np.float32), np.zeros((4, width), np.float32))
 
 
 class SpanBatch:

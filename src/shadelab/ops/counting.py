@@ -222,7 +222,7 @@ def run_pipeline(spec, n, vectors="N", a0=None, da=None, stages=("interpolate", 
     same calls run on float32 arrays (compiled when JIT is on). Returns (g, acc) as float32 arrays."""
     from .._jit import MethodTag
     from ..shading.lighting import lighting_for, normalize_range, standard_scene
-    from ..shading.stage import OVERSHOOT, StageScratch, no_partial, shade_row
+    from ..shading.stage import OVERSHOOT, StageScratch, no_runs, shade_row
     from ..spans.batch import Scratch, SpanBatch
     from ..spans.registry import METHODS, Kind, parse_method
 
@@ -250,9 +250,9 @@ def run_pipeline(spec, n, vectors="N", a0=None, da=None, stages=("interpolate", 
     g = conv(None, (C, 1, n + OVERSHOOT))  # methods may write OVERSHOOT pixels past the span
     spare = max(m.scratch for m in METHODS.values())
     scratch = StageScratch(Scratch(conv(None, (C, 1, n + spare + 2)), conv(None, (pad,)), conv(None, (pad,))),
-                           conv(None, (C, 1, 1)), conv(None, (3, n)), conv(None, (4, n)))
+                           conv(None, (3, n)), conv(None, (4, n)))
     lit = "shade" in stages and not colour
-    shade_row(MethodTag(ms.info.id), ms.iparams, batch, no_partial(batch), g, 0, 0, n if lit else 0,
+    shade_row(MethodTag(ms.info.id), ms.iparams, batch, no_runs(one), g, 0, 0, n if lit else 0,
               _counted_lighting(light, conv), scratch)
     if counted:
         missing = [i for i in range(n) if any(g[c, 0, i] is UNWRITTEN for c in range(C))]

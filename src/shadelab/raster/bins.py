@@ -3,7 +3,6 @@ import numba
 import numpy as np
 
 from .._jit import kernel
-from .edges import SUB, pixel_range
 
 
 CHUNK = 4096  # triangles per chunk of the parallel count and scatter
@@ -20,31 +19,14 @@ def _band_of(j, band_h, inv_h):
     return q
 
 
-@kernel(inline="always")
-def _band_range(X, Y, tris, t, width, height, band_h, inv_h):
-    """First and last band of triangle t (first > last: left out: zero area or outside the image)."""
-    i0, i1, i2 = tris[t, 0], tris[t, 1], tris[t, 2]
-    area2 = (X[i1] - X[i0]) * (Y[i2] - Y[i0]) - (Y[i1] - Y[i0]) * (X[i2] - X[i0])
-    if area2 == 0:
-        return 1, 0
-    xmin = min(X[i0], min(X[i1], X[i2]))
-    xmax = max(X[i0], max(X[i1], X[i2]))
-    if xmax < 0 or xmin > SUB * width:
-        return 1, 0
-    j0, j1 = pixel_range(Y, i0, i1, i2, height)
-    if j0 > j1:
-        return 1, 0
-    return _band_of(j0, band_h, inv_h), _band_of(j1, band_h, inv_h)
-
-
 @kernel(parallel=True)
-def bin_triangles(X, Y, tris, width, height, band_h):
+def bin_triangles(box, height, band_h):
     """Returns (offsets (nb+1,), items): the triangles overlapping each band, in order.
 
-    Triangles with zero area, or entirely outside the image, are left out. A parallel counting sort:
-    chunks of triangles count per band, a prefix sum over (band, chunk) gives each chunk its slots, and
-    each chunk scatters its triangles there, so every band keeps submission order."""
-    T = tris.shape[0]
+    Triangles with an empty box (`raster.triangles`) are left out. A parallel counting sort: chunks of
+    triangles count per band, a prefix sum over (band, chunk) gives each chunk its slots, and each chunk
+    scatters its triangles there, so every band keeps submission order."""
+    T = box.shape[0]
     nb = (height + band_h - 1) // band_h
     nchunk = (T + CHUNK - 1) // CHUNK
     inv_h = 1.0 / band_h
@@ -53,7 +35,11 @@ def bin_triangles(X, Y, tris, width, height, band_h):
     counts = np.zeros((nchunk, nb), np.int64)
     for ch in numba.prange(nchunk):
         for t in range(ch * CHUNK, min(T, (ch + 1) * CHUNK)):
-            b0, b1 = _band_range(X, Y, tris, t, width, height, band_h, inv_h)
+            if box[t, 2] > box[t, 3]:
+                first[t], last[t] = 1, 0
+                continue
+            b0 = _band_of(box[t, 2], band_h, inv_h)
+            b1 = _band_of(box[t, 3], band_h, inv_h)
             first[t] = b0
             last[t] = b1
             for b in range(b0, b1 + 1):

@@ -101,6 +101,54 @@ def row_span(e, j, width, px0, px1):
     return lo, hi
 
 
+WALK_MIN_ROWS = 4  # triangles with at least this many rows in a band (and wider than SCAN_MAX) walk their edges
+
+
+@kernel(inline="always")
+def edge_walk(e, k, j):
+    """The start of an exact incremental walk down edge k from row j.
+
+    With P(j) = K(j) - t = 256*A*0 + ... the edge's value at pixel 0 of row j minus its tie offset and
+    a = 256*|A|, the bound it puts on a row is floor(P/a) (the last pixel, for A < 0) or -floor(P/a) (the
+    first, for A > 0). P grows by 256*B per row, so floor(P/a) grows by dq = floor(256*B/a) and the
+    remainder by dr = 256*B - dq*a, with a carry: two integer divisions per edge and triangle, then
+    additions and a compare per row, exactly the bounds `row_span` finds. A horizontal edge (A = 0) keeps
+    P itself: the row is inside when P >= 0. Returns (f, rem, a, dq, dr) (for A = 0: (P, 0, 0, 256*B, 0))."""
+    A = e[k, 0]
+    P = A * HALF + e[k, 1] * (SUB * j + HALF) + e[k, 2] - e[k, 3]
+    d = SUB * e[k, 1]
+    if A == 0:
+        return P, np.int64(0), np.int64(0), d, np.int64(0)
+    a = SUB * (A if A > 0 else -A)
+    f = P // a
+    dq = d // a
+    return f, P - f * a, a, dq, d - dq * a
+
+
+@kernel(inline="always")
+def edge_bound(e, k, f, lo, hi):
+    """The row's bounds lo..hi narrowed by edge k's walk state f (see edge_walk); lo > hi: empty."""
+    A = e[k, 0]
+    if A > 0:
+        return max(lo, -f), hi
+    if A < 0:
+        return lo, min(hi, f)
+    return (lo, hi) if f >= 0 else (hi + 1, hi)
+
+
+@kernel(inline="always")
+def edge_step(f, rem, a, dq, dr):
+    """One row down an edge's walk (see edge_walk)."""
+    if a == 0:
+        return f + dq, rem
+    f += dq
+    rem += dr
+    if rem >= a:
+        rem -= a
+        f += 1
+    return f, rem
+
+
 @kernel(inline="always")
 def pixel_range(V, i0, i1, i2, size):
     """Pixel indices whose centres lie within the triangle's extent along one axis (V = X for columns,

@@ -149,12 +149,14 @@ def shade_range(g, row, xa, xb, light, acc, work):
 
     `light` is a Lighting; `work` is (4, >= xb-xa) float32 scratch."""
     n = xb - xa
+    # the bundle's fields as locals: a field read inside a loop costs a reference count per access
+    lsrc, lconst, lcol, vsrc, vconst = light.lsrc, light.lconst, light.lcol, light.vsrc, light.vconst
+    ambient, diffuse, ks, shininess, ipow = light.ambient, light.diffuse, light.ks, light.shininess, light.ipow
     for c in range(3):
-        a = light.ambient[c]
+        a = ambient[c]
         ac = acc[c]
         for i in range(n):
             ac[i] = a
-    ks = light.ks
     nx_ = g[0, row, xa:xb]
     ny_ = g[1, row, xa:xb]
     nz_ = g[2, row, xa:xb]
@@ -162,9 +164,9 @@ def shade_range(g, row, xa, xb, light, acc, work):
     base = work[1]
     spec = work[2]
     kspec = work[3]
-    for li in range(light.lsrc.shape[0]):
-        cl = 3 * light.lsrc[li]
-        cv = 3 * light.vsrc
+    for li in range(lsrc.shape[0]):
+        cl = 3 * lsrc[li]
+        cv = 3 * vsrc
         lvar = cl >= 0
         vvar = cv >= 0
         # constant vectors read plane 0 (any valid plane) and are replaced by the uniform below
@@ -174,8 +176,8 @@ def shade_range(g, row, xa, xb, light, acc, work):
         vx_ = g[cv if vvar else 0, row, xa:xb]
         vy_ = g[cv + 1 if vvar else 0, row, xa:xb]
         vz_ = g[cv + 2 if vvar else 0, row, xa:xb]
-        lcx, lcy, lcz = light.lconst[li, 0], light.lconst[li, 1], light.lconst[li, 2]
-        vcx, vcy, vcz = light.vconst[0], light.vconst[1], light.vconst[2]
+        lcx, lcy, lcz = lconst[li, 0], lconst[li, 1], lconst[li, 2]
+        vcx, vcy, vcz = vconst[0], vconst[1], vconst[2]
         for i in range(n):
             nx = nx_[i]
             ny = ny_[i]
@@ -196,10 +198,10 @@ def shade_range(g, row, xa, xb, light, acc, work):
             diff[i] = ndl if ndl > ZERO else ZERO
             base[i] = ndh if ndh > ZERO else ZERO
             kspec[i] = ks if ndl > ZERO else ZERO
-        _power_range(base, spec, n, light.ipow, light.shininess)
+        _power_range(base, spec, n, ipow, shininess)
         for c in range(3):
-            lc = light.lcol[li, c]
-            kdc = light.diffuse[c]
+            lc = lcol[li, c]
+            kdc = diffuse[c]
             ac = acc[c]
             for i in range(n):
                 ac[i] += lc * (kdc * diff[i] + kspec[i] * spec[i])

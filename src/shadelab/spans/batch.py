@@ -49,22 +49,25 @@ def generic_batch(span, vectors: bool):
     nvec vectors (else one colour, c = 0). `spans.dispatch` compiles it once per method: it is never
     jitted on its own (one function object for every method would share one cache entry)."""
 
+    # the bundles' arrays are taken out first: a field read inside the loop costs a reference count per access
     if vectors:
         def batch_loop(method, params, b, nvec, out, scratch):
-            a0, da, tmp = scratch.a0, scratch.da, scratch.tmp
+            count, ns, xs, rows, A0, DA = b
+            tmp, a0, da = scratch
             if nvec == 1:
-                for s in range(b.count):
-                    load_span(b.A0, b.DA, s, a0, da)
-                    span(b.ns[s], a0, da, 0, out, b.rows[s], b.xs[s], tmp, params)
+                for s in range(count):
+                    load_span(A0, DA, s, a0, da)
+                    span(ns[s], a0, da, 0, out, rows[s], xs[s], tmp, params)
             else:
-                for s in range(b.count):
-                    load_span(b.A0, b.DA, s, a0, da)
+                for s in range(count):
+                    load_span(A0, DA, s, a0, da)
                     for j in range(nvec):
-                        span(b.ns[s], a0, da, 3 * j, out, b.rows[s], b.xs[s], tmp, params)
+                        span(ns[s], a0, da, 3 * j, out, rows[s], xs[s], tmp, params)
     else:
         def batch_loop(method, params, b, nvec, out, scratch):
-            a0, da, tmp = scratch.a0, scratch.da, scratch.tmp
-            for s in range(b.count):
-                load_span(b.A0, b.DA, s, a0, da)
-                span(b.ns[s], a0, da, 0, out, b.rows[s], b.xs[s], tmp, params)
+            count, ns, xs, rows, A0, DA = b
+            tmp, a0, da = scratch
+            for s in range(count):
+                load_span(A0, DA, s, a0, da)
+                span(ns[s], a0, da, 0, out, rows[s], xs[s], tmp, params)
     return batch_loop

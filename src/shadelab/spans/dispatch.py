@@ -7,7 +7,8 @@ method that is registered is routed. Uncompiled (NUMBA_DISABLE_JIT, the operatio
 loops run as Python.
 
 Also derived from the registry: `method_kind(method)` and `method_inputs(method)`, compile-time
-constants in the kernels.
+constants in the kernels (inlined). `fill_spans` is a call: inlined into its callers (numba IR) the
+generic loop around binary's span kernel did not compile ("unsupported op-code null()").
 """
 from __future__ import annotations
 
@@ -17,10 +18,11 @@ from numba import types
 from numba.core.errors import TypingError
 from numba.extending import overload
 
+from .._jit import JIT_OPTIONS
 from .batch import generic_batch
 from .registry import BY_ID, Inputs
 
-_JIT = {"cache": True, "error_model": "numpy", "nogil": True}
+_JIT = dict(JIT_OPTIONS)  # the overloads compile with the kernels' settings (fastmath above all)
 
 
 @functools.lru_cache(maxsize=None)
@@ -61,7 +63,7 @@ def method_kind(method) -> int:
     return int(BY_ID[int(method)].kind)
 
 
-@overload(method_kind, jit_options=_JIT)
+@overload(method_kind, jit_options=_JIT, inline="always")
 def _method_kind(method):
     kind = int(BY_ID[_literal_id(method)].kind)
 
@@ -75,7 +77,7 @@ def method_inputs(method) -> int:
     return int(BY_ID[int(method)].inputs)
 
 
-@overload(method_inputs, jit_options=_JIT)
+@overload(method_inputs, jit_options=_JIT, inline="always")
 def _method_inputs(method):
     inputs = int(BY_ID[_literal_id(method)].inputs)
 

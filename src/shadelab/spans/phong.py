@@ -62,35 +62,39 @@ def fill_phong(n, A0, DA, s, c0, nc, out, row, x0):
                 out[c, row, numba.uint64(x0 + i)] = lerp_at(a, d, i)
 
 
-@kernel
+@kernel(inline="always")
 def _phong_vectors(b, j0, nvec, out):
-    # vectors j0..nvec-1 one by one over the whole batch, so the span loop handles one vector
+    # vectors j0..nvec-1 one by one over the whole batch, so the span loop handles one vector. The batch's
+    # arrays are taken out of their bundle first: a field read in the loop costs a reference count per
+    # access (measured: 4.4 against 0.6 ns/px on 6-pixel spans)
+    count, ns, xs, rows, A0, DA = b
     for j in range(j0, nvec):
-        for s in range(b.count):
-            if b.ns[s] <= LONG:
-                fill_phong(b.ns[s], b.A0, b.DA, s, 3 * j, 3, out, b.rows[s], b.xs[s])
+        for s in range(count):
+            if ns[s] <= LONG:
+                fill_phong(ns[s], A0, DA, s, 3 * j, 3, out, rows[s], xs[s])
             else:
-                fill_phong_long(b.ns[s], b.A0, b.DA, s, 3 * j, out, b.rows[s], b.xs[s])
+                fill_phong_long(ns[s], A0, DA, s, 3 * j, out, rows[s], xs[s])
 
 
 @kernel
 def _phong_three(b, nvec, out):
     # nvec >= 3: three vectors (9 components) per pass over the batch, then the rest one by one. A function
     # of its own: in `_phong_vectors` the extra loop made the single-vector case 10 % slower
+    count, ns, xs, rows, A0, DA = b
     j = 0
     while j + 3 <= nvec:
-        for s in range(b.count):
-            if b.ns[s] <= LONG:
-                fill_phong(b.ns[s], b.A0, b.DA, s, 3 * j, 9, out, b.rows[s], b.xs[s])
+        for s in range(count):
+            if ns[s] <= LONG:
+                fill_phong(ns[s], A0, DA, s, 3 * j, 9, out, rows[s], xs[s])
             else:
                 for q in range(3):
-                    fill_phong_long(b.ns[s], b.A0, b.DA, s, 3 * (j + q), out, b.rows[s], b.xs[s])
+                    fill_phong_long(ns[s], A0, DA, s, 3 * (j + q), out, rows[s], xs[s])
         j += 3
     if j < nvec:
         _phong_vectors(b, j, nvec, out)
 
 
-@kernel
+@kernel(inline="always")
 def phong_batch(b, nvec, out, scratch, params):
     if nvec >= 3:
         _phong_three(b, nvec, out)

@@ -19,10 +19,12 @@ from ...geometry.setup import screen_geometry, world_vertices
 from ...geometry.vertex import face_points
 from ...mesh.order import draw_mesh
 from ...raster.bins import bin_triangles
+from ...raster.triangles import setup_triangles
 from ...shading.lighting import light_points, lighting_for, point_light_positions
 from ...spans.registry import METHODS, Inputs, parse_method
-from .band import BandParams, Bins, ScreenGeometry, Targets, render_bands
+from .band import BandParams, Bins, ScreenGeometry, Targets, band_order, render_bands
 
+_COMPILED: set[str] = set()  # methods this process has rendered (their kernels are compiled)
 BAND_H = 8  # rows per band: a band's G-buffer (9 planes x 8 rows x 1024 px) stays in L2
 
 
@@ -68,13 +70,22 @@ def _device() -> str:
     return f"numba {numba.__version__} on {ll.get_host_cpu_name()}"
 
 
-def _frame_buffers(out: Frame | None, W: int, H: int):
+def _frame_buffers(out: Frame | None, W: int, H: int, background: tuple):
+    """(color, normal, depth, mask, extents) to draw into: `out`'s arrays, or new ones. `extents` says,
+    per row, which pixels may differ from the background: the last frame's covered extent when `out` was
+    drawn by this backend with the same background, else the whole row."""
     if out is not None:
         if out.width != W or out.height != H:
             raise ShadelabError(f"out: the frame is {out.width}x{out.height}, the scene draws {W}x{H}")
-        return out.color, out.normal, out.depth, out.mask
+        ext = out._extents
+        if ext is None or out._background != background:
+            ext = np.empty((H, 2), np.int64)
+            ext[:, 0], ext[:, 1] = 0, W
+        return out.color, out.normal, out.depth, out.mask, ext
+    ext = np.empty((H, 2), np.int64)
+    ext[:, 0], ext[:, 1] = 0, W
     return (np.empty((H, W, 3), np.float32), np.empty((H, W, 3), np.float32), np.empty((H, W), np.float32),
-            np.empty((H, W), bool))
+            np.empty((H, W), bool), ext)
 
 
 class SoftwareBackend:
@@ -98,28 +109,33 @@ class SoftwareBackend:
         with thread_count(threads) as nthreads:  # the setup kernels are parallel too: one count for all
             t0 = time.perf_counter()
             geo = _geometry(scene, draw_mesh(mesh), info.inputs)
-            bins = Bins(*bin_triangles(geo.X, geo.Y, geo.tris, W, H, BAND_H))
-            color, normal, depth, mask = _frame_buffers(out, W, H)
-            owner = np.empty((H, W), np.int32)
-            bp = BandParams(W, H, BAND_H, np.asarray(scene.image.background, np.float32), scratch_pad())
+            tsetup = setup_triangles(geo.X, geo.Y, geo.tris, W, H)
+            bins = Bins(*bin_triangles(tsetup.box, H, BAND_H))
+            bg = tuple(float(v) for v in np.asarray(scene.image.background, np.float32))
+            color, normal, depth, mask, ext = _frame_buffers(out, W, H, bg)
+            drawn = np.zeros(mesh.faces.shape[0], np.uint8)
+            nb = bins.offsets.shape[0] - 1
+            bp = BandParams(W, H, BAND_H, np.asarray(bg, np.float32), scratch_pad(), band_order(nb, nthreads))
             t_setup = time.perf_counter() - t0
             t0 = time.perf_counter()
-            render_bands(MethodTag(info.id), spec.iparams, geo, bins, lighting_for(scene), bp,
-                         Targets(color, normal, depth, owner))
-            np.greater_equal(owner, 0, out=mask)
+            render_bands(MethodTag(info.id), spec.iparams, geo, tsetup, bins, lighting_for(scene), bp,
+                         Targets(color, normal, depth, mask, ext, drawn))
             t_raster = time.perf_counter() - t0
-        drawn = np.zeros(mesh.faces.shape[0], bool)
-        drawn[geo.tri_face[owner[mask]]] = True
         stats = FrameStats(
             backend=self.name, method=str(spec), width=W, height=H, triangles=int(mesh.faces.shape[0]),
             triangles_drawn=int(np.count_nonzero(drawn)), pixels_shaded=int(np.count_nonzero(mask)),
             threads=nthreads, degenerate_skipped=int(mesh.stats.get("degenerate_skipped", 0)),
             normals_recomputed=int(mesh.stats.get("normals_recomputed", 0)), device=_device(),
             seconds=StageSeconds(setup=t_setup, raster_shade=t_raster, total=time.perf_counter() - t_start))
-        if out is not None:
-            out.method, out.stats = str(spec), stats
-            return out
-        return Frame(color=color, depth=depth, mask=mask, normal=normal, method=str(spec), stats=stats)
+        if info.name not in _COMPILED:  # this method's kernels are compiled and cached: say so, once
+            from ...compiling import mark_compiled
+
+            mark_compiled(info.name)
+            _COMPILED.add(info.name)
+        if out is None:
+            out = Frame(color=color, depth=depth, mask=mask, normal=normal)
+        out.method, out.stats, out._extents, out._background = str(spec), stats, ext, bg
+        return out
 
     def close(self) -> None:
         pass

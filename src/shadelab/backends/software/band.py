@@ -3,13 +3,16 @@
 Bands are independent (each owns its rows of every output buffer), so they run in parallel and the image
 does not depend on the thread count. Within a band:
 
-1. depth: every binned triangle, row by row, depth-tests its span (float32, LESS) and records the winning
-   triangle per pixel (`owner`). Visibility is settled before any shading, so hidden pixels cost no lighting.
+1. depth (`raster.depth`): every binned triangle's row spans, computed once; then each span depth-tested in
+   submission order, the winner per pixel recorded in a band-local `own` buffer. Visibility is settled before
+   any shading, so hidden pixels cost no lighting.
 2. spans: along each row, in x order, every run of pixels won by one triangle hands that triangle's whole
    row span (first pixel, pixel count, attribute values at the first pixel and per-pixel increments) to
-   the shading stage as a batch; a span that is only partly visible goes to the partial batch.
-3. the shading stage (`shading.stage.shade_row`) fills, normalises and lights the row; the band writes
-   colour, normal and depth.
+   the shading stage, in one batch per row; a span that is only partly visible is filled whole past the
+   row's end and its visible run copied in.
+3. the shading stage (`shading.stage.shade_row`) fills, normalises and lights the row in a one-row
+   G-buffer, and the row's colour, normal and mask are written once, over the range this frame or the
+   frame before covered (`extents`): a reused frame's pixels that stay background are not rewritten.
 
 The kernel is compiled once per span method (its `method` is a MethodTag): only that method's code is in it.
 """
@@ -21,16 +24,17 @@ import numba
 import numpy as np
 
 from ..._jit import kernel
-from ...raster.depth import depth_band
-from ...raster.edges import bary_at, pixel_range, row_span, triangle_edges
-from ...shading.stage import OVERSHOOT, PartBatch, StageScratch, fill_partial, shade_row
+from ...raster.depth import band_spans, count_rows, depth_test, reset_rows
+from ...raster.edges import bary_at, triangle_edges
+from ...shading.stage import OVERSHOOT, Runs, StageScratch, shade_row
 from ...spans.batch import Scratch, SpanBatch
-from ...spans.dispatch import fill_spans, method_inputs, method_kind
+from ...spans.dispatch import method_inputs, method_kind
 from ...spans.registry import Inputs, Kind
 
 VECTORS, FACE = int(Inputs.VECTORS), int(Inputs.FACE)
 COLOR_IN = int(Inputs.COLOR)
 RAW, COLOR = int(Kind.RAW), int(Kind.COLOR)
+F0, F1 = np.float32(0.0), np.float32(1.0)
 
 
 class ScreenGeometry(NamedTuple):
@@ -56,47 +60,100 @@ class BandParams(NamedTuple):
     band_h: int
     background: np.ndarray  # (3,) float32
     scratch_pad: int        # pixels a method may use past a span in its scratch (the registry's largest)
+    order: np.ndarray       # (nb,) int64: bands in the order the parallel loop takes them (load balance)
 
 
 class Targets(NamedTuple):
-    color: np.ndarray   # (H, W, 3) float32
-    normal: np.ndarray  # (H, W, 3) float32
-    depth: np.ndarray   # (H, W) float32
-    owner: np.ndarray   # (H, W) int32: winning triangle, -1 where nothing is drawn
+    color: np.ndarray    # (H, W, 3) float32
+    normal: np.ndarray   # (H, W, 3) float32
+    depth: np.ndarray    # (H, W) float32
+    mask: np.ndarray     # (H, W) bool
+    extents: np.ndarray  # (H, 2) int64: in, the pixels [x0, x1) of each row the buffers may differ from
+                         # the background (the whole row for new buffers); out, this frame's covered extent
+    drawn: np.ndarray    # (F,) uint8: set to 1 for every face that owns a pixel
+
+
+def band_order(nb: int, nthreads: int) -> np.ndarray:
+    """Bands dealt out to the threads in turn: numba splits a parallel loop into one contiguous chunk per
+    thread, so chunk k gets bands k, k + T, k + 2T, ... and a mesh in the middle of the image loads every
+    thread alike."""
+    T = max(1, int(nthreads))
+    return np.concatenate([np.arange(k, nb, T, dtype=np.int64) for k in range(T)])
 
 
 @kernel(inline="always")
-def _span_inputs(attr, a, b, c, w0, w1, w2, d0, d1, d2, c0, nc, a0, da):
+def _span_inputs(attr, a, b, c, w0, w1, w2, d0, d1, d2, c0, nc, A0, DA, s):
+    """Span s's attributes at its first pixel and per pixel, from the barycentrics there (A0[s], DA[s])."""
     for k in range(nc):
         ca = attr[a, c0 + k]
         cb = attr[b, c0 + k]
         cc = attr[c, c0 + k]
-        a0[k] = np.float32(w0 * ca + w1 * cb + w2 * cc)
-        da[k] = np.float32(d0 * ca + d1 * cb + d2 * cc)
+        A0[s, k] = np.float32(w0 * ca + w1 * cb + w2 * cc)
+        DA[s, k] = np.float32(d0 * ca + d1 * cb + d2 * cc)
+
+
+@kernel
+def _row_buffer(g, columns):
+    """`g` when it has `columns` columns, else a G-buffer row of its own that has (a function of its own:
+    inlined, the choice between two arrays of different shapes trips numba's parfor array analysis)."""
+    if g.shape[2] >= columns:
+        return g
+    return np.empty((g.shape[0], 1, columns), np.float32)
 
 
 @kernel(inline="always")
-def _clear_band(bp, out, y0, y1):
-    for j in range(y0, y1):
-        crow = out.color[j]
-        nrow = out.normal[j]
-        drow = out.depth[j]
-        orow = out.owner[j]
-        for px in range(bp.width):
-            crow[px, 0] = bp.background[0]
-            crow[px, 1] = bp.background[1]
-            crow[px, 2] = bp.background[2]
-            nrow[px, 0] = 0.0
-            nrow[px, 1] = 0.0
-            nrow[px, 2] = 0.0
-            drow[px] = 1.0
-            orow[px] = -1
+def _write_background(crow, nrow, mrow, x0, x1, bg):
+    for x in range(x0, x1):
+        u = numba.uint64(x)
+        crow[u, 0] = bg[0]
+        crow[u, 1] = bg[1]
+        crow[u, 2] = bg[2]
+        nrow[u, 0] = F0
+        nrow[u, 1] = F0
+        nrow[u, 2] = F0
+        mrow[u] = False
+
+
+@kernel(inline="always")
+def _write_row(kind, crow, nrow, mrow, orow, g, acc, xa, xb, wa, wb, bg):
+    """A row's colour, normal and mask over [wa, wb): lit or written colour where a triangle won the pixel
+    (own >= 0, within the covered extent [xa, xb)), the background elsewhere."""
+    if xa >= xb:
+        _write_background(crow, nrow, mrow, wa, wb, bg)
+        return
+    _write_background(crow, nrow, mrow, wa, xa, bg)
+    _write_background(crow, nrow, mrow, xb, wb, bg)
+    for x in range(xa, xb):
+        u = numba.uint64(x)
+        i = numba.uint64(x - xa)
+        cov = orow[u] >= 0
+        if kind == COLOR:
+            c0, c1, c2 = g[0, 0, u], g[1, 0, u], g[2, 0, u]
+            n0, n1, n2 = F0, F0, F0
+        else:
+            c0, c1, c2 = acc[0, i], acc[1, i], acc[2, i]
+            n0, n1, n2 = g[0, 0, u], g[1, 0, u], g[2, 0, u]
+        crow[u, 0] = min(max(c0, F0), F1) if cov else bg[0]
+        crow[u, 1] = min(max(c1, F0), F1) if cov else bg[1]
+        crow[u, 2] = min(max(c2, F0), F1) if cov else bg[2]
+        nrow[u, 0] = n0 if cov else F0
+        nrow[u, 1] = n1 if cov else F0
+        nrow[u, 2] = n2 if cov else F0
+        mrow[u] = cov
 
 
 @kernel(parallel=True)
-def render_bands(method, params, geo, bins, light, bp, out):
-    """Render every band into `out` (Targets); each band clears its own rows first (background, zero
-    normal, depth 1, owner -1), so no buffer needs clearing."""
+def render_bands(method, params, geo, setup, bins, light, bp, out):
+    """Render every band into `out` (Targets); see the module doc. The parallel loop only calls
+    `render_band`: numba's parfor analysis of a body with the method's batch loop inlined into it failed
+    (IndexError in its array analysis), and a small body compiles faster."""
+    for bi in numba.prange(bins.offsets.shape[0] - 1):
+        render_band(method, params, bp.order[bi], geo, setup, bins, light, bp, out)
+
+
+@kernel
+def render_band(method, params, band, geo, setup, bins, light, bp, out):
+    """One band of rows: depth pass, span pass, shading stage, outputs (see the module doc)."""
     kind = method_kind(method)
     inputs = method_inputs(method)
     width, band_h = bp.width, bp.band_h
@@ -104,131 +161,123 @@ def render_bands(method, params, geo, bins, light, bp, out):
     nout = 3 if kind == COLOR else 3 * nvec
     c0 = 0 if inputs == VECTORS else 3 * nvec
     nin = nout if inputs == VECTORS else (4 if inputs == COLOR_IN else 3)
-    nb = bins.offsets.shape[0] - 1
-    for band in numba.prange(nb):
-        y0 = band * band_h
-        y1 = min(y0 + band_h, bp.height)
-        i0, i1 = bins.offsets[band], bins.offsets[band + 1]
-        _clear_band(bp, out, y0, y1)
-        if i0 == i1:
-            continue
-        e = np.empty((3, 4), np.int64)
-        depth_band(geo.X, geo.Y, geo.Z, geo.tris, bins.items, i0, i1, y0, y1, width, out.depth, out.owner, e)
-        row_lo = np.empty(band_h, np.int64)  # covered pixel range of each row, for the shading stage
-        row_hi = np.empty(band_h, np.int64)
-        for j in range(y0, y1):
-            orow = out.owner[j]
-            xa = width
-            xb = 0
-            for px in range(width):
-                if orow[px] >= 0:
-                    xb = px + 1
-                    if px < xa:
-                        xa = px
-            row_lo[j - y0] = xa
-            row_hi[j - y0] = xb
+    na = max(nin, 4)
+    # every bundle's arrays as locals first: a field read in a loop costs a reference count per access
+    # (and numba 0.68 loses writes made through `bundle.field[i] = v` inside a prange body)
+    color, normal, depth, mask, extents, drawn = out
+    X, Y, Z, attr, tris, tri_face, face_color = geo
+    box, inv_areas = setup
+    offsets, items = bins
+    background = bp.background
+    y0 = band * band_h
+    y1 = min(y0 + band_h, bp.height)
+    nr = y1 - y0
+    i0, i1 = offsets[band], offsets[band + 1]
+    ni = i1 - i0
+    ext = np.empty((nr, 2), np.int64)  # this frame's covered extent of each row
+    wr = np.empty((nr, 2), np.int64)   # the range of each row written: this extent and the last one
+    for r in range(nr):
+        ext[r, 0] = width
+        ext[r, 1] = 0
+    e = np.empty((3, 4), np.int64)
+    off = np.empty(ni + 1, np.int64)
+    r0 = np.empty(ni, np.int64)
+    nrec = count_rows(box, items, i0, i1, y0, y1, off, r0)
+    rlo = np.empty(nrec, np.int64)
+    rhi = np.empty(nrec, np.int64)
+    rz0 = np.empty(nrec, np.float64)
+    dz = np.empty(ni, np.float64)
+    band_spans(X, Y, Z, tris, box, inv_areas, items, i0, i1, y0, width, e, off, r0, dz, rlo, rhi, rz0, ext)
+    busy = False
+    for r in range(nr):
+        p0, p1 = extents[y0 + r, 0], extents[y0 + r, 1]
+        x0, x1 = ext[r, 0], ext[r, 1]
+        if x0 >= x1:
+            wr[r, 0], wr[r, 1] = p0, p1
+        elif p0 >= p1:
+            wr[r, 0], wr[r, 1] = x0, x1
+        else:
+            wr[r, 0], wr[r, 1] = min(p0, x0), max(p1, x1)
+        busy = busy or wr[r, 0] < wr[r, 1]
+    if not busy:
+        return
+    own = np.empty((band_h, width), np.int32)
+    reset_rows(own, depth, y0, y1, ext, wr)
+    depth_test(ni, y0, off, r0, dz, rlo, rhi, rz0, depth, own)
 
-        g = np.zeros((nout, band_h, width + OVERSHOOT), np.float32)
-        cap = 2 * width + 2 * OVERSHOOT
-        na = max(nin, 4)
-        scratch = StageScratch(
-            Scratch(np.empty((nout, 1, width + bp.scratch_pad + 2), np.float32), np.zeros(na, np.float32),
-                    np.zeros(na, np.float32)),
-            np.empty((nout, 1, cap + OVERSHOOT), np.float32),
-            np.empty((3, width), np.float32), np.empty((4, width), np.float32))
-        a0 = np.zeros(na, np.float32)  # the current run's span inputs
-        da = np.zeros(na, np.float32)
-        fa0 = np.zeros((width, na), np.float32)  # whole spans of the row: inputs, lengths, first pixels
-        fda = np.zeros((width, na), np.float32)
-        fn = np.empty(width, np.int64)
-        fx = np.empty(width, np.int64)
-        frow = np.empty(width, np.int64)
-        pa0 = np.zeros((width, na), np.float32)  # partly hidden spans: inputs, lengths, offsets in part
-        pda = np.zeros((width, na), np.float32)
-        pn = np.empty(width, np.int64)
-        pxo = np.empty(width, np.int64)
-        prow = np.zeros(width, np.int64)
-        run0 = np.empty(width, np.int64)  # the visible run of each partly hidden span, and its span start
-        run1 = np.empty(width, np.int64)
-        runlo = np.empty(width, np.int64)
-        for j in range(y0, y1):
-            r = j - y0
-            orow = out.owner[j]
-            px = row_lo[r]
-            xb = row_hi[r]
-            nf = 0
-            npart = 0
-            pcur = 0
-            while px < xb:
-                t = orow[px]
-                if t < 0:
-                    px += 1
-                    continue
-                q = px
-                while q + 1 < xb and orow[q + 1] == t:
-                    q += 1
-                a, b, c = geo.tris[t, 0], geo.tris[t, 1], geo.tris[t, 2]
-                area2 = triangle_edges(geo.X, geo.Y, a, b, c, e)
-                p0, p1 = pixel_range(geo.X, a, b, c, width)
-                lo, hi = row_span(e, j, width, p0, p1)
-                n = hi - lo + 1
-                if inputs == FACE:
-                    f = geo.tri_face[t]
-                    for k in range(3):
-                        a0[k] = geo.face_color[f, k]
-                        da[k] = 0.0
-                else:
-                    inv_area = 1.0 / abs(area2)
-                    w0, d0 = bary_at(e, 0, lo, j, inv_area)
-                    w1, d1 = bary_at(e, 1, lo, j, inv_area)
-                    w2, d2 = bary_at(e, 2, lo, j, inv_area)
-                    _span_inputs(geo.attr, a, b, c, w0, w1, w2, d0, d1, d2, c0, nin, a0, da)
-                if lo == px and hi == q:
-                    fn[nf] = n
-                    fx[nf] = lo
-                    frow[nf] = r
-                    fa0[nf] = a0
-                    fda[nf] = da
-                    nf += 1
-                else:
-                    if pcur + n + OVERSHOOT > cap:  # part is full: fill both batches so far, in x order
-                        fill_spans(method, params, SpanBatch(nf, fn, fx, frow, fa0, fda), nvec, g, scratch.spans)
-                        nf = 0
-                        fill_partial(method, params, PartBatch(SpanBatch(npart, pn, pxo, prow, pa0, pda), run0,
-                                                               run1, runlo), nvec, nout, g, r, scratch)
-                        npart = 0
-                        pcur = 0
-                    pn[npart] = n
-                    pxo[npart] = pcur
-                    pa0[npart] = a0
-                    pda[npart] = da
-                    run0[npart] = px
-                    run1[npart] = q
-                    runlo[npart] = lo
-                    npart += 1
-                    pcur += n + OVERSHOOT
-                px = q + 1
-            xa = row_lo[r]
-            shade_row(method, params, SpanBatch(nf, fn, fx, frow, fa0, fda),
-                      PartBatch(SpanBatch(npart, pn, pxo, prow, pa0, pda), run0, run1, runlo),
-                      g, r, xa, xb, light, scratch)
-            if xb <= xa:
+    # the span pass and the shading stage, row by row, in a one-row G-buffer whose columns past the row
+    # (from gs on) hold the partly hidden spans, filled whole (shading.stage); a row whose hidden spans
+    # need more room than that gets a buffer of its own
+    gs = width + OVERSHOOT
+    room = 2 * width + 2 * OVERSHOOT
+    g_band = np.empty((nout, 1, gs + room + OVERSHOOT), np.float32)
+    scratch = StageScratch(
+        Scratch(np.empty((nout, 1, width + bp.scratch_pad + 2), np.float32), np.zeros(na, np.float32),
+                np.zeros(na, np.float32)),
+        np.empty((3, width), np.float32), np.empty((4, width), np.float32))
+    sa0 = np.empty((width, na), np.float32)  # the row's spans: inputs, lengths, first columns
+    sda = np.empty((width, na), np.float32)
+    sn = np.empty(width, np.int64)
+    sx = np.empty(width, np.int64)
+    rows0 = np.zeros(width, np.int64)  # every span fills G-buffer row 0
+    run0 = np.empty(width, np.int64)  # the visible run of each partly hidden span, and its shift
+    run1 = np.empty(width, np.int64)
+    shift = np.empty(width, np.int64)
+    for r in range(nr):
+        j = y0 + r
+        xa, xb = ext[r, 0], ext[r, 1]
+        orow = own[r]
+        ns = 0
+        npart = 0
+        pcur = 0
+        px = xa
+        while px < xb:
+            li = orow[px]
+            if li < 0:
+                px += 1
                 continue
-            n = xb - xa
-            own = out.owner[j, xa:xb]
-            dst = out.color[j, xa:xb]
-            if kind == COLOR:
+            q = px
+            while q + 1 < xb and orow[q + 1] == li:
+                q += 1
+            t = items[i0 + li]
+            rec = off[li] + r - r0[li]
+            lo, hi = rlo[rec], rhi[rec]
+            n = hi - lo + 1
+            drawn[tri_face[t]] = 1
+            if inputs == FACE:
+                f = tri_face[t]
                 for k in range(3):
-                    src = g[k, r, xa:xb]
-                    for i in range(n):
-                        if own[i] >= 0:
-                            dst[i, k] = min(max(src[i], np.float32(0.0)), np.float32(1.0))
-                continue
-            ndst = out.normal[j, xa:xb]
-            for k in range(3):
-                src = scratch.acc[k]
-                nsrc = g[k, r, xa:xb]
-                for i in range(n):
-                    if own[i] >= 0:
-                        dst[i, k] = min(max(src[i], np.float32(0.0)), np.float32(1.0))
-                        ndst[i, k] = nsrc[i]
+                    sa0[ns, k] = face_color[f, k]
+                    sda[ns, k] = 0.0
+            else:
+                a, b, c = tris[t, 0], tris[t, 1], tris[t, 2]
+                triangle_edges(X, Y, a, b, c, e)
+                inv_area = inv_areas[t]
+                w0, d0 = bary_at(e, 0, lo, j, inv_area)
+                w1, d1 = bary_at(e, 1, lo, j, inv_area)
+                w2, d2 = bary_at(e, 2, lo, j, inv_area)
+                _span_inputs(attr, a, b, c, w0, w1, w2, d0, d1, d2, c0, nin, sa0, sda, ns)
+            sn[ns] = n
+            if lo == px and hi == q:  # wholly visible: filled at its pixels
+                sx[ns] = lo
+            else:
+                sx[ns] = gs + pcur
+                run0[npart] = px
+                run1[npart] = q
+                shift[npart] = gs + pcur - lo
+                npart += 1
+                pcur += n + OVERSHOOT
+            ns += 1
+            px = q + 1
+        g = _row_buffer(g_band, gs + pcur + OVERSHOOT)
+        # a gap inside the extent gets zeros, so the shading reads no stale values
+        for x in range(xa, xb):
+            if orow[x] < 0:
+                for k in range(nout):
+                    g[k, 0, x] = F0
+        shade_row(method, params, SpanBatch(ns, sn, sx, rows0, sa0, sda), Runs(npart, run0, run1, shift),
+                  g, 0, xa, xb, light, scratch)
+        _write_row(kind, color[j], normal[j], mask[j], orow, g, scratch.acc, xa, xb, wr[r, 0], wr[r, 1],
+                   background)
+        extents[j, 0] = xa if xa < xb else 0
+        extents[j, 1] = xb if xa < xb else 0
