@@ -290,28 +290,38 @@ def test_many_partly_hidden_spans_in_one_row(tmp_path):
         assert np.allclose(full.color[covered], want[covered], atol=1e-6), method
 
 
-def test_first_run_notice(tmp_path, monkeypatch):
-    """`shadelab render` says when it is about to compile the kernels (an empty cache for this version)."""
-    import numba
-    from typer.testing import CliRunner
+def test_compile_notice_before_a_method_is_compiled(tmp_path):
+    """`shadelab render` says, before it starts, when the method's kernels are not compiled for this version
+    (here: its marker removed, as after an interrupted first compile), and says nothing once they are."""
+    from shadelab import compiling
 
-    from shadelab import _jit
-    from shadelab.cli import _register, app
+    shadelab.render(shadelab.default_scene().with_image_size(16, 16), "flat")  # compiled and marked
+    marker = compiling._marker("flat")
+    assert marker.is_file() and compiling.compiled("flat")
+    marker.unlink()
+    args = ("render", "-m", "flat", "--width", "24", "--height", "24", "-o", str(tmp_path / "a.png"))
+    r = run_cli(*args)
+    assert r.returncode == 0, r.stderr
+    assert "compiling the kernels for flat" in r.stderr and "including the kernels' compilation" in r.stdout
+    assert marker.is_file()
+    r = run_cli(*args)
+    assert r.returncode == 0 and "compiling the kernels" not in r.stderr and "compilation" not in r.stdout
 
-    with monkeypatch.context() as m:  # only for kernels_cached(): the renders below use the real cache
-        m.setattr(numba.config, "CACHE_DIR", str(tmp_path / "cache"))
-        assert not _jit.kernels_cached()
-        (tmp_path / "cache" / "x").mkdir(parents=True)
-        assert not _jit.kernels_cached()
-        (tmp_path / "cache" / "x" / "k.nbi").write_bytes(b"")
-        assert _jit.kernels_cached()
 
-    _register()
-
-    monkeypatch.setattr(_jit, "kernels_cached", lambda: False)
-    r = CliRunner().invoke(app, ["render", "--width", "32", "--height", "32", "-o", str(tmp_path / "a.png")])
-    assert r.exit_code == 0, r.output
-    assert "compiling the kernels" in r.output and "including the kernels' compilation" in r.output
-    monkeypatch.setattr(_jit, "kernels_cached", lambda: True)
-    r = CliRunner().invoke(app, ["render", "--width", "32", "--height", "32", "-o", str(tmp_path / "a.png")])
-    assert r.exit_code == 0 and "compil" not in r.output
+def test_drawing_into_a_reused_frame_equals_a_fresh_frame():
+    """`out=` redraws only the rows' extents that this frame or the last one covered: after any sequence of
+    views, methods and backgrounds, every array equals a frame rendered into new buffers."""
+    base = shadelab.default_scene().with_image_size(96, 80)
+    views = [base, base.with_camera(eye=[0.12, 0.4, 6.0]),            # far away: coverage shrinks
+             base.with_camera(eye=[0.12, 0.3, 1.6]),                   # close: grows past the last extent
+             base.with_changes(image={"width": 96, "height": 80, "background": [0.3, 0.1, 0.2]}),
+             base.with_camera(eye=[40.0, 0.0, 0.0]), base]              # the teapot out of sight
+    with shadelab.Renderer(base) as r:
+        frame = None
+        for sc in views:
+            for method in ("phong", "gouraud", "binary:k=2"):
+                frame = r.render(method, scene=sc, out=frame)
+                fresh = r.render(method, scene=sc)
+                for name in ("color", "normal", "depth", "mask"):
+                    assert np.array_equal(getattr(frame, name), getattr(fresh, name)), (name, method)
+                assert frame.stats.triangles_drawn == fresh.stats.triangles_drawn > 0 or not fresh.mask.any()

@@ -31,6 +31,7 @@ def compare(
     no_ops: bool = typer.Option(False, "--no-ops", help="Skip the operation counts."),
 ):
     """Compare shading methods on one scene: PNGs, error heat maps, a grid, metrics.json and index.html."""
+    from ..compiling import compile_notice
     from ..errors import ShadelabError
     from ..mesh import load_mesh
     from ..report import compare_methods
@@ -61,7 +62,8 @@ def compare(
                 fail(f"--backend-check: {why}")
         sc = load_cli_scene(scene, width, height)
         mesh = load_mesh(sc.mesh, sc.normals)
-        cmp = compare_methods(sc, specs, reference=reference, threads=threads, mesh=mesh, ops=not no_ops)
+        with compile_notice([parse_method(s).name for s in specs + [reference]]):
+            cmp = compare_methods(sc, specs, reference=reference, threads=threads, mesh=mesh, ops=not no_ops)
         if backend_check:
             cmp.run_backend_check(mesh=mesh)
         page = cmp.to_html(output, bench=bench, bench_plot=bench_plot)

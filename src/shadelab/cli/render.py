@@ -8,7 +8,6 @@ from typing import Optional
 
 import typer
 
-from .. import _jit
 from .app import command, fail
 
 
@@ -38,6 +37,7 @@ def render(
 ):
     """Render a scene to an image and print one summary line."""
     from ..backends import BACKENDS
+    from ..compiling import compile_notice
     from ..frame import check_output_path, image_format
     from ..renderer import Renderer
     from ..spans.registry import parse_method
@@ -53,12 +53,9 @@ def render(
         check_output_path(stats_json, "--stats-json")
     spec = parse_method(method)
     sc = load_cli_scene(scene, width, height)
-    cold = backend == "software" and not _jit.kernels_cached()
-    if cold:
-        typer.echo("first run of this shadelab version: compiling the kernels (1-2 minutes on 2 cores; "
-                   "cached afterwards)", err=True)
     with Renderer(sc, threads=threads, backend=backend) as r:
-        frame = r.render(spec)
+        with compile_notice([spec.name], backend) as cold:
+            frame = r.render(spec)
         s = frame.stats  # the first frame's (mesh load and any compilation included)
         times = []
         for _ in range(repeat):  # warm frames, drawn into the first frame's buffers (the same image)

@@ -1,0 +1,179 @@
+"""What is compiled, what is not yet, and compiling ahead of time (`shadelab compile`).
+
+numba compiles each kernel on first use and caches it (under `shadelab._jit`'s cache folder, one per
+version of the sources); the band kernel is compiled once per span method. A method counts as compiled
+once a frame of it has been rendered with this version of the sources: `mark_compiled` leaves a marker
+file beside numba's cache, written only after the render returned (so an interrupted compile is not
+taken for a finished one). `compiled(name)` reads it; the CLI uses it to say, before it starts, that a
+method's kernels are about to be compiled and to show a spinner meanwhile.
+
+`compile_methods` renders a small scene that takes every path of the pipeline (clipping at the near
+plane, spans short and long, partly hidden spans, point and directional lights) with each method, and
+the benchmark's span-batch driver and the colour methods' lighting too, so that later runs start warm.
+"""
+from __future__ import annotations
+
+import os
+import sys
+import time
+from contextlib import contextmanager
+from pathlib import Path
+
+
+def _marker_dir() -> Path:
+    import numba
+
+    from . import _jit  # noqa: F401  (sets numba's cache folder for this version of the sources)
+
+    return Path(numba.config.CACHE_DIR) / "compiled"
+
+
+def _marker(name: str, backend: str = "software") -> Path:
+    from .spans.registry import METHODS
+
+    mid = METHODS[name].id if name in METHODS else name
+    return _marker_dir() / f"{backend}-{name}-{mid}"
+
+
+def compiled(name: str, backend: str = "software") -> bool:
+    """Whether method `name`'s kernels have been compiled (and cached) for this version of shadelab."""
+    if backend != "software":
+        return True  # the OpenGL backend compiles shaders in the driver, in milliseconds
+    return _marker(name, backend).is_file()
+
+
+def mark_compiled(name: str, backend: str = "software") -> None:
+    p = _marker(name, backend)
+    try:
+        p.parent.mkdir(parents=True, exist_ok=True)
+        p.touch()
+    except OSError:  # a read-only cache folder: numba caches nothing there either
+        pass
+
+
+@contextmanager
+def compile_notice(names, backend: str = "software", enabled: bool | None = None):
+    """Around a render: when a method in `names` is not compiled yet, say so on stderr first (one line),
+    and while it runs show a spinner with the elapsed time (only on a terminal). Yields whether anything
+    was to be compiled; marks the methods compiled when the block finishes without an error."""
+    todo = [n for n in dict.fromkeys(names) if not compiled(n, backend)]
+    if not todo:
+        yield False
+        return
+    what = ", ".join(todo)
+    line = (f"compiling the kernels for {what} (first use with this version of shadelab; about 20-40 s "
+            f"per method on 2 cores, cached afterwards; `shadelab compile` does it ahead of time)")
+    tty = sys.stderr.isatty() if enabled is None else enabled
+    if not tty:
+        print(f"shadelab: {line}", file=sys.stderr, flush=True)
+        yield True
+    else:
+        from rich.console import Console
+
+        console = Console(stderr=True)
+        t0 = time.perf_counter()
+        with console.status(f"[bold]{line}") as status:
+            status.update(f"compiling the kernels for {what}: started")
+
+            def tick():
+                return f"compiling the kernels for {what}: {time.perf_counter() - t0:.0f} s (cached afterwards)"
+
+            import threading
+
+            stop = threading.Event()
+
+            def refresh():
+                while not stop.wait(0.5):
+                    status.update(tick())
+
+            th = threading.Thread(target=refresh, daemon=True)
+            th.start()
+            try:
+                yield True
+            finally:
+                stop.set()
+                th.join(1.0)
+        console.print(f"compiled {what} in {time.perf_counter() - t0:.1f} s", style="dim")
+    for n in todo:
+        mark_compiled(n, backend)
+
+
+def warm_scene():
+    """A small scene that exercises every path of the software pipeline: the near plane cuts the mesh
+    (clipping), its triangles give short, long and partly hidden spans, it has a point and a directional
+    light and a local viewer."""
+    from .scene import Scene, default_scene_dict
+
+    d = default_scene_dict()
+    d["image"] = {"width": 160, "height": 120, "background": [0.1, 0.1, 0.1]}
+    d["camera"].update(eye=[0.15, 0.25, 1.25], near=0.9)
+    d["lights"] = [{"type": "point", "position": [-3, 4, 5]},
+                   {"type": "directional", "direction": [0.3, -0.5, -1.0], "color": [0.3, 0.3, 0.4]}]
+    return Scene.from_dict(d)
+
+
+def compile_method(name: str) -> float:
+    """Compile (or load from the cache) everything a frame of method `name` needs; seconds taken."""
+    from .bench.spanbatch import SpanBatch
+    from .renderer import Renderer
+    from .spans.registry import METHODS, Inputs, parse_method
+
+    t0 = time.perf_counter()
+    sc = warm_scene()
+    with Renderer(sc) as r:
+        f = r.render(name)
+        r.render(name, out=f)
+        r.render(name, scene=sc.with_changes(interpolation="affine", viewer="infinite"), out=f)
+    if METHODS[name].inputs == Inputs.VECTORS:  # the normalization benchmark's driver
+        import numpy as np
+
+        b = SpanBatch("warm", np.array([1, 5, 40, 200], np.int64), 1)
+        b.run(parse_method(name), True)
+        b.run(parse_method(name), False)
+    mark_compiled(name)
+    return time.perf_counter() - t0
+
+
+def _compile_in_child(names: list[str]) -> list[tuple[str, float]]:
+    return [(n, compile_method(n)) for n in names]
+
+
+def compile_methods(names=None, jobs: int = 1, progress: bool | None = None) -> dict[str, float]:
+    """Compile every method in `names` (default: all registered) ahead of time; {name: seconds}.
+
+    With jobs > 1 the first method is compiled here (it also compiles the kernels every method shares)
+    and the others in `jobs` processes at once."""
+    from .progress import Progress
+    from .spans.registry import METHODS
+
+    names = list(METHODS) if names is None else list(dict.fromkeys(names))
+    out: dict[str, float] = {}
+    with Progress(len(names), "compiling", progress) as bar:
+        if not names:
+            return out
+        first, rest = names[0], names[1:]
+        bar.step(first)
+        out[first] = compile_method(first)
+        bar.advance()
+        if jobs <= 1 or len(rest) <= 1:
+            for n in rest:
+                bar.step(n)
+                out[n] = compile_method(n)
+                bar.advance()
+            return out
+        import concurrent.futures as cf
+        import multiprocessing as mp
+
+        groups = [rest[i::jobs] for i in range(jobs) if rest[i::jobs]]
+        bar.step(", ".join(rest))
+        ctx = mp.get_context("spawn")  # a fresh interpreter each: numba and its threads start clean
+        with cf.ProcessPoolExecutor(len(groups), mp_context=ctx) as pool:
+            for fut in cf.as_completed([pool.submit(_compile_in_child, g) for g in groups]):
+                for n, s in fut.result():
+                    out[n] = s
+                    bar.advance()
+    return out
+
+
+def default_jobs() -> int:
+    return max(1, min(len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1, 4))
