@@ -4,6 +4,7 @@ from __future__ import annotations
 import copy
 import json
 import math
+import re
 
 import numpy as np
 import pytest
@@ -337,3 +338,64 @@ def test_default_scene_frames_the_teapot():
     # the camera looks slightly down
     f = np.subtract(s.camera.target, s.camera.eye)
     assert -math.sin(math.radians(30)) < f[1] / np.linalg.norm(f) < 0
+
+
+def test_numbers_beyond_float32_and_huge_integers_name_their_key():
+    for key, value in (("material.shininess", 1e300), ("camera.eye[0]", -4e38), ("lights[0].color[2]", 10 ** 39),
+                       ("transform.scale", 10 ** 5000)):
+        d = copy.deepcopy(BASE)
+        d.setdefault("lights", [{"type": "point", "position": [1, 1, 1]}])
+        if key.startswith("lights"):
+            d["lights"][0]["color"] = [1, 1, value]
+        else:
+            _set(d, key, value)
+        with pytest.raises(SceneError, match=rf"^{re.escape(key)}: .*float32"):
+            Scene.from_dict(d)
+    d = copy.deepcopy(BASE)
+    d["image"] = {"width": 10 ** 5000}
+    with pytest.raises(SceneError, match=r"^image: an integer of 5001 digits x 512 pixels"):
+        Scene.from_dict(d)
+    # each value fits, their product in the lighting equation does not
+    d = dict(copy.deepcopy(BASE), ambient=[1e20, 0, 0], material={"ka": 1e20})
+    with pytest.raises(SceneError, match=r"^ambient\[0\]: .*overflows float32"):
+        Scene.from_dict(d)
+    assert Scene.from_dict(dict(copy.deepcopy(BASE), material={"shininess": 3e38})).material.shininess == 3e38
+
+
+def test_depth_precision_warning_names_keys_and_ratio():
+    import warnings
+
+    for near, far, needle in ((1e-7, 1e7, "beyond 1.68 from the eye"), (1e-3, 1e4, "closer than 60%")):
+        d = dict(copy.deepcopy(BASE), camera={"eye": [0, 0, 3], "target": [0, 0, 0], "near": near, "far": far})
+        with pytest.warns(shadelab_warning(), match=r"^camera\.far / camera\.near = ") as rec:
+            Scene.from_dict(d)
+        assert needle in str(rec[0].message) and "\n" not in str(rec[0].message)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        Scene.from_dict(dict(copy.deepcopy(BASE), camera={"eye": [0, 0, 3], "target": [0, 0, 0], "near": 1e-3,
+                                                          "far": 1e3}))
+
+
+def shadelab_warning():
+    from shadelab.errors import SceneWarning
+
+    return SceneWarning
+
+
+def test_load_scene_reads_bom_and_names_encodings_and_duplicates(tmp_path):
+    p = tmp_path / "s.json"
+    text = json.dumps(BASE)
+    p.write_bytes(b"\xef\xbb\xbf" + text.encode())
+    assert load_scene(p).mesh.primitive == "sphere"
+    for data, needle in ((text.encode("utf-16"), "UTF-16 text"), (text.encode("utf-32"), "UTF-32 text"),
+                         (text.encode("utf-16-le"), "NUL bytes"), (b'{"v": "\xe9"}', "not UTF-8 text"),
+                         (text[:-1].encode() + b', "mesh": {"primitive": "torus"}}', "^mesh: given twice"),
+                         (text.replace('"eye": [0, 0, 3]', '"eye": [0, 0, 3], "eye": [0, 0, 4]').encode(),
+                          r"^camera\.eye: given twice")):
+        p.write_bytes(data)
+        with pytest.raises(SceneError, match=needle) as ei:
+            load_scene(p)
+        assert str(p) in str(ei.value)
+    (tmp_path / "d.json").mkdir()
+    with pytest.raises(SceneError, match="is a directory"):
+        load_scene(tmp_path / "d.json")

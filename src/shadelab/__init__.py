@@ -9,7 +9,7 @@
 Importing shadelab compiles nothing and imports neither numba nor trimesh: every name below is loaded on
 first use.
 """
-from .errors import MeshError, MethodSpecError, SceneError, ShadelabError
+from .errors import MeshError, MethodSpecError, SceneError, SceneWarning, ShadelabError
 from .frame import Frame, FrameStats
 
 __version__ = "0.2.0"
@@ -44,6 +44,6 @@ def __dir__():
     return sorted(set(globals()) | set(_LAZY))
 
 
-__all__ = ["Frame", "FrameStats", "MeshError", "MethodSpecError", "SceneError", "ShadelabError", "Comparison",
-           "Mesh", "METHODS", "Renderer", "Scene", "compare", "compare_methods", "default_scene", "image_diff",
-           "load_mesh", "load_scene", "parse_method", "render", "split_methods"]
+__all__ = ["Frame", "FrameStats", "MeshError", "MethodSpecError", "SceneError", "SceneWarning", "ShadelabError",
+           "Comparison", "Mesh", "METHODS", "Renderer", "Scene", "compare", "compare_methods", "default_scene",
+           "image_diff", "load_mesh", "load_scene", "parse_method", "render", "split_methods"]

@@ -15,3 +15,8 @@ class MeshError(ShadelabError):
 
 class MethodSpecError(ShadelabError):
     """A span-method spec string (`NAME[:key=value,...]`) names an unknown method or a bad parameter."""
+
+
+class SceneWarning(UserWarning):
+    """A scene that is valid but will not render as its author likely means (e.g. camera.far / camera.near
+    so large that float32 depth cannot separate surfaces): the message starts with the key path."""

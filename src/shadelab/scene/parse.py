@@ -4,36 +4,71 @@ from __future__ import annotations
 import json
 import math
 import numbers
+import warnings
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
-from ..errors import SceneError
+from ..errors import SceneError, SceneWarning
 from .model import Camera, ImageSpec, Light, Material, MeshRef, Scene, Transform
 from ..paths import expand_mesh_path
-from .values import (INTERPOLATIONS, LIGHT_TYPES, MESH_EXTENSIONS, NORMALS_MODES, TOP_KEYS, UP_PARALLEL_RTOL,
-                     VIEWERS, check_image_size, choice, color, integer, is_bool, no_unknown, number,
-                     primitive_params, show, show_number, vec3)
+from ..textfile import read_text
+from .values import (DEPTH_RATIO_WARN, FLOAT32_MAX, INTERPOLATIONS, LIGHT_TYPES, MESH_EXTENSIONS, NORMALS_MODES,
+                     TOP_KEYS, UP_PARALLEL_RTOL, VIEWERS, check_image_size, choice, color, integer, is_bool,
+                     json_int, no_unknown, number, primitive_params, show, show_number, vec3)
 
 
 def load_scene(path: str | Path) -> Scene:
-    """Read and validate a scene JSON file; every error names the file (and the key)."""
+    """Read and validate a scene JSON file; every error names the file (and the key).
+
+    The file is UTF-8 with or without a byte-order mark; a key given twice in one object is an error (JSON
+    parsers keep the last one silently); an integer too long for Python to convert names its key."""
     p = Path(path).expanduser().resolve()
+    text = read_text(p, SceneError, "scene file")
     try:
-        text = p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise SceneError(f"{p}: scene file not found") from None
-    except (OSError, UnicodeDecodeError) as e:
-        raise SceneError(f"{p}: cannot read scene file: {e}") from None
-    try:
-        d = json.loads(text)
+        d = json.loads(text, object_pairs_hook=_JSONObject.from_pairs, parse_int=json_int)
     except json.JSONDecodeError as e:
         raise SceneError(f"{p}: invalid JSON at line {e.lineno}, column {e.colno}: {e.msg}") from None
     try:
+        twice = _JSONObject.find_duplicate(d)
+        if twice is not None:
+            raise SceneError(f"{twice}: given twice (a key may appear once in an object)")
         scene = parse_scene(d, p.parent)
     except SceneError as e:
         raise SceneError(f"{e} (in {p})") from None
     return replace(scene, source=p)
+
+
+class _JSONObject(dict):
+    """A parsed JSON object that remembers the first key it saw twice (`json` keeps the last one silently)."""
+
+    duplicate: str | None = None
+
+    @classmethod
+    def from_pairs(cls, pairs) -> _JSONObject:
+        d = cls()
+        for k, v in pairs:
+            if k in d and d.duplicate is None:
+                d.duplicate = k
+            d[k] = v
+        return d
+
+    @staticmethod
+    def find_duplicate(v: Any, key: str = "") -> str | None:
+        """The key path of the first key given twice in `v` (outer objects first), else None."""
+        if isinstance(v, dict):
+            if getattr(v, "duplicate", None) is not None:
+                return f"{key}.{v.duplicate}" if key else v.duplicate
+            items = ((f"{key}.{k}" if key else k, x) for k, x in v.items())
+        elif isinstance(v, list):
+            items = ((f"{key}[{i}]", x) for i, x in enumerate(v))
+        else:
+            return None
+        for k, x in items:
+            found = _JSONObject.find_duplicate(x, k)
+            if found is not None:
+                return found
+        return None
 
 
 
@@ -61,9 +96,33 @@ def parse_scene(d: Any, base_dir: Path) -> Scene:
     else:
         lights = (Light("point", camera.eye, None, (1.0, 1.0, 1.0)),)
     material = _parse_material(d.get("material", {}))
+    _check_lighting_range(ambient, lights, material)
     viewer = choice(d.get("viewer", "local"), "viewer", VIEWERS)
     interpolation = choice(d.get("interpolation", "perspective"), "interpolation", INTERPOLATIONS)
     return Scene(mesh, transform, normals, camera, image, ambient, lights, material, viewer, interpolation)
+
+
+def _check_lighting_range(ambient, lights, m: Material) -> None:
+    """Each value is within float32 range; their products in the lighting equation (SCENE.md) must be too,
+    or a float32 sum overflows to inf and inf x 0 gives NaN colours."""
+    def over(x: float) -> bool:
+        return x > FLOAT32_MAX
+
+    for c in range(3):
+        if over(m.ka * ambient[c] * m.color[c]):
+            raise SceneError(f"ambient[{c}]: ka x ambient x color = {m.ka * ambient[c] * m.color[c]:.3g} "
+                             f"overflows float32 (max 3.4e38)")
+        if over(m.kd * m.color[c] + m.ks):
+            raise SceneError(f"material: kd x color[{c}] + ks = {m.kd * m.color[c] + m.ks:.3g} overflows "
+                             f"float32 (max 3.4e38)")
+    total = [m.ka * ambient[c] * m.color[c] for c in range(3)]
+    for i, li in enumerate(lights):
+        for c in range(3):
+            term = li.color[c] * (m.kd * m.color[c] + m.ks)
+            total[c] += term
+            if over(term) or over(total[c]):
+                raise SceneError(f"lights[{i}].color[{c}]: the lit colour reaches {total[c]:.3g} there, which "
+                                 f"overflows float32 (max 3.4e38)")
 
 
 def _parse_mesh(m: Any, base_dir: Path) -> MeshRef:
@@ -86,11 +145,16 @@ def _parse_mesh(m: Any, base_dir: Path) -> MeshRef:
     if not path.is_absolute():
         path = base_dir / path
     path = path.resolve()
+    if path.is_dir():
+        raise SceneError(f"mesh.path: {path} is a directory; give a mesh file "
+                         f"({', '.join(MESH_EXTENSIONS)})")
     if path.suffix.lower() not in MESH_EXTENSIONS:
         raise SceneError(f"mesh.path: unsupported extension {show(path.suffix)} in {path} "
                          f"(supported: {', '.join(MESH_EXTENSIONS)})")
-    if not path.is_file():
+    if not path.exists():
         raise SceneError(f"mesh.path: file not found: {path}")
+    if not path.is_file():
+        raise SceneError(f"mesh.path: {path} is not a regular file")
     return MeshRef(path, None, {})
 
 
@@ -133,6 +197,7 @@ def _parse_camera(c: Any) -> Camera:
     far = number(c.get("far", 100.0), "camera.far")
     if far <= near:
         raise SceneError(f"camera.far: must be > camera.near ({show_number(near)}), got {show_number(far)}")
+    _warn_depth_precision(near, far)
     f = tuple(t - e for t, e in zip(target, eye))
     fn = math.sqrt(sum(x * x for x in f))
     if fn == 0.0:
@@ -143,6 +208,27 @@ def _parse_camera(c: Any) -> Camera:
         raise SceneError(f"camera.up: must be non-zero and not parallel to the view direction "
                          f"{show([round(x / fn, 6) for x in f])}, got {show(list(up))}")
     return Camera(eye, target, up, fov, near, far)
+
+
+def _warn_depth_precision(near: float, far: float) -> None:
+    """Warn (SceneWarning) when far / near leaves float32 window depth without precision; the scene is
+    still rendered, with the depth OpenGL would compute (SCENE.md: float32, cleared to 1.0, less-than).
+
+    Window depth is (f / (f - n)) (1 - n / z): two surfaces at distance z merge when they are closer than
+    z^2 2^-24 / n, so at the far plane when closer than far / near x 2^-24 of their distance, and past
+    n x 2^24 every surface gets depth 1.0 and fails the depth test."""
+    ratio = far / near
+    if ratio <= DEPTH_RATIO_WARN:
+        return
+    blind = near * 2.0 ** 24
+    if blind < far:
+        what = (f"beyond {blind:.3g} from the eye every surface has depth 1.0 and is not drawn, and nearer "
+                f"ones merge into a few depth values")
+    else:
+        what = f"surfaces near the far plane merge when closer than {ratio * 2.0 ** -24:.0%} of their distance"
+    warnings.warn(SceneWarning(f"camera.far / camera.near = {ratio:.3g} (near {show_number(near)}, far "
+                               f"{show_number(far)}): float32 depth loses its precision: {what}; raise "
+                               f"camera.near or lower camera.far"), stacklevel=2)
 
 
 def _parse_image(im: Any) -> ImageSpec:

@@ -44,10 +44,45 @@ PRIMITIVE_DEFAULTS: dict[str, dict[str, Any]] = {
 TOP_KEYS = ("version", "mesh", "transform", "normals", "camera", "image", "ambient",
              "lights", "material", "viewer", "interpolation")
 
+#: The largest finite float32. The renderer computes colours, depth and the span attributes in float32
+#: (as GL does), so a scene number beyond it would overflow there (inf, then NaN colours): it is an error,
+#: as NaN is.
+FLOAT32_MAX = 3.4028234663852886e38
+
+#: camera.far / camera.near above which loading a scene warns that float32 depth has lost its precision
+#: (2^20: at the far plane, surfaces closer than 6 % of their distance share one depth value).
+DEPTH_RATIO_WARN = 2.0 ** 20
+
+#: Integers with more digits than this are not converted (Python refuses beyond 4300 digits); any of them
+#: is far past FLOAT32_MAX anyway.
+MAX_INT_DIGITS = 400
+
+
+class HugeInteger:
+    """A JSON integer literal too long to convert, kept by its digit count so the check of its key can say
+    what it is (`json.loads` would raise a ValueError that names neither the key nor the file)."""
+
+    def __init__(self, digits: int, negative: bool = False):
+        self.digits = digits
+        self.negative = negative
+
+    def __repr__(self) -> str:
+        return f"{'a negative' if self.negative else 'an'} integer of {self.digits} digits"
+
+
+def json_int(text: str):
+    """`parse_int` for `json.loads`: an int, or a HugeInteger past MAX_INT_DIGITS digits."""
+    digits = len(text.lstrip("-"))
+    return HugeInteger(digits, text.startswith("-")) if digits > MAX_INT_DIGITS else int(text)
 
 
 def show(v: Any) -> str:
-    """A value as JSON would write it (true, "spot", NaN), cut short."""
+    """A value as JSON would write it (true, "spot", NaN), cut short; an integer too long to print whole
+    by its digit count."""
+    if isinstance(v, numbers.Integral) and not is_bool(v) and abs(int(v)) >= 10 ** MAX_INT_DIGITS:
+        v = HugeInteger(math.floor(math.log10(abs(int(v)))) + 1, v < 0)
+    if isinstance(v, HugeInteger):
+        return repr(v)
     try:
         s = json.dumps(v)
     except (TypeError, ValueError):
@@ -78,11 +113,17 @@ def no_unknown(d: dict, allowed, key: str, extra: str = "") -> None:
 
 
 def number(v: Any, key: str, gt: float | None = None, ge: float | None = None) -> float:
+    in_range = "must be a number within float32 range (magnitude <= 3.4e38: the renderer computes in float32)"
+    if isinstance(v, HugeInteger) or (isinstance(v, numbers.Integral) and not is_bool(v)
+                                      and abs(int(v)) > FLOAT32_MAX):
+        raise SceneError(f"{key}: {in_range}, got {show(v)}")
     if is_bool(v) or not isinstance(v, numbers.Real):
         raise SceneError(f"{key}: must be a number, got {show(v)}")
     x = float(v)
     if not math.isfinite(x):
         raise SceneError(f"{key}: must be a finite number, got {show(x)}")
+    if abs(x) > FLOAT32_MAX:
+        raise SceneError(f"{key}: {in_range}, got {show(x)}")
     if gt is not None and not x > gt:
         raise SceneError(f"{key}: must be > {show_number(gt)}, got {show_number(x)}")
     if ge is not None and not x >= ge:
@@ -101,7 +142,7 @@ def integer(v: Any, key: str, min_value: int | None = None, max_value: int | Non
         raise SceneError(f"{key}: must be {what}, got {show(v)}")
     x = int(v)
     if (min_value is not None and x < min_value) or (max_value is not None and x > max_value):
-        raise SceneError(f"{key}: must be {what}, got {x}")
+        raise SceneError(f"{key}: must be {what}, got {show(x)}")
     return x
 
 
@@ -152,9 +193,10 @@ def primitive_params(name: Any, params: dict, key: str = "mesh") -> dict:
 
 
 def check_image_size(w: int, h: int) -> None:
-    need = w * h * FRAME_BYTES_PER_PIXEL / 2**30
     if w > MAX_IMAGE_SIDE or h > MAX_IMAGE_SIDE or w * h > MAX_IMAGE_PIXELS:
+        need = (f"{w * h * FRAME_BYTES_PER_PIXEL / 2**30:.3g} GiB" if w * h < 10 ** 18
+                else "more memory than exists")
         raise SceneError(
-            f"image: {w} x {h} pixels would need {need:.3g} GiB of frame buffers; the limit is "
+            f"image: {show(w)} x {show(h)} pixels would need {need} of frame buffers; the limit is "
             f"{MAX_IMAGE_SIDE} pixels per side and {MAX_IMAGE_PIXELS} pixels in all "
             f"({MAX_IMAGE_PIXELS * FRAME_BYTES_PER_PIXEL // 2**30} GiB)")
