@@ -401,3 +401,34 @@ def test_load_mesh_by_path(tmp_path):
     p = _write(tmp_path, "t.obj", TRI + "f 1 2 3\n")
     m = load_mesh(MeshRef(p, None, {}))
     assert m.name == "t.obj" and np.allclose(m.normals, [0, 0, 1])
+
+
+def test_obj_with_bom_keeps_its_first_line_and_utf16_is_named(tmp_path):
+    text = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"
+    p = tmp_path / "bom.obj"
+    p.write_bytes(b"\xef\xbb\xbf" + text.encode())
+    assert load_mesh_file(p).positions.shape == (3, 3)
+    p.write_bytes(b"# caf\xe9 (latin-1 comment)\n" + text.encode())  # bytes outside UTF-8 in a comment: fine
+    assert load_mesh_file(p).positions.shape == (3, 3)
+    for name, data in (("u16.obj", text.encode("utf-16")), ("u16.ply", "ply\nformat ascii 1.0\n".encode("utf-16"))):
+        with pytest.raises(MeshError, match=rf"{name}: .*UTF-16 text.*save it as UTF-8"):
+            load_mesh_file(_write_bytes(tmp_path, name, data))
+
+
+def _write_bytes(tmp_path, name, data):
+    p = tmp_path / name
+    p.write_bytes(data)
+    return p
+
+
+def test_directory_as_mesh_path(tmp_path):
+    (tmp_path / "x.obj").mkdir()
+    for p in (tmp_path / "x.obj", tmp_path):
+        with pytest.raises(MeshError, match="is a directory, not a mesh file"):
+            load_mesh_file(p)
+
+
+def test_positions_beyond_float32_are_refused(tmp_path):
+    p = _write(tmp_path, "big.obj", "v 0 0 0\nv 1e39 0 0\nv 0 1 0\nf 1 2 3\n")
+    with pytest.raises(MeshError, match=r"big\.obj: 1 vertex position\(s\) are beyond float32 range"):
+        load_mesh_file(p)

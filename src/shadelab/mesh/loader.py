@@ -14,6 +14,7 @@ import numpy as np
 
 from ..errors import MeshError
 from ..scene.values import MESH_EXTENSIONS, NORMALS_MODES
+from ..textfile import encoding_message, foreign_encoding, read_text
 from .model import Mesh, build_mesh
 
 
@@ -25,10 +26,9 @@ def read_obj(path: Path) -> tuple[list[tuple], int]:
     corners without a vn are flagged in the mask and get smooth normals. Negative indices are
     relative to the lines read so far, as the OBJ spec says. UVs, groups and materials are ignored.
     """
-    try:
-        text = path.read_bytes().decode("utf-8", errors="replace")
-    except OSError as e:
-        raise MeshError(f"{path}: cannot read mesh file: {e}") from None
+    # UTF-8 with or without BOM (a BOM left in place would hide the first line); bytes that are not UTF-8
+    # can only be in comments and names, which are ignored
+    text = read_text(path, MeshError, "mesh file", strict=False)
     pos: list[list[float]] = []
     nrm: list[list[float]] = []
     corners: list[tuple[int, int]] = []  # (v index, vn index or -1) per triangle corner
@@ -105,6 +105,10 @@ def _read_parts(path: Path) -> tuple[list[tuple], int]:
     try:
         loaded = trimesh.load(str(path), process=False)
     except Exception as e:  # trimesh raises anything from ValueError to struct.error on bad files
+        with open(path, "rb") as f:
+            enc = foreign_encoding(f.read(4))
+        if enc is not None:  # trimesh reads UTF-16 OFF and STL, not PLY: say why it failed
+            raise MeshError(f"{path}: cannot read mesh file: {encoding_message(enc)}") from None
         raise MeshError(f"{path}: cannot read mesh file: {type(e).__name__}: {e}".splitlines()[0]) from None
     finally:
         log.setLevel(level)
@@ -142,10 +146,14 @@ def load_mesh_file(path: str | Path, normals: str = "auto") -> Mesh:
     if normals not in NORMALS_MODES:
         raise ValueError(f"normals must be one of {NORMALS_MODES}, got {normals!r}")
     path = Path(path).expanduser().resolve()
+    if path.is_dir():
+        raise MeshError(f"{path}: is a directory, not a mesh file ({', '.join(MESH_EXTENSIONS)})")
     if path.suffix.lower() not in MESH_EXTENSIONS:
         raise MeshError(f"{path}: unknown mesh extension {path.suffix!r} (supported: {', '.join(MESH_EXTENSIONS)})")
-    if not path.is_file():
+    if not path.exists():
         raise MeshError(f"{path}: mesh file not found")
+    if not path.is_file():
+        raise MeshError(f"{path}: not a regular file")
     parts, nparts = _read_parts(path)
     if not parts:
         raise MeshError(f"{path}: the file has no triangles (zero faces)")
