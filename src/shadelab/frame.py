@@ -6,6 +6,7 @@ so code that reads a frame never asks which backend made it.
 from __future__ import annotations
 
 import io
+import os
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -27,37 +28,67 @@ def to_rgb8(color: np.ndarray) -> np.ndarray:
     return np.floor(c * _F255 + _HALF).astype(np.uint8)
 
 
-def image_format(path: str | Path) -> str:
+def image_format(path: str | Path, what: str = "image") -> str:
     """Pillow's format name for `path`'s extension; ShadelabError naming the path for any other."""
     ext = Path(path).suffix.lower()
     if ext not in IMAGE_FORMATS:
         known = ", ".join(sorted(IMAGE_FORMATS))
-        what = f"extension {ext!r}" if ext else "no extension"
-        raise ShadelabError(f"{path}: {what} is not an image format shadelab writes ({known})")
+        why = f"{ext} is not an image format shadelab writes" if ext else "no file extension"
+        raise ShadelabError(f"{what} {path}: {why} (give one of {known})")
     return IMAGE_FORMATS[ext]
 
 
 def check_output_path(path: str | Path, what: str = "output") -> Path:
-    """`path` if a file can be written there: its folder exists and is a folder, and `path` is not one.
-
-    Raises ShadelabError naming the path and the reason; nothing is created."""
+    """`path` if a file can be written there: its folder exists and is a folder, `path` is not a folder,
+    and the file can really be created (tried: a file made here is removed again, an existing one is left
+    as it is). Raises ShadelabError naming the path and the reason; no folder is created."""
     p = Path(path).expanduser()
     if p.is_dir():
         raise ShadelabError(f"{what} {p}: is a directory (give a file name)")
+    _check_parent(p, what)
+    try:
+        fd = os.open(p, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
+    except FileExistsError:  # a file to overwrite, or a device such as /dev/stdout
+        if not os.access(p, os.W_OK):
+            raise ShadelabError(f"{what} {p}: the file exists and is not writable") from None
+    except OSError as e:
+        raise ShadelabError(f"{what} {p}: cannot write there: {e.strerror or e}") from None
+    else:
+        os.close(fd)
+        os.unlink(p)
+    return p
+
+
+def check_output_dir(path: str | Path, what: str = "output") -> Path:
+    """`path` if a folder of outputs can be written there: an existing, writable folder, or a new one
+    whose parent folder exists (it is created later, by the writer). ShadelabError naming the path and
+    the reason otherwise; nothing is created."""
+    p = Path(path).expanduser()
+    if p.exists():
+        if not p.is_dir():
+            raise ShadelabError(f"{what} {p}: exists and is not a directory")
+        if not os.access(p, os.W_OK | os.X_OK):
+            raise ShadelabError(f"{what} {p}: the directory is not writable")
+        return p
+    _check_parent(p, what)
+    if not os.access(p.parent if str(p.parent) else Path("."), os.W_OK | os.X_OK):
+        raise ShadelabError(f"{what} {p}: folder {p.parent} is not writable")
+    return p
+
+
+def _check_parent(p: Path, what: str) -> None:
+    """The folder `p` would be written in exists and is a folder (a missing one is the user's to create,
+    as in most tools; the message says which part is missing)."""
     parent = p.parent if str(p.parent) else Path(".")
     if not parent.exists():
-        # a missing folder is the user's to create, as in most tools; say which part is missing
         missing = parent
         while not missing.parent.exists() and missing.parent != missing:
             missing = missing.parent
+        if missing.parent.exists() and not missing.parent.is_dir():
+            raise ShadelabError(f"{what} {p}: {missing.parent} is a file, not a folder")
         raise ShadelabError(f"{what} {p}: folder {missing} does not exist")
     if not parent.is_dir():
-        raise ShadelabError(f"{what} {p}: {parent} is not a folder")
-    import os
-
-    if not os.access(parent, os.W_OK):
-        raise ShadelabError(f"{what} {p}: folder {parent} is not writable")
-    return p
+        raise ShadelabError(f"{what} {p}: {parent} is a file, not a folder")
 
 
 @dataclass
@@ -135,8 +166,8 @@ class Frame:
         another name."""
         from PIL import Image
 
-        fmt = image_format(path)
         p = check_output_path(path, "image")
+        fmt = image_format(p)
         opts = {"quality": 95} if fmt in ("JPEG", "WEBP") else {}
         try:
             Image.fromarray(self.rgb8()).save(p, format=fmt, **opts)

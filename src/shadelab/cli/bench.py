@@ -49,6 +49,13 @@ def bench(
     for path, what in ((json_out, "--json"), (plot, "--plot")):
         if path is not None:
             check_output_path(path, what)
+    if plot is not None:
+        from matplotlib.backend_bases import FigureCanvasBase
+
+        kinds = FigureCanvasBase.get_supported_filetypes()
+        if plot.suffix.lower().lstrip(".") not in kinds:
+            fail(f"--plot {plot}: give a file name ending in one of "
+                 f"{', '.join('.' + k for k in sorted(kinds))} (.png is the usual one)")
     specs = split_methods(methods) if methods else None
     console = Console(stderr=True)
     with Progress(TextColumn("{task.description}", style="dim"), BarColumn(), MofNCompleteColumn(),

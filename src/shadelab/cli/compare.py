@@ -11,6 +11,19 @@ from ..spans.registry import DEFAULT_METHODS, METHOD_LIST_HELP
 from .app import command, fail
 
 
+def check_png(path: Path, what: str) -> None:
+    """`path` is a PNG file (the page embeds it as one); fail naming it otherwise."""
+    try:
+        with open(path, "rb") as f:
+            head = f.read(8)
+    except FileNotFoundError:
+        fail(f"{what} {path}: file not found")
+    except OSError as e:
+        fail(f"{what} {path}: cannot read: {e.strerror or e}")
+    if head != b"\x89PNG\r\n\x1a\n":
+        fail(f"{what} {path}: not a PNG file (give the PNG of `shadelab bench --plot`)")
+
+
 @command()
 def compare(
     scene: Optional[Path] = typer.Argument(None, help="Scene JSON file (default: the built-in teapot)."),
@@ -32,6 +45,7 @@ def compare(
 ):
     """Compare shading methods on one scene: PNGs, error heat maps, a grid, metrics.json and index.html."""
     from ..errors import ShadelabError
+    from ..frame import check_output_dir
     from ..mesh import load_mesh
     from ..report import compare_methods
     from ..report.html import read_bench
@@ -45,14 +59,11 @@ def compare(
         for s in specs:
             parse_method(s)
         parse_method(reference)
-        if output.exists() and not output.is_dir():
-            fail(f"-o {output}: exists and is not a directory")
-        if not output.parent.is_dir():
-            fail(f"-o {output}: folder {output.parent} does not exist")
+        check_output_dir(output, "-o")
         if bench is not None:
             read_bench(bench)
-        if bench_plot is not None and not bench_plot.is_file():
-            fail(f"--bench-plot: {bench_plot}: file not found")
+        if bench_plot is not None:
+            check_png(bench_plot, "--bench-plot")
         if backend_check:
             from ..backends.opengl import available
 

@@ -47,8 +47,8 @@ def render(
     if backend not in BACKENDS:
         fail(f"--backend: must be one of {', '.join(BACKENDS)}, got {backend!r}")
     # every output path is checked before anything is rendered
-    image_format(output)
     check_output_path(output, "-o")
+    image_format(output, "-o")
     if stats_json is not None:
         check_output_path(stats_json, "--stats-json")
     spec = parse_method(method)
