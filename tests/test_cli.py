@@ -1,0 +1,224 @@
+"""The command line as a user meets it: every item of issue 12, each through the real `shadelab` command in
+a subprocess. Bad input is one line on stderr and exit status 2, checked before anything is rendered;
+outputs are what was asked for."""
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image
+
+import shadelab
+
+from conftest import gl_status
+
+SCENE = {"version": 1, "mesh": {"primitive": "sphere", "subdivisions": 1},
+         "camera": {"eye": [0, 0, 3], "target": [0, 0, 0]}, "image": {"width": 24, "height": 16}}
+
+
+def run_cli(*args, cwd=None, env=None, timeout=600):
+    return subprocess.run([sys.executable, "-m", "shadelab", *map(str, args)], capture_output=True, text=True,
+                          cwd=cwd, env=env, timeout=timeout)
+
+
+def run_many(*calls):
+    """Run independent commands side by side (each call: the arguments of one `run_cli`); their results."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    with ThreadPoolExecutor(len(calls)) as pool:
+        return list(pool.map(lambda args: run_cli(*args), calls))
+
+
+def one_line_error(r, *needles):
+    """`r` failed the way bad input must: exit 2, one line on stderr naming what is wrong, no traceback."""
+    assert r.returncode == 2, (r.returncode, r.stdout, r.stderr)
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("shadelab: error: "), r.stderr
+    for n in needles:
+        assert n in lines[0], (n, lines[0])
+    return lines[0]
+
+
+def write_scene(path: Path, d=None, **over) -> Path:
+    path.write_text(json.dumps({**(SCENE if d is None else d), **over}))
+    return path
+
+
+# ---------------------------------------------------------------------------------------- crashes
+
+
+@pytest.mark.parametrize("case", ["o-dir", "o-under-file", "o-proc", "stats-under-file", "compare-o-file"])
+def test_every_output_path_is_checked_before_rendering(tmp_path, case):
+    """-o DIR, -o FILE/x.png, -o /proc/x/y.png, --stats-json where no file can be, compare -o FILE: one line
+    naming the path and the reason, and nothing rendered or written (the PNG neither)."""
+    afile = tmp_path / "afile"
+    afile.write_text("")
+    png = tmp_path / "out.png"
+    args, bad, why = {
+        "o-dir": (["render", "-o", tmp_path], tmp_path, "is a directory"),
+        "o-under-file": (["render", "-o", afile / "x.png"], afile / "x.png", "is a file, not a folder"),
+        "o-proc": (["render", "-o", "/proc/x/y.png"], "/proc/x/y.png", "folder /proc/x does not exist"),
+        "stats-under-file": (["render", "-o", png, "--stats-json", afile / "s.json"], afile / "s.json",
+                             "is a file, not a folder"),
+        "compare-o-file": (["compare", "-o", afile, "-m", "phong,gouraud"], afile, "not a directory"),
+    }[case]
+    r = run_cli(*args, "--width", 16, "--height", 16, cwd=tmp_path)
+    one_line_error(r, str(bad), why)
+    assert not png.exists() and r.stdout == ""
+
+
+def test_a_number_python_cannot_convert_names_its_key(tmp_path):
+    p = tmp_path / "s.json"
+    p.write_text(json.dumps(SCENE).replace('"eye": [0, 0, 3]', '"eye": [0, 0, ' + "7" * 5000 + "]"))
+    line = one_line_error(run_cli("render", p, "-o", tmp_path / "x.png"), "camera.eye[2]", "5000 digits", str(p))
+    assert "set_int_max_str_digits" not in line
+
+
+# ---------------------------------------------------------------------------------- wrong results
+
+
+def test_the_image_format_is_the_one_the_extension_names(tmp_path):
+    r, gif, noext = run_many(("render", "-o", tmp_path / "x.jpg", "--width", 32, "--height", 24),
+                             ("render", "-o", tmp_path / "x.gif"), ("render", "-o", tmp_path / "noext"))
+    assert r.returncode == 0, r.stderr
+    with Image.open(tmp_path / "x.jpg") as im:
+        assert im.format == "JPEG" and im.size == (32, 24)
+    one_line_error(gif, "x.gif", ".gif is not an image format")
+    one_line_error(noext, "noext", "no file extension")
+    assert not (tmp_path / "x.gif").exists() and not (tmp_path / "noext").exists()
+    # the API writes what the CLI writes: each extension its own format
+    f = shadelab.render(shadelab.Scene.from_dict(SCENE))
+    for ext, fmt in ((".webp", "WEBP"), (".tif", "TIFF"), (".tiff", "TIFF"), (".bmp", "BMP"), (".jpeg", "JPEG"),
+                     (".PNG", "PNG")):
+        with Image.open(f.save(tmp_path / f"y{ext}")) as im:
+            assert im.format == fmt, ext
+    with pytest.raises(shadelab.ShadelabError, match="no file extension"):
+        f.save(tmp_path / "y")
+
+
+def test_a_missing_output_folder_is_an_error_not_created(tmp_path):
+    r = run_cli("render", "-o", tmp_path / "no" / "such" / "x.png")
+    one_line_error(r, f"folder {tmp_path / 'no'} does not exist")
+    assert not (tmp_path / "no").exists()
+    f = shadelab.render(shadelab.Scene.from_dict(SCENE))
+    with pytest.raises(shadelab.ShadelabError, match="does not exist"):
+        f.save(tmp_path / "no" / "x.png")
+    assert not (tmp_path / "no").exists()
+
+
+@pytest.mark.parametrize("over,key", [
+    ({"material": {"shininess": 1e300}}, "material.shininess"),
+    ({"lights": [{"type": "point", "position": [1, 1, 3], "color": [1, 1e39, 1]}]}, "lights[0].color[1]"),
+    ({"lights": [{"type": "point", "position": [1, 1, 3], "color": [3e38, 1, 1]}] * 2}, "lights[1].color[0]"),
+])
+def test_values_that_overflow_float32_are_rejected_with_their_key(tmp_path, over, key):
+    p = write_scene(tmp_path / "s.json", **over)
+    one_line_error(run_cli("render", p, "-o", tmp_path / "x.png"), key + ":", "float32")
+    assert not (tmp_path / "x.png").exists()
+
+
+def test_near_far_without_depth_precision_warns_in_one_line_and_renders(tmp_path):
+    """near 1e-10, far 1e3: past 1.7e-3 from the eye every surface gets depth 1.0 and fails the depth
+    test, so nothing is drawn, as OpenGL draws nothing: one warning line naming the keys and the ratio."""
+    p = write_scene(tmp_path / "s.json", camera={"eye": [0, 0, 3], "target": [0, 0, 0], "near": 1e-10, "far": 1e3})
+    r, ok = run_many(("render", p, "-o", tmp_path / "x.png", "--stats-json", tmp_path / "stats.json"),
+                     ("render", write_scene(tmp_path / "ok.json"), "-o", tmp_path / "y.png"))
+    assert r.returncode == 0, r.stderr
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("shadelab: warning: camera.far / camera.near = 1e+13"), lines
+    assert json.loads((tmp_path / "stats.json").read_text())["pixels_shaded"] == 0
+    assert ok.returncode == 0 and ok.stderr == "", ok.stderr  # an ordinary ratio says nothing
+    if gl_status()[0]:
+        with pytest.warns(shadelab.SceneWarning, match="1e"):
+            scene = shadelab.load_scene(p)
+        assert shadelab.render(scene, "phong", backend="opengl").stats.pixels_shaded == 0
+
+
+def test_duplicate_keys_are_errors(tmp_path):
+    text = json.dumps(SCENE)
+    dup_camera, dup_param = tmp_path / "dup.json", tmp_path / "dup2.json"
+    dup_camera.write_text(text[:-1] + ', "camera": {"eye": [0, 0, 5], "target": [0, 0, 0]}}')
+    dup_param.write_text(text.replace('"subdivisions": 1', '"subdivisions": 1, "subdivisions": 2'))
+    r = run_many(("render", "-m", "binary:k=2,k=3", "-o", tmp_path / "x.png"),
+                 ("compare", "-m", "phong,binary:k=2,k=3", "-o", tmp_path / "c"),
+                 ("render", dup_camera, "-o", tmp_path / "x.png"), ("scene", dup_param))
+    one_line_error(r[0], "'k' given twice")
+    one_line_error(r[1], "'k' given twice")
+    one_line_error(r[2], "camera: given twice", str(dup_camera))
+    one_line_error(r[3], "mesh.subdivisions: given twice")
+    assert not (tmp_path / "x.png").exists() and not (tmp_path / "c").exists()
+
+
+def test_help_text_is_not_eaten_by_markup_and_flags_show_as_flags():
+    render, compare = run_many(("render", "--help"), ("compare", "--help"))
+    assert render.returncode == 0 and "shadelab[gl]" in render.stdout and "\\[" not in render.stdout, render.stdout
+    opens = [line for line in compare.stdout.splitlines() if "--open" in line]
+    assert opens and all("<bool>" not in line and "BOOLEAN" not in line for line in opens), opens
+
+
+# ------------------------------------------------------------------------------------ rough edges
+
+
+def test_a_directory_as_mesh_path_is_named_as_one(tmp_path):
+    (tmp_path / "x.obj").mkdir()
+    scenes = [write_scene(tmp_path / f"s{i}.json", mesh={"path": path}) for i, path in enumerate(("x.obj", "."))]
+    for r in run_many(*[("scene", p) for p in scenes]):
+        one_line_error(r, "mesh.path:", "is a directory")
+
+
+def test_scene_files_in_utf8_with_bom_load_and_other_encodings_are_named(tmp_path):
+    text = json.dumps(SCENE)
+    bom, u16, latin1 = tmp_path / "bom.json", tmp_path / "u16.json", tmp_path / "latin1.json"
+    bom.write_bytes(b"\xef\xbb\xbf" + text.encode())
+    u16.write_bytes(text.encode("utf-16"))
+    latin1.write_bytes(text.replace("sphere", "sph\u00e9re").encode("latin-1"))
+    r = run_many(("scene", bom), ("scene", u16), ("scene", latin1))
+    assert r[0].returncode == 0 and json.loads(r[0].stdout)["mesh"]["primitive"] == "sphere", r[0].stderr
+    assert "codec" not in one_line_error(r[1], str(u16), "UTF-16", "save it as UTF-8")
+    one_line_error(r[2], str(latin1), "not UTF-8 text", "line 1")
+
+
+def test_compare_open_says_when_no_browser_opened(tmp_path):
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY", "BROWSER")}
+    env["PATH"] = str(tmp_path)  # no browser to be found
+    r = run_cli("compare", "-m", "phong,gouraud", "--no-ops", "--width", 16, "--height", 16, "-o", tmp_path / "c",
+                "--open", env=env)
+    assert r.returncode == 0, r.stderr
+    assert "no browser could be opened" in r.stderr and str(tmp_path / "c" / "index.html") in r.stderr
+
+
+def test_compare_bench_must_be_a_bench_report(tmp_path):
+    p = write_scene(tmp_path / "scene.json")
+    one_line_error(run_cli("compare", "--bench", p, "-o", tmp_path / "c"), str(p), "not a shadelab bench report")
+    assert not (tmp_path / "c").exists()
+
+
+def test_version_and_python_m_shadelab():
+    r = run_cli("--version")
+    assert r.returncode == 0 and r.stdout.strip() == f"shadelab {shadelab.__version__}", r
+
+
+def test_scene_file_with_default_is_refused(tmp_path):
+    one_line_error(run_cli("scene", write_scene(tmp_path / "s.json"), "--default"), "not both")
+
+
+def test_methods_prints_choices_as_a_user_reads_them():
+    r = run_cli("methods")
+    assert r.returncode == 0 and "extend|exact" in r.stdout and "['" not in r.stdout, r.stdout
+
+
+def test_usage_errors_are_one_line(tmp_path):
+    bogus, width = run_many(("render", "--bogus"), ("render", "--width", "abc"))
+    one_line_error(bogus, "--bogus", "--help")
+    one_line_error(width, "--width")
+
+
+def test_dir_lists_the_lazy_names():
+    r = subprocess.run([sys.executable, "-c", "import shadelab; print(' '.join(dir(shadelab)))"],
+                       capture_output=True, text=True)
+    assert {"render", "load_scene", "compare", "compare_methods", "Renderer"} <= set(r.stdout.split()), r.stdout
