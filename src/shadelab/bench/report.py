@@ -1,66 +1,89 @@
-"""Rich tables for a bench report (the dict `run_benchmarks` returns)."""
+"""Rich tables for a bench report (the dict `run_benchmarks` returns), each fitting 80 columns (`shadelab.tables`)."""
 from __future__ import annotations
 
+from ..tables import method_label, num, table
 
-def _f(v, nd=2):
-    if v is None:
-        return "-"
-    if isinstance(v, float):
-        if v != v:
-            return "nan"
-        if abs(v) >= 1000:
-            return f"{v:,.0f}"
-        return f"{v:.{nd}f}"
-    return str(v)
+
+def _range(r: dict) -> str:
+    return f"{num(r['min'])}-{num(r['max'])}"
 
 
 def _ratio(r: dict, b: str) -> str:
     x = r.get("ratios", {}).get(b)
-    return _f(x["median"]) + "x" if x else "-"
+    return f"{x['median']:.2f}x" if x else "-"
+
+
+def _head(report: dict) -> str:
+    """The machine and run under each table (the threading layer only where numba has picked one)."""
+    m, cfg = report["machine"], report["config"]
+    numba = f"numba {m['numba_version']}"
+    if m.get("threading_layer"):
+        numba += f" ({m['threading_layer']} threading)"
+    return (f"{m['cpu_model']} ({m['cores']} cores), {numba}, numpy {m['numpy_version']}, {m['date']}; "
+            f"{cfg['rounds']} rounds{' (quick)' if cfg['quick'] else ''}")
+
+
+def _group_cells(rows, first_cells, other_cells):
+    """(group-start flag, cells) per case: the group's own columns only on its first row."""
+    last = None
+    for r in rows:
+        start = r["group"] != last
+        last = r["group"]
+        yield start, r, (first_cells(r) if start else ("",) * len(first_cells(r))) + other_cells(r)
 
 
 def tables(report: dict) -> list:
-    from rich.table import Table
-
     out = []
-    m = report["machine"]
-    cfg = report["config"]
-    head = (f"{m['cpu_model']} ({m['cores']} cores), numba {m['numba_version']} "
-            f"({m.get('threading_layer')} threading), numpy {m['numpy_version']}, {m['date']}; "
-            f"{cfg['rounds']} rounds{' (quick)' if cfg['quick'] else ''}")
+    head = _head(report)
     S = report["suites"]
     if "normalization" in S:
-        t = Table(title="normalization: ns/pixel (median [min-max]), speed-up vs phong-scalar / phong",
-                  caption=head)
-        for c in ("batch", "vectors", "method", "ns/px", "min-max", "vs phong-scalar", "vs phong", "1st call s"):
-            t.add_column(c, justify="right" if c not in ("batch", "vectors", "method") else "left")
-        last = None
-        for r in S["normalization"]["cases"]:
-            g = r["group"]
-            if last is not None and g != last:
+        # the first call of each case is not shown: the unit check runs the kernels before the warm-up, so
+        # it measures one warm call (first_call_s stays in the JSON)
+        t = table("normalization: ns per pixel, median [min-max] of the rounds; speed-up vs phong-scalar and "
+                  "vs phong (paired per round)", caption=head)
+        t.add_column("batch, vectors")
+        t.add_column("method")
+        for c in ("ns/px", "min-max", "vs phong-scalar", "vs phong"):
+            t.add_column(c, justify="right")
+        for start, r, cells in _group_cells(
+                S["normalization"]["cases"],
+                lambda r: (f"{r['batch']} {r['vectors']}" + (" +shade" if r["shade"] else ""),),
+                lambda r: (method_label(r["label"]) + ("" if r.get("valid", True)
+                                                       else f" (!: |v|-1 = {r['unit_error']:.2g})"),
+                           num(r["median"]), _range(r), _ratio(r, "phong-scalar"), _ratio(r, "phong"))):
+            if start and t.row_count:
                 t.add_section()
-            last = g
-            label = r["label"] if r.get("valid", True) else f"{r['label']} (!: |v|-1 = {r['unit_error']:.2g})"
-            t.add_row(r["batch"], r["vectors"] + (" +shade" if r["shade"] else ""), label,
-                      _f(r["median"]), f"{_f(r['min'])}-{_f(r['max'])}", _ratio(r, "phong-scalar"),
-                      _ratio(r, "phong"), _f(r["first_call_s"], 3))
+            t.add_row(*cells)
         out.append(t)
     if "frame" in S:
         f = S["frame"]
-        t = Table(title=f"frame: {f['threads']} threads", caption=head)
-        for c in ("scene", "method", "ms/frame", "min-max", "fps", "MPix/s", "Mtri/s", "setup ms",
-                  "raster+shade ms", "vs phong-scalar", "vs phong"):
-            t.add_column(c, justify="left" if c in ("scene", "method") else "right")
-        last = None
-        for r in f["cases"]:
-            if last is not None and r["group"] != last:
+        t = table(f"frame: ms per frame, {f['threads']} threads, median [min-max]; speed-up vs phong-scalar "
+                  f"and vs phong", caption=head)
+        t.add_column("scene")
+        t.add_column("method")
+        for c in ("ms", "min-max", "vs phong-scalar", "vs phong"):
+            t.add_column(c, justify="right")
+        for start, r, cells in _group_cells(
+                f["cases"], lambda r: (f"{r['scene']} {r['size']}",),
+                lambda r: (method_label(r["label"]), num(r["median"]), _range(r), _ratio(r, "phong-scalar"),
+                           _ratio(r, "phong"))):
+            if start and t.row_count:
                 t.add_section()
-            last = r["group"]
-            ex = r.get("extras", {})
-            t.add_row(f"{r['scene']} {r['size']}", r["label"], _f(r["median"]), f"{_f(r['min'])}-{_f(r['max'])}",
-                      _f(r["fps"], 1), _f(r["mpix_per_s"], 1), _f(r["triangles_per_s"] / 1e6, 2),
-                      _f(ex.get("setup_ms", {}).get("median")), _f(ex.get("raster_shade_ms", {}).get("median")),
-                      _ratio(r, "phong-scalar"), _ratio(r, "phong"))
+            t.add_row(*cells)
+        out.append(t)
+        t = table(f"frame: stages (median ms) and throughput, {f['threads']} threads")
+        t.add_column("scene")
+        t.add_column("method")
+        for c in ("setup ms", "raster +shade ms", "fps", "MPix/s", "Mtri/s"):
+            t.add_column(c, justify="right")
+        for start, r, cells in _group_cells(
+                f["cases"], lambda r: (f"{r['scene']} {r['size']}",),
+                lambda r: (method_label(r["label"]), num(r.get("extras", {}).get("setup_ms", {}).get("median")),
+                           num(r.get("extras", {}).get("raster_shade_ms", {}).get("median")), num(r["fps"]),
+                           num(r["mpix_per_s"]), num(r["triangles_per_s"] / 1e6))):
+            if start and t.row_count:
+                t.add_section()
+            t.add_row(*cells)
         out.append(t)
         if f.get("skipped"):
             out.append("skipped scenes: " + "; ".join(f["skipped"]))
@@ -75,16 +98,16 @@ def tables(report: dict) -> list:
             line += f"; armadillo memory probe: {mem['error']}"
         out.append(line)
     if "threads" in S:
-        t = Table(title="threads: ms/frame and speed-up vs 1 thread", caption=head)
-        for c in ("scene / method", "threads", "ms/frame", "min-max", "fps", "speed-up"):
-            t.add_column(c, justify="left" if c == "scene / method" else "right")
-        last = None
-        for r in S["threads"]["cases"]:
-            if last is not None and r["group"] != last:
+        t = table("threads: ms per frame, median [min-max], and speed-up vs 1 thread", caption=head)
+        t.add_column("scene, method")
+        for c in ("threads", "ms", "min-max", "fps", "speed-up"):
+            t.add_column(c, justify="right")
+        for start, r, cells in _group_cells(
+                S["threads"]["cases"], lambda r: (r["group"],),
+                lambda r: (str(r["threads"]), num(r["median"]), _range(r), num(r["fps"]), _ratio(r, "t1"))):
+            if start and t.row_count:
                 t.add_section()
-            last = r["group"]
-            t.add_row(r["group"], str(r["threads"]), _f(r["median"]), f"{_f(r['min'])}-{_f(r['max'])}",
-                      _f(r["fps"], 1), _ratio(r, "t1"))
+            t.add_row(*cells)
         out.append(t)
     if "peer" in S:
         p = S["peer"]
@@ -92,15 +115,18 @@ def tables(report: dict) -> list:
             out.append(f"peer: skipped: {p['skipped']}")
         else:
             agree = {a["scene"]: a for a in p["agreement"]}
-            t = Table(title=f"peer: OpenGL ({p['gl_renderer']}) vs shadelab phong, {p['threads']} threads",
-                      caption=head)
-            for c in ("scene", "backend", "threads", "ms/frame", "min-max", "fps", "shadelab / GL fps", "PSNR dB"):
-                t.add_column(c, justify="left" if c in ("scene", "backend") else "right")
-            for r in p["cases"]:
-                a = agree.get(r["scene"], {})
-                t.add_row(f"{r['scene']} {r['size']}", r["label"], str(r.get("threads")), _f(r["median"]),
-                          f"{_f(r['min'])}-{_f(r['max'])}", _f(r["fps"], 1),
-                          _ratio(r, "opengl:phong") if r["label"] != "opengl:phong" else "",
-                          _f(a.get("psnr_db"), 1) if r["label"] != "opengl:phong" else "")
+            t = table(f"peer: OpenGL ({p['gl_renderer']}) vs shadelab phong ({p['threads']} threads): ms per "
+                      f"frame, median [min-max]", caption=head)
+            t.add_column("scene")
+            t.add_column("backend")
+            for c in ("ms", "min-max", "fps", "shadelab / GL fps", "PSNR dB"):
+                t.add_column(c, justify="right")
+            for start, r, cells in _group_cells(
+                    p["cases"], lambda r: (f"{r['scene']} {r['size']}",),
+                    lambda r: (r["label"], num(r["median"]), _range(r), num(r["fps"]),
+                               _ratio(r, "opengl:phong") if r["label"] != "opengl:phong" else "",
+                               num(agree.get(r["scene"], {}).get("psnr_db")) if r["label"] != "opengl:phong"
+                               else "")):
+                t.add_row(*cells)
             out.append(t)
     return out

@@ -37,6 +37,7 @@ def bench(
     from ..frame import check_output_path
     from ..jsonutil import to_jsonable
     from ..spans.registry import split_methods
+    from ..tables import console as text_console
 
     names = [s.strip() for s in suite.split(",") if s.strip()]
     for s in names:
@@ -64,7 +65,7 @@ def bench(
         report = run_benchmarks(names, quick=quick, rounds=rounds, methods=specs, meshes=meshes, seed=seed,
                                 progress=lambda n, d: prog.update(task, advance=n, description=d[:60]),
                                 set_total=lambda n: prog.update(task, total=n), memory=memory)
-    out = Console()
+    out = text_console()
     for t in tables(report):
         out.print(t)
     if json_out is not None:

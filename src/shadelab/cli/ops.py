@@ -12,31 +12,49 @@ from .app import command, fail
 COLS = ("add", "mul", "div", "sqrt", "trig", "pow", "cmp")
 
 
+#: Span pixels (summed over the methods) above which the methods are counted one by one, so the progress
+#: bar can say which one runs: counting runs the kernels uncompiled, ~50 s for the default methods at the
+#: largest span, while each extra counting process costs ~0.5 s.
+STEP_PIXELS = 20_000
+
+
 def _table_rows(methods, span, triangle_pixels, vectors):
     from ..errors import ShadelabError
     from ..ops import STAGES, count_many
+    from ..progress import Progress
 
     rows = []
     try:
-        if triangle_pixels is None:
-            res = count_many([(m, span, vectors) for m in methods])
-            for m, r in zip(methods, res):
-                for st in STAGES + ("total",):
-                    row = {"method": m, "vectors": vectors, "span_pixels": span, "stage": st}
-                    row.update({op: r[st].get(op, 0) for op in COLS})
-                    row.update({f"{op}_per_px": r[st].get(op, 0) / span for op in COLS})
-                    rows.append(row)
-        else:
-            from ..ops.claims import workload_counts
+        with Progress(len(methods), "counting operations") as bar:
+            if triangle_pixels is None:
+                if span * len(methods) >= STEP_PIXELS:
+                    res = []
+                    for m in methods:
+                        bar.step(m)
+                        res += count_many([(m, span, vectors)])
+                        bar.advance()
+                else:
+                    bar.step(", ".join(methods))
+                    res = count_many([(m, span, vectors) for m in methods])
+                for m, r in zip(methods, res):
+                    for st in STAGES + ("total",):
+                        row = {"method": m, "vectors": vectors, "span_pixels": span, "stage": st}
+                        row.update({op: r[st].get(op, 0) for op in COLS})
+                        row.update({f"{op}_per_px": r[st].get(op, 0) / span for op in COLS})
+                        rows.append(row)
+            else:
+                from ..ops.claims import workload_counts
 
-            for m in methods:
-                w = workload_counts(m, vectors, pixels=triangle_pixels)
-                for st in STAGES + ("total",):
-                    row = {"method": m, "vectors": vectors, "span_pixels": w["mean_span"], "stage": st,
-                           "triangle_pixels": triangle_pixels, "pixels_per_triangle": w["pixels_per_triangle"]}
-                    row.update({op: w["per_triangle"][st].get(op, 0) for op in COLS})
-                    row.update({f"{op}_per_px": w["per_px"][st].get(op, 0) for op in COLS})
-                    rows.append(row)
+                for m in methods:
+                    bar.step(m)
+                    w = workload_counts(m, vectors, pixels=triangle_pixels)
+                    bar.advance()
+                    for st in STAGES + ("total",):
+                        row = {"method": m, "vectors": vectors, "span_pixels": w["mean_span"], "stage": st,
+                               "triangle_pixels": triangle_pixels, "pixels_per_triangle": w["pixels_per_triangle"]}
+                        row.update({op: w["per_triangle"][st].get(op, 0) for op in COLS})
+                        row.update({f"{op}_per_px": w["per_px"][st].get(op, 0) for op in COLS})
+                        rows.append(row)
     except (ShadelabError, RuntimeError) as exc:
         fail(str(exc).splitlines()[0])
     return rows
@@ -97,31 +115,36 @@ def ops(
 
 
 def _print_table(rows, span, triangle_pixels, vectors):
-    from rich.console import Console
-    from rich.table import Table
+    from ..tables import console, method_label, num, table
 
     what = f"span of {span} px" if triangle_pixels is None else \
-        f"seeded triangles of ~{triangle_pixels:g} px (counts per triangle)"
-    t = Table(title=f"operations per {what}, vectors {vectors}; per pixel in parentheses")
-    for c in ("method", "stage") + COLS:
-        t.add_column(c, justify="left" if c in ("method", "stage") else "right")
+        f"seeded triangle of ~{triangle_pixels:g} px"
+    t = table(f"operations per {what}, vectors {vectors}; under each count, per pixel in parentheses")
+    t.add_column("method, stage")
+    for c in COLS:
+        t.add_column(c, justify="right")
     last = None
     for r in rows:
-        name = r["method"] if r["method"] != last else ""
-        last = r["method"]
-        cells = [f"{r[op]} ({r[op + '_per_px']:.2f})" if r[op] else "0" for op in COLS]
-        style = "bold" if r["stage"] == "total" else None
-        t.add_row(name, r["stage"], *cells, style=style)
-    Console().print(t)
+        if r["method"] != last:  # the method on a row of its own: the table keeps to 80 columns
+            t.add_section()
+            t.add_row(method_label(r["method"]))
+            last = r["method"]
+        t.add_row("  " + r["stage"], *(
+            (f"{r[op]:g}" if float(r[op]).is_integer() else num(r[op], 4)) + f"\n({r[op + '_per_px']:.2f})"
+            if r[op] else "0" for op in COLS))
+    console().print(t)
 
 
 def _print_claims(claims):
-    from rich.console import Console
-    from rich.table import Table
+    """Each claim as a block of labelled lines: a five-column table of sentences broke words at 80 columns."""
+    from ..tables import console, table
 
-    t = Table(title="the paper's claims against exact counts and this machine", show_lines=True)
-    for c in ("claim", "paper", "ours", "verdict", "why"):
-        t.add_column(c, overflow="fold")
-    for c in claims:
-        t.add_row(c["claim"], str(c["paper"]), str(c["measured"]), c["verdict"], c["note"])
-    Console().print(t)
+    t = table("the paper's claims against exact counts and this machine", show_header=False)
+    t.add_column("")
+    t.add_column("")
+    for i, c in enumerate(claims, 1):
+        t.add_section()
+        for label, text in ((f"{i}. claim", c["claim"]), ("paper", c["paper"]), ("ours", c["measured"]),
+                            ("verdict", c["verdict"]), ("why", c["note"])):
+            t.add_row(label, str(text))
+    console().print(t)

@@ -91,17 +91,16 @@ def methods(as_json: bool = typer.Option(False, "--json", help="Print as JSON.")
     if as_json:
         typer.echo(json.dumps(rows, indent=2))
         return
-    from rich.console import Console
-    from rich.table import Table
+    from ..tables import console, table
 
-    table = Table(title="shadelab span methods")
-    table.add_column("method", style="bold", no_wrap=True)
-    table.add_column("parameters (default)")
-    table.add_column("what it does")
+    t = table("shadelab span methods")
+    t.add_column("method")
+    t.add_column("parameters (default)")
+    t.add_column("what it does")
     for r in rows:
         params = ", ".join(f"{p['name']}={p['default']} ({p['values_text']})" for p in r["params"]) or "-"
-        table.add_row(r["name"], params, r["summary"])
-    Console().print(table)
+        t.add_row(r["name"], params, r["summary"])
+    console().print(t)
 
 
 @command("scene")
