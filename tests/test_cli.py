@@ -222,3 +222,60 @@ def test_dir_lists_the_lazy_names():
     r = subprocess.run([sys.executable, "-c", "import shadelab; print(' '.join(dir(shadelab)))"],
                        capture_output=True, text=True)
     assert {"render", "load_scene", "compare", "compare_methods", "Renderer"} <= set(r.stdout.split()), r.stdout
+
+
+def _fits_80_columns(text: str) -> None:
+    lines = text.splitlines()
+    assert lines and max(len(line) for line in lines) <= 80, max(lines, key=len)
+    assert "…" not in text  # rich's mark of a cut word
+
+
+def test_bench_table_fits_80_columns_keeps_brackets_and_says_only_what_it_knows():
+    """Through a pipe (80 columns): method names whole, the title's [min-max] kept, no `(None threading)`
+    (numba has not picked a layer in a normalization-only run) and no first-call column of zeros."""
+    r = run_cli("bench", "--quick", "--suite", "normalization", "--rounds", 1, "--methods",
+                "phong-scalar,phong,binary:k=2,tail=exact")
+    assert r.returncode == 0, r.stderr
+    _fits_80_columns(r.stdout)
+    assert "median [min-max]" in r.stdout and "None" not in r.stdout and "1st call" not in r.stdout
+    words = set(r.stdout.split())
+    assert {"phong-scalar", "phong", "binary:k=2,", "tail=exact"} <= words, words
+
+
+def test_ops_tables_fit_80_columns_without_breaking_words():
+    paper, table = run_many(("ops", "--paper", "--no-measure"), ("ops", "-m", "phong-scalar", "-m", "slerp"))
+    assert paper.returncode == 0 and table.returncode == 0, paper.stderr + table.stderr
+    for r in (paper, table):
+        _fits_80_columns(r.stdout)
+    for word in ("multiplication", "normalisation", "spans/scalar.py:normalize3;", "high-performance"):
+        assert word in paper.stdout.split(), word
+    assert {"phong-scalar", "slerp", "interpolate", "normalize"} <= set(table.stdout.split())
+
+
+def run_in_terminal(*args, timeout=120):
+    """Run `shadelab ARGS` with stdout and stderr on a pseudo-terminal; (exit status, what it printed)."""
+    import pty
+    import select
+
+    leader, follower = pty.openpty()
+    p = subprocess.Popen([sys.executable, "-m", "shadelab", *map(str, args)], stdin=follower, stdout=follower,
+                         stderr=follower, close_fds=True)
+    os.close(follower)
+    out = b""
+    while select.select([leader], [], [], timeout)[0]:
+        try:
+            chunk = os.read(leader, 65536)
+        except OSError:  # the follower side closed
+            break
+        if not chunk:
+            break
+        out += chunk
+    os.close(leader)
+    return p.wait(timeout=timeout), out.decode(errors="replace")
+
+
+def test_ops_shows_progress_on_a_terminal_only():
+    rc, out = run_in_terminal("ops", "--span", 100, "-m", "phong")
+    assert rc == 0 and "counting operations" in out, out[:500]
+    piped = run_cli("ops", "--span", 100, "-m", "phong")
+    assert piped.returncode == 0 and piped.stderr == "" and "counting" not in piped.stdout
