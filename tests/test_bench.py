@@ -6,13 +6,13 @@ from __future__ import annotations
 import json
 import random
 import statistics
+import subprocess
+import sys
 
 import pytest
-from typer.testing import CliRunner
 
 from shadelab.bench import SCHEMA, run_benchmarks
 from shadelab.bench.runner import Case, Group, measure_group, paired_ratios
-from shadelab.cli import _register, app
 
 from conftest import gl_status, need
 
@@ -21,15 +21,19 @@ CASE_KEYS = {"median", "min", "max", "ratio", "ratios", "samples", "unit", "labe
 METHODS = ["phong-scalar", "phong", "binary:k=2,tail=exact"]
 
 
+def run_cli(*args):
+    return subprocess.run([sys.executable, "-m", "shadelab", *map(str, args)], capture_output=True, text=True,
+                          timeout=900)
+
+
 @pytest.fixture(scope="module")
 def cli_report(tmp_path_factory):
-    _register()
     d = tmp_path_factory.mktemp("bench")
     js, png = d / "bench.json", d / "bench.png"
-    res = CliRunner().invoke(app, ["bench", "--suite", "all", "--quick", "--rounds", "3", "--methods",
-                                   ",".join(METHODS), "--json", str(js), "--plot", str(png)])
-    assert res.exit_code == 0, res.output
-    return json.loads(js.read_text()), png, res.output
+    res = run_cli("bench", "--suite", "all", "--quick", "--rounds", "3", "--methods", ",".join(METHODS),
+                  "--json", js, "--plot", png)
+    assert res.returncode == 0, res.stderr
+    return json.loads(js.read_text()), png, res.stdout
 
 
 def test_json_schema(cli_report):
@@ -91,6 +95,16 @@ def test_frame_fields_and_plot(cli_report):
     assert "normalization" in out
 
 
+def test_every_table_fits_80_columns_with_names_whole(cli_report):
+    """stdout is a pipe here, so rich lays the tables out for 80 columns: no name may be cut."""
+    _rep, _png, out = cli_report
+    assert max(len(line) for line in out.splitlines()) <= 80 and "…" not in out
+    names = {"normalization:", "frame:", "threads:", "phong-scalar", "binary:k=2,", "tail=exact"}
+    if gl_status()[0]:
+        names |= {"peer:", "opengl:phong", "shadelab:phong"}
+    assert names <= set(out.split()), out
+
+
 def test_runner_interleaves_and_pairs():
     """Rounds are shuffled per round and ratios are paired by round."""
     calls = []
@@ -113,15 +127,13 @@ def test_runner_interleaves_and_pairs():
 
 
 def test_bad_cli_input():
-    _register()
-    r = CliRunner().invoke(app, ["bench", "--suite", "nope", "--quick"])
-    assert r.exit_code == 2
+    r = run_cli("bench", "--suite", "nope", "--quick")
+    assert r.returncode == 2 and "--suite" in r.stderr and len(r.stderr.strip().splitlines()) == 1
     with pytest.raises(ValueError):
         run_benchmarks(["normalization"], quick=True, rounds=0)
 
 
 def test_cli_methods_grammar():
     """`bench --methods` reads the one method-list grammar (spans.registry.split_methods)."""
-    _register()
-    r = CliRunner().invoke(app, ["bench", "--quick", "--suite", "normalization", "--methods", "binary:k=2;tail=exact"])
-    assert r.exit_code == 2 and "no method before it" in r.output
+    r = run_cli("bench", "--quick", "--suite", "normalization", "--methods", "binary:k=2;tail=exact")
+    assert r.returncode == 2 and "no method before it" in r.stderr

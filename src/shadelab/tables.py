@@ -44,18 +44,23 @@ class TextTable:
 
     def widths(self, total: int) -> list[int]:
         """Column widths (without padding) for a table at most `total` characters wide, where possible."""
-        texts = [[h] + [r[j] for r in self.rows if r is not None and j < len(r)]
-                 for j, (h, _) in enumerate(self.columns)]
-        natural = [max(len(line) for t in col for line in t.splitlines() or [""]) for col in texts]
-        least = [max((len(w) for t in col for w in t.split()), default=1) for col in texts]
+        def longest(texts, split):
+            return max((len(w) for t in texts for w in split(t)), default=1)
+
+        cells = [[r[j] for r in self.rows if r is not None and j < len(r)] for j in range(len(self.columns))]
+        heads = [[h] for h, _ in self.columns]
+        natural = [max(longest(c, str.splitlines), longest(h, str.splitlines)) for c, h in zip(cells, heads)]
+        least = [max(longest(c, str.split), longest(h, str.split)) for c, h in zip(cells, heads)]
         widths = list(natural)
         room = total - 3 * (len(widths) - 1)  # one divider and two spaces of padding between columns
-        while sum(widths) > room:
-            j = max((k for k in range(len(widths)) if widths[k] > least[k]), key=lambda k: widths[k],
-                    default=None)
-            if j is None:
-                break  # even the longest words do not fit: rich cuts, as it must
-            widths[j] -= 1
+        # first headers wrap (down to the widest cell), then cells (down to their longest word)
+        for floor in ([max(a, longest(c, str.splitlines)) for a, c in zip(least, cells)], least):
+            while sum(widths) > room:
+                j = max((k for k in range(len(widths)) if widths[k] > floor[k]), key=lambda k: widths[k],
+                        default=None)
+                if j is None:
+                    break  # even the longest words do not fit: rich cuts, as it must
+                widths[j] -= 1
         return widths
 
     def __rich_console__(self, console, options):

@@ -23,13 +23,27 @@ def _head(report: dict) -> str:
             f"{cfg['rounds']} rounds{' (quick)' if cfg['quick'] else ''}")
 
 
-def _group_cells(rows, first_cells, other_cells):
-    """(group-start flag, cells) per case: the group's own columns only on its first row."""
+def _grouped(title: str, caption: str | None, left, right, cases, group_cells, cells):
+    """A table of `cases`: text columns `left`, then number columns `right` (right-aligned); the cells
+    `group_cells(case)` only on the first row of a group, a blank line between groups."""
+    t = table(title, caption=caption)
+    for c in left:
+        t.add_column(c)
+    for c in right:
+        t.add_column(c, justify="right")
     last = None
-    for r in rows:
-        start = r["group"] != last
+    for r in cases:
+        first = r["group"] != last
+        if first and last is not None:
+            t.add_section()
         last = r["group"]
-        yield start, r, (first_cells(r) if start else ("",) * len(first_cells(r))) + other_cells(r)
+        g = group_cells(r)
+        t.add_row(*(g if first else ("",) * len(g)), *cells(r))
+    return t
+
+
+def _scene(r: dict) -> tuple:
+    return (f"{r['scene']} {r['size']}",)
 
 
 def tables(report: dict) -> list:
@@ -39,52 +53,27 @@ def tables(report: dict) -> list:
     if "normalization" in S:
         # the first call of each case is not shown: the unit check runs the kernels before the warm-up, so
         # it measures one warm call (first_call_s stays in the JSON)
-        t = table("normalization: ns per pixel, median [min-max] of the rounds; speed-up vs phong-scalar and "
-                  "vs phong (paired per round)", caption=head)
-        t.add_column("batch, vectors")
-        t.add_column("method")
-        for c in ("ns/px", "min-max", "vs phong-scalar", "vs phong"):
-            t.add_column(c, justify="right")
-        for start, r, cells in _group_cells(
-                S["normalization"]["cases"],
-                lambda r: (f"{r['batch']} {r['vectors']}" + (" +shade" if r["shade"] else ""),),
-                lambda r: (method_label(r["label"]) + ("" if r.get("valid", True)
-                                                       else f" (!: |v|-1 = {r['unit_error']:.2g})"),
-                           num(r["median"]), _range(r), _ratio(r, "phong-scalar"), _ratio(r, "phong"))):
-            if start and t.row_count:
-                t.add_section()
-            t.add_row(*cells)
-        out.append(t)
+        out.append(_grouped(
+            "normalization: ns per pixel, median [min-max] of the rounds; speed-up vs phong-scalar and vs phong "
+            "(paired per round)", head, ("batch, vectors", "method"),
+            ("ns/px", "min-max", "vs phong-scalar", "vs phong"), S["normalization"]["cases"],
+            lambda r: (f"{r['batch']} {r['vectors']}" + (" +shade" if r["shade"] else ""),),
+            lambda r: (method_label(r["label"]) + ("" if r.get("valid", True)
+                                                   else f" (!: |v|-1 = {r['unit_error']:.2g})"),
+                       num(r["median"]), _range(r), _ratio(r, "phong-scalar"), _ratio(r, "phong"))))
     if "frame" in S:
         f = S["frame"]
-        t = table(f"frame: ms per frame, {f['threads']} threads, median [min-max]; speed-up vs phong-scalar "
-                  f"and vs phong", caption=head)
-        t.add_column("scene")
-        t.add_column("method")
-        for c in ("ms", "min-max", "vs phong-scalar", "vs phong"):
-            t.add_column(c, justify="right")
-        for start, r, cells in _group_cells(
-                f["cases"], lambda r: (f"{r['scene']} {r['size']}",),
-                lambda r: (method_label(r["label"]), num(r["median"]), _range(r), _ratio(r, "phong-scalar"),
-                           _ratio(r, "phong"))):
-            if start and t.row_count:
-                t.add_section()
-            t.add_row(*cells)
-        out.append(t)
-        t = table(f"frame: stages (median ms) and throughput, {f['threads']} threads")
-        t.add_column("scene")
-        t.add_column("method")
-        for c in ("setup ms", "raster +shade ms", "fps", "MPix/s", "Mtri/s"):
-            t.add_column(c, justify="right")
-        for start, r, cells in _group_cells(
-                f["cases"], lambda r: (f"{r['scene']} {r['size']}",),
-                lambda r: (method_label(r["label"]), num(r.get("extras", {}).get("setup_ms", {}).get("median")),
-                           num(r.get("extras", {}).get("raster_shade_ms", {}).get("median")), num(r["fps"]),
-                           num(r["mpix_per_s"]), num(r["triangles_per_s"] / 1e6))):
-            if start and t.row_count:
-                t.add_section()
-            t.add_row(*cells)
-        out.append(t)
+        out.append(_grouped(
+            f"frame: ms per frame, {f['threads']} threads, median [min-max]; speed-up vs phong-scalar and vs "
+            f"phong", head, ("scene", "method"), ("ms", "min-max", "vs phong-scalar", "vs phong"), f["cases"],
+            _scene, lambda r: (method_label(r["label"]), num(r["median"]), _range(r), _ratio(r, "phong-scalar"),
+                               _ratio(r, "phong"))))
+        out.append(_grouped(
+            f"frame: stages (median ms) and throughput, {f['threads']} threads", None, ("scene", "method"),
+            ("setup ms", "raster +shade ms", "fps", "MPix/s", "Mtri/s"), f["cases"], _scene,
+            lambda r: (method_label(r["label"]), num(r.get("extras", {}).get("setup_ms", {}).get("median")),
+                       num(r.get("extras", {}).get("raster_shade_ms", {}).get("median")), num(r["fps"]),
+                       num(r["mpix_per_s"]), num(r["triangles_per_s"] / 1e6))))
         if f.get("skipped"):
             out.append("skipped scenes: " + "; ".join(f["skipped"]))
         mem = f.get("memory_armadillo")
@@ -98,35 +87,23 @@ def tables(report: dict) -> list:
             line += f"; armadillo memory probe: {mem['error']}"
         out.append(line)
     if "threads" in S:
-        t = table("threads: ms per frame, median [min-max], and speed-up vs 1 thread", caption=head)
-        t.add_column("scene, method")
-        for c in ("threads", "ms", "min-max", "fps", "speed-up"):
-            t.add_column(c, justify="right")
-        for start, r, cells in _group_cells(
-                S["threads"]["cases"], lambda r: (r["group"],),
-                lambda r: (str(r["threads"]), num(r["median"]), _range(r), num(r["fps"]), _ratio(r, "t1"))):
-            if start and t.row_count:
-                t.add_section()
-            t.add_row(*cells)
-        out.append(t)
+        out.append(_grouped(
+            "threads: ms per frame, median [min-max], and speed-up vs 1 thread", head, ("scene, method",),
+            ("threads", "ms", "min-max", "fps", "speed-up"), S["threads"]["cases"],
+            lambda r: (f"{r['scene']} {r['size']} {method_label(r['method'])}",),
+            lambda r: (str(r["threads"]), num(r["median"]), _range(r), num(r["fps"]), _ratio(r, "t1"))))
     if "peer" in S:
         p = S["peer"]
         if p.get("skipped") and not p["cases"]:
             out.append(f"peer: skipped: {p['skipped']}")
         else:
             agree = {a["scene"]: a for a in p["agreement"]}
-            t = table(f"peer: OpenGL ({p['gl_renderer']}) vs shadelab phong ({p['threads']} threads): ms per "
-                      f"frame, median [min-max]", caption=head)
-            t.add_column("scene")
-            t.add_column("backend")
-            for c in ("ms", "min-max", "fps", "shadelab / GL fps", "PSNR dB"):
-                t.add_column(c, justify="right")
-            for start, r, cells in _group_cells(
-                    p["cases"], lambda r: (f"{r['scene']} {r['size']}",),
-                    lambda r: (r["label"], num(r["median"]), _range(r), num(r["fps"]),
-                               _ratio(r, "opengl:phong") if r["label"] != "opengl:phong" else "",
-                               num(agree.get(r["scene"], {}).get("psnr_db")) if r["label"] != "opengl:phong"
-                               else "")):
-                t.add_row(*cells)
-            out.append(t)
+            gl = "opengl:phong"
+            out.append(_grouped(
+                f"peer: OpenGL ({p['gl_renderer']}) vs shadelab phong ({p['threads']} threads): ms per frame, "
+                f"median [min-max]", head, ("scene", "backend"), ("ms", "min-max", "fps", "shadelab / GL fps",
+                                                                 "PSNR dB"), p["cases"], _scene,
+                lambda r: (r["label"], num(r["median"]), _range(r), num(r["fps"]),
+                           _ratio(r, gl) if r["label"] != gl else "",
+                           num(agree.get(r["scene"], {}).get("psnr_db")) if r["label"] != gl else "")))
     return out

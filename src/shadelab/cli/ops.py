@@ -119,9 +119,12 @@ def _print_table(rows, span, triangle_pixels, vectors):
 
     what = f"span of {span} px" if triangle_pixels is None else \
         f"seeded triangle of ~{triangle_pixels:g} px"
-    t = table(f"operations per {what}, vectors {vectors}; under each count, per pixel in parentheses")
+    cols = [op for op in COLS if any(r[op] for r in rows)]  # an operation no method executes: no column
+    left_out = [op for op in COLS if op not in cols]
+    t = table(f"operations per {what}, vectors {vectors}; under each count, per pixel in parentheses"
+              + (f"; none of {', '.join(left_out)}" if left_out else ""))
     t.add_column("method, stage")
-    for c in COLS:
+    for c in cols:
         t.add_column(c, justify="right")
     last = None
     for r in rows:
@@ -131,7 +134,7 @@ def _print_table(rows, span, triangle_pixels, vectors):
             last = r["method"]
         t.add_row("  " + r["stage"], *(
             (f"{r[op]:g}" if float(r[op]).is_integer() else num(r[op], 4)) + f"\n({r[op + '_per_px']:.2f})"
-            if r[op] else "0" for op in COLS))
+            if r[op] else "0" for op in cols))
     console().print(t)
 
 
