@@ -52,7 +52,8 @@ def write_scene(path: Path, d=None, **over) -> Path:
 # ---------------------------------------------------------------------------------------- crashes
 
 
-@pytest.mark.parametrize("case", ["o-dir", "o-under-file", "o-proc", "stats-under-file", "compare-o-file"])
+@pytest.mark.parametrize("case", ["o-dir", "o-under-file", "o-proc", "stats-under-file", "stats-is-o",
+                                  "compare-o-file"])
 def test_every_output_path_is_checked_before_rendering(tmp_path, case):
     """-o DIR, -o FILE/x.png, -o /proc/x/y.png, --stats-json where no file can be, compare -o FILE: one line
     naming the path and the reason, and nothing rendered or written (the PNG neither)."""
@@ -65,6 +66,8 @@ def test_every_output_path_is_checked_before_rendering(tmp_path, case):
         "o-proc": (["render", "-o", "/proc/x/y.png"], "/proc/x/y.png", "folder /proc/x does not exist"),
         "stats-under-file": (["render", "-o", png, "--stats-json", afile / "s.json"], afile / "s.json",
                              "is a file, not a folder"),
+        "stats-is-o": (["render", "-o", png, "--stats-json", "out.png"], "--stats-json out.png",  # cwd: tmp_path
+                       "the same file as -o"),
         "compare-o-file": (["compare", "-o", afile, "-m", "phong,gouraud"], afile, "not a directory"),
     }[case]
     r = run_cli(*args, "--width", 16, "--height", 16, cwd=tmp_path)

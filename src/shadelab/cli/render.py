@@ -51,6 +51,8 @@ def render(
     image_format(output, "-o")
     if stats_json is not None:
         check_output_path(stats_json, "--stats-json")
+        if stats_json.expanduser().resolve() == output.expanduser().resolve():
+            fail(f"--stats-json {stats_json}: the same file as -o (the stats would overwrite the image)")
     spec = parse_method(method)
     sc = load_cli_scene(scene, width, height)
     cold = backend == "software" and not _jit.kernels_cached()
