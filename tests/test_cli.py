@@ -129,17 +129,19 @@ def test_near_far_without_depth_precision_warns_in_one_line_and_renders(tmp_path
     """near 1e-10, far 1e3: past 1.7e-3 from the eye every surface gets depth 1.0 and fails the depth
     test, so nothing is drawn, as OpenGL draws nothing: one warning line naming the keys and the ratio."""
     p = write_scene(tmp_path / "s.json", camera={"eye": [0, 0, 3], "target": [0, 0, 0], "near": 1e-10, "far": 1e3})
-    r, ok = run_many(("render", p, "-o", tmp_path / "x.png", "--stats-json", tmp_path / "stats.json"),
-                     ("render", write_scene(tmp_path / "ok.json"), "-o", tmp_path / "y.png"))
+    calls = [("render", p, "-o", tmp_path / "x.png", "--stats-json", tmp_path / "stats.json"),
+             ("render", write_scene(tmp_path / "ok.json"), "-o", tmp_path / "y.png")]
+    if gl_status()[0]:
+        calls.append(("render", p, "--backend", "opengl", "-o", tmp_path / "gl.png", "--stats-json",
+                      tmp_path / "gl.json"))
+    r, ok, *gl = run_many(*calls)
     assert r.returncode == 0, r.stderr
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("shadelab: warning: camera.far / camera.near = 1e+13"), lines
     assert json.loads((tmp_path / "stats.json").read_text())["pixels_shaded"] == 0
     assert ok.returncode == 0 and ok.stderr == "", ok.stderr  # an ordinary ratio says nothing
-    if gl_status()[0]:
-        with pytest.warns(shadelab.SceneWarning, match="1e"):
-            scene = shadelab.load_scene(p)
-        assert shadelab.render(scene, "phong", backend="opengl").stats.pixels_shaded == 0
+    for g in gl:
+        assert g.returncode == 0 and json.loads((tmp_path / "gl.json").read_text())["pixels_shaded"] == 0, g.stderr
 
 
 def test_duplicate_keys_are_errors(tmp_path):

@@ -226,9 +226,10 @@ def _warn_depth_precision(near: float, far: float) -> None:
                 f"ones merge into a few depth values")
     else:
         what = f"surfaces near the far plane merge when closer than {ratio * 2.0 ** -24:.0%} of their distance"
+    # stacklevel 5: the line that called load_scene or Scene.from_dict
     warnings.warn(SceneWarning(f"camera.far / camera.near = {ratio:.3g} (near {show_number(near)}, far "
                                f"{show_number(far)}): float32 depth loses its precision: {what}; raise "
-                               f"camera.near or lower camera.far"), stacklevel=2)
+                               f"camera.near or lower camera.far"), stacklevel=5)
 
 
 def _parse_image(im: Any) -> ImageSpec:
