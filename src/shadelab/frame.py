@@ -60,19 +60,25 @@ def check_output_path(path: str | Path, what: str = "output") -> Path:
 
 
 def check_output_dir(path: str | Path, what: str = "output") -> Path:
-    """`path` if a folder of outputs can be written there: an existing, writable folder, or a new one
-    whose parent folder exists (it is created later, by the writer). ShadelabError naming the path and
-    the reason otherwise; nothing is created."""
+    """`path` if a folder of outputs can be written there: an existing folder a file can be created in, or
+    a new one that can be created in an existing folder (both tried, and undone: the writer creates the
+    folder later). ShadelabError naming the path and the reason otherwise."""
+    import tempfile
+
     p = Path(path).expanduser()
-    if p.exists():
-        if not p.is_dir():
-            raise ShadelabError(f"{what} {p}: exists and is not a directory")
-        if not os.access(p, os.W_OK | os.X_OK):
-            raise ShadelabError(f"{what} {p}: the directory is not writable")
-        return p
-    _check_parent(p, what)
-    if not os.access(p.parent if str(p.parent) else Path("."), os.W_OK | os.X_OK):
-        raise ShadelabError(f"{what} {p}: folder {p.parent} is not writable")
+    if p.exists() and not p.is_dir():
+        raise ShadelabError(f"{what} {p}: exists and is not a directory")
+    if not p.exists():
+        _check_parent(p, what)
+    try:
+        if p.exists():
+            with tempfile.TemporaryFile(dir=p):
+                pass
+        else:
+            p.mkdir()
+            p.rmdir()
+    except OSError as e:
+        raise ShadelabError(f"{what} {p}: cannot write there: {e.strerror or e}") from None
     return p
 
 

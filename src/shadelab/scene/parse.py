@@ -71,7 +71,6 @@ class _JSONObject(dict):
         return None
 
 
-
 def parse_scene(d: Any, base_dir: Path) -> Scene:
     if not isinstance(d, dict):
         raise SceneError(f"scene: must be a JSON object, got {show(d)}")
@@ -105,23 +104,18 @@ def parse_scene(d: Any, base_dir: Path) -> Scene:
 def _check_lighting_range(ambient, lights, m: Material) -> None:
     """Each value is within float32 range; their products in the lighting equation (SCENE.md) must be too,
     or a float32 sum overflows to inf and inf x 0 gives NaN colours."""
-    def over(x: float) -> bool:
-        return x > FLOAT32_MAX
-
+    total = [m.ka * ambient[c] * m.color[c] for c in range(3)]
     for c in range(3):
-        if over(m.ka * ambient[c] * m.color[c]):
-            raise SceneError(f"ambient[{c}]: ka x ambient x color = {m.ka * ambient[c] * m.color[c]:.3g} "
-                             f"overflows float32 (max 3.4e38)")
-        if over(m.kd * m.color[c] + m.ks):
+        if total[c] > FLOAT32_MAX:
+            raise SceneError(f"ambient[{c}]: ka x ambient x color = {total[c]:.3g} overflows float32 (max 3.4e38)")
+        if m.kd * m.color[c] + m.ks > FLOAT32_MAX:
             raise SceneError(f"material: kd x color[{c}] + ks = {m.kd * m.color[c] + m.ks:.3g} overflows "
                              f"float32 (max 3.4e38)")
-    total = [m.ka * ambient[c] * m.color[c] for c in range(3)]
     for i, li in enumerate(lights):
         for c in range(3):
-            term = li.color[c] * (m.kd * m.color[c] + m.ks)
-            total[c] += term
-            if over(term) or over(total[c]):
-                raise SceneError(f"lights[{i}].color[{c}]: the lit colour reaches {total[c]:.3g} there, which "
+            total[c] += li.color[c] * (m.kd * m.color[c] + m.ks)
+            if total[c] > FLOAT32_MAX:
+                raise SceneError(f"lights[{i}].color[{c}]: the lit colour can reach {total[c]:.3g} here, which "
                                  f"overflows float32 (max 3.4e38)")
 
 
