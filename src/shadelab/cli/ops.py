@@ -133,7 +133,7 @@ def _print_table(rows, span, triangle_pixels, vectors):
             t.add_row(method_label(r["method"]))
             last = r["method"]
         t.add_row("  " + r["stage"], *(
-            (f"{r[op]:g}" if float(r[op]).is_integer() else num(r[op], 4)) + f"\n({r[op + '_per_px']:.2f})"
+            (str(int(r[op])) if float(r[op]).is_integer() else num(r[op], 4)) + f"\n({r[op + '_per_px']:.2f})"
             if r[op] else "0" for op in cols))
     console().print(t)
 
