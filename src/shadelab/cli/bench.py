@@ -37,6 +37,7 @@ def bench(
     from ..frame import check_output_path
     from ..jsonutil import to_jsonable
     from ..spans.registry import split_methods
+    from ..tables import console as text_console
 
     names = [s.strip() for s in suite.split(",") if s.strip()]
     for s in names:
@@ -49,6 +50,13 @@ def bench(
     for path, what in ((json_out, "--json"), (plot, "--plot")):
         if path is not None:
             check_output_path(path, what)
+    if plot is not None:
+        from matplotlib.backend_bases import FigureCanvasBase
+
+        kinds = FigureCanvasBase.get_supported_filetypes()
+        if plot.suffix.lower().lstrip(".") not in kinds:
+            fail(f"--plot {plot}: give a file name ending in one of "
+                 f"{', '.join('.' + k for k in sorted(kinds))} (.png is the usual one)")
     specs = split_methods(methods) if methods else None
     console = Console(stderr=True)
     with Progress(TextColumn("{task.description}", style="dim"), BarColumn(), MofNCompleteColumn(),
@@ -57,7 +65,7 @@ def bench(
         report = run_benchmarks(names, quick=quick, rounds=rounds, methods=specs, meshes=meshes, seed=seed,
                                 progress=lambda n, d: prog.update(task, advance=n, description=d[:60]),
                                 set_total=lambda n: prog.update(task, total=n), memory=memory)
-    out = Console()
+    out = text_console()
     for t in tables(report):
         out.print(t)
     if json_out is not None:

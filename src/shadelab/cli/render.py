@@ -47,10 +47,12 @@ def render(
     if backend not in BACKENDS:
         fail(f"--backend: must be one of {', '.join(BACKENDS)}, got {backend!r}")
     # every output path is checked before anything is rendered
-    image_format(output)
     check_output_path(output, "-o")
+    image_format(output, "-o")
     if stats_json is not None:
         check_output_path(stats_json, "--stats-json")
+        if stats_json.expanduser().resolve() == output.expanduser().resolve():
+            fail(f"--stats-json {stats_json}: the same file as -o (the stats would overwrite the image)")
     spec = parse_method(method)
     sc = load_cli_scene(scene, width, height)
     with Renderer(sc, threads=threads, backend=backend) as r:
@@ -88,17 +90,16 @@ def methods(as_json: bool = typer.Option(False, "--json", help="Print as JSON.")
     if as_json:
         typer.echo(json.dumps(rows, indent=2))
         return
-    from rich.console import Console
-    from rich.table import Table
+    from ..tables import console, table
 
-    table = Table(title="shadelab span methods")
-    table.add_column("method", style="bold", no_wrap=True)
-    table.add_column("parameters (default)")
-    table.add_column("what it does")
+    t = table("shadelab span methods")
+    t.add_column("method")
+    t.add_column("parameters (default)")
+    t.add_column("what it does")
     for r in rows:
         params = ", ".join(f"{p['name']}={p['default']} ({p['values_text']})" for p in r["params"]) or "-"
-        table.add_row(r["name"], params, r["summary"])
-    Console().print(table)
+        t.add_row(r["name"], params, r["summary"])
+    console().print(t)
 
 
 @command("scene")
