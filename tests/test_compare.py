@@ -13,7 +13,10 @@ from typer.testing import CliRunner
 
 from shadelab.errors import MethodSpecError, ShadelabError
 from shadelab.report import compare_methods, safe_name
-from shadelab.report.grid import FRAME_RGB
+from matplotlib.colors import to_rgb
+
+from shadelab.report.grid import FRAME_RGB, worst_window
+from shadelab.report.heatmap import OUTSIDE, HeatScale, heatmap_rgb
 from shadelab.scene import default_scene, default_scene_dict
 from shadelab.spans.registry import split_methods
 
@@ -115,8 +118,64 @@ def test_heat_maps_zero_for_identical_and_nonzero_where_methods_differ(report):
     # the error is where the teapot is, not on the background
     covered = cmp.frames["phong"].mask
     assert float(diff[~covered].max(initial=0.0)) == 0.0
-    for f in ("phong-error.png", "gouraud-error.png"):
-        assert Image.open(out / f).size[0] > 100
+    # the colours the heat maps draw: a single colour inside the teapot for the self-comparison (the
+    # scale's zero), many for gouraud; light grey outside for both
+    grey = tuple(int(round(c * 255)) for c in to_rgb(OUTSIDE))
+    zero = tuple(HeatScale.linear(1.0).colour(np.zeros((1, 1), np.int16))[0, 0])
+    n_zero = {}
+    for spec, n_inside in (("phong", 1), ("gouraud", 20)):
+        rgb, _ = heatmap_rgb(cmp.error_map(spec), outside=~(cmp.frames[spec].mask | covered))
+        inside = np.unique(rgb[covered], axis=0)
+        assert (len(inside) == 1 and tuple(inside[0]) == zero) if n_inside == 1 else len(inside) >= n_inside, \
+            (spec, len(inside))
+        assert (rgb[~covered] == grey).all()
+        png = np.asarray(Image.open(out / f"{spec}-error.png").convert("RGB"))
+        n_zero[spec] = int((png == zero).all(axis=-1).sum())
+    # and the PNGs show them: the zero colour fills the teapot (enlarged by the figure) only in phong's
+    assert n_zero["phong"] > covered.sum() and n_zero["gouraud"] < 0.7 * n_zero["phong"], n_zero
+
+
+def test_angle_maps_use_a_labelled_log_scale(report):
+    """binary's 5-degree worst and a tenth of a degree must not look alike (they did on a linear 0..max)."""
+    cmp, out, _ = report
+    data = json.loads((out / "metrics.json").read_text())
+    top = max(m["angle_max_deg"] for m in data["methods"].values() if m["angle_max_deg"] is not None)
+    scale = HeatScale.log_degrees(top)
+    assert data["angle_scale"] == {"log": True, "vmin_deg": 0.01, "vmax_deg": scale.vmax} and scale.vmax >= top
+    assert [t for _, t in scale.tick_labels()][:3] == ["0.01°", "0.1°", "1°"]
+    c = scale.colour(np.array([[0.0, 0.01, 0.1, 0.5, 5.0]]))[0].astype(int)
+    assert (c[0] == c[1]).all()  # zero takes the floor's colour
+    assert min(np.abs(c[i + 1] - c[i]).sum() for i in range(1, 4)) > 60  # each step a clearly other colour
+    lin = HeatScale.linear(5.0, "viridis").colour(np.array([[0.01, 0.1]]))[0].astype(int)
+    assert np.abs(lin[1] - lin[0]).sum() < 20  # what a linear scale made of them
+    assert "logarithmic scale" in (out / "index.html").read_text()
+
+
+def test_each_method_gets_the_crop_of_its_own_worst_pixel(report):
+    cmp, out, _ = report
+    grid = cmp.grid_image()
+    data = json.loads((out / "metrics.json").read_text())["grid"]
+    assert set(grid.boxes) == set(_methods()) - {"phong"}
+    for spec, (x0, y0, x1, y1) in grid.boxes.items():
+        err = cmp.error_map(spec)
+        peak = float(err.max())
+        ys, xs = np.nonzero(err == peak)
+        assert any(x0 <= x < x1 and y0 <= y < y1 for x, y in zip(xs, ys)), spec  # its worst pixel is in it
+        assert data["crop_windows"][spec] == [x0, y0, x1, y1] and data["worst_pixels"][spec][2] == peak
+    # the methods' windows are not all one window (the old grid gave every method Gouraud's)
+    assert len({b for b in grid.boxes.values()}) >= 3
+    page = (out / "index.html").read_text()
+    assert "own worst window" in page
+
+
+def test_worst_window_holds_an_isolated_peak():
+    err = np.zeros((40, 40))
+    err[5:15, 5:15] = 3.0  # a broad region of small errors (sum 300) ...
+    err[30, 33] = 11.0     # ... and one pixel of the largest error elsewhere
+    x0, y0, total, (px, py, peak) = worst_window(err, np.ones((40, 40), bool), 8)
+    assert (px, py, peak) == (33, 30, 11.0) and x0 <= 33 < x0 + 8 and y0 <= 30 < y0 + 8 and total == 11.0
+    x0, y0, total, _ = worst_window(np.zeros((40, 40)), np.ones((40, 40), bool), 8)
+    assert total == 0.0 and (x0, y0) == (15, 15)  # centred on the covered pixels
 
 
 def test_html_escapes_method_and_scene_strings(tmp_path):
@@ -159,3 +218,4 @@ def test_bench_table_and_plot(report, tmp_path):
     scene.write_text(json.dumps(default_scene_dict()))
     with pytest.raises(ShadelabError, match="scene.json is not a shadelab bench report"):
         cmp.to_html(tmp_path / "b3", bench=scene)
+

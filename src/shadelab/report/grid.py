@@ -1,11 +1,13 @@
-"""The comparison grid: every method's frame side by side, labelled, and below each an enlarged
-(nearest-neighbour) crop of the window where the methods differ most from the reference."""
+"""The comparison grid: every method's frame side by side, labelled, and below each two enlarged
+(nearest-neighbour) crops of that method's own worst window: the method's, then the reference's."""
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
 
 import numpy as np
+
+from .fonts import fit_text, font
 
 #: The grid's outer frame colour (the page's CSS does not use it; the browser test looks for it).
 FRAME_RGB = (0, 90, 156)
@@ -25,53 +27,43 @@ PAD = 14
 @dataclass
 class Grid:
     image: object            # PIL.Image
-    box: tuple[int, int, int, int]  # crop window in frame pixels: x0, y0, x1, y1 (exclusive)
+    boxes: dict              # {spec: crop window in frame pixels (x0, y0, x1, y1), exclusive} (not the reference)
+    worst: dict              # {spec: (x, y, levels)}: the pixel of the method's largest error
+    window_error: dict       # {spec: that method's error (levels) summed over its window}
     tile_scale: float        # frame pixels -> tile pixels (< 1 when large frames are shrunk)
     crop_scale: int          # frame pixels -> crop pixels
-    window_error: float      # summed error (levels) of all methods inside the window
 
 
-def _font(size: int, bold: bool = False):
-    from PIL import ImageFont
+def worst_window(error: np.ndarray, mask: np.ndarray, side: int) -> tuple[int, int, float, tuple[int, int, float]]:
+    """(x0, y0, summed error, (x, y, peak)) of the side x side window that holds a pixel of the largest
+    error and, among those, the most error in all; centred on the covered pixels when there is no error.
 
-    try:
-        from matplotlib import font_manager as fm
-
-        path = fm.findfont(fm.FontProperties(family="DejaVu Sans", weight="bold" if bold else "normal"),
-                           fallback_to_default=True)
-        return ImageFont.truetype(path, size)
-    except Exception:
-        try:
-            return ImageFont.load_default(size=size)
-        except TypeError:
-            return ImageFont.load_default()
-
-
-def best_window(total: np.ndarray, mask: np.ndarray, side: int) -> tuple[int, int, float]:
-    """(x0, y0, summed error) of the side x side window with the largest sum of `total`;
-    centred on the covered pixels when there is no error anywhere."""
-    h, w = total.shape
+    Holding the worst pixel is the point: the window of the largest sum alone can miss an isolated peak."""
+    h, w = error.shape
     side = max(1, min(side, h, w))
-    t = np.nan_to_num(total.astype(np.float64))
-    if t.max() <= 0:
+    t = np.nan_to_num(error.astype(np.float64))
+    peak = float(t.max()) if t.size else 0.0
+    if peak <= 0:
         ys, xs = np.nonzero(mask)
         cy, cx = (int(ys.mean()), int(xs.mean())) if ys.size else (h // 2, w // 2)
         x0 = int(np.clip(cx - side // 2, 0, w - side))
         y0 = int(np.clip(cy - side // 2, 0, h - side))
-        return x0, y0, 0.0
+        return x0, y0, 0.0, (cx, cy, 0.0)
+    sums = _window_sums(t, side)
+    holds_peak = _window_sums((t == peak).astype(np.float64), side) > 0
+    sums[~holds_peak] = -np.inf
+    y0, x0 = np.unravel_index(int(np.argmax(sums)), sums.shape)
+    win = t[y0:y0 + side, x0:x0 + side]
+    py, px = np.unravel_index(int(np.argmax(win)), win.shape)
+    return int(x0), int(y0), float(sums[y0, x0]), (int(x0 + px), int(y0 + py), peak)
+
+
+def _window_sums(t: np.ndarray, side: int) -> np.ndarray:
+    """Sums of `t` over every side x side window, indexed by the window's top-left corner."""
+    h, w = t.shape
     ii = np.zeros((h + 1, w + 1))
     ii[1:, 1:] = t.cumsum(0).cumsum(1)
-    s = ii[side:, side:] - ii[:-side, side:] - ii[side:, :-side] + ii[:-side, :-side]
-    y0, x0 = np.unravel_index(int(np.argmax(s)), s.shape)
-    return int(x0), int(y0), float(s[y0, x0])
-
-
-def _fit(draw, text: str, font, width: int) -> str:
-    if draw.textlength(text, font=font) <= width:
-        return text
-    while text and draw.textlength(text + "…", font=font) > width:
-        text = text[:-1]
-    return text + "…"
+    return ii[side:, side:] - ii[:-side, side:] - ii[side:, :-side] + ii[:-side, :-side]
 
 
 def make_grid(cmp) -> Grid:
@@ -88,23 +80,23 @@ def make_grid(cmp) -> Grid:
     tw, th = max(1, round(W * ts)), max(1, round(H * ts))
     zoom = CROP_ZOOM * max(1, int(ts))  # crop pixels per frame pixel
     side = max(4, min(W, H, math.ceil(min(tw, th) / zoom)))
-    total = np.zeros((H, W), np.float64)
-    for s in specs:
-        if s != cmp.reference:
-            total += cmp.error_map(s)
     covered = np.zeros((H, W), bool)
     for fr in cmp.frames.values():
         covered |= fr.mask
-    x0, y0, werr = best_window(total, covered, side)
+    boxes, worst, werr = {}, {}, {}
+    for s in specs:
+        if s != cmp.reference:
+            x0, y0, werr[s], worst[s] = worst_window(cmp.error_map(s), covered, side)
+            boxes[s] = (x0, y0, x0 + side, y0 + side)
     cw = ch = side * zoom
 
-    f_label, f_small = _font(16, bold=True), _font(12)
+    f_label, f_small = font(16, bold=True), font(12)
     label_h, gap, cap_h = 42, 8, 18
     col_w = max(tw, cw, MIN_COL)
     n = len(specs)
     rows = math.ceil(n / MAX_COLS)
     per_row = math.ceil(n / rows)
-    cell_h = label_h + th + gap + cap_h + ch
+    cell_h = label_h + th + (gap + 2 * (cap_h + ch) if boxes else 0)
     inner_w = per_row * col_w + (per_row - 1) * PAD
     inner_h = rows * cell_h + (rows - 1) * 2 * PAD
     Wg = inner_w + 2 * (PAD + FRAME_W)
@@ -112,6 +104,7 @@ def make_grid(cmp) -> Grid:
     img = Image.new("RGB", (Wg, Hg), FRAME_RGB)
     draw = ImageDraw.Draw(img)
     draw.rectangle([FRAME_W, FRAME_W, Wg - FRAME_W - 1, Hg - FRAME_W - 1], fill=BG_RGB)
+    ref_rgb = Image.fromarray(ref.rgb8())
 
     for i, s in enumerate(specs):
         fr = cmp.frames[s]
@@ -120,28 +113,42 @@ def make_grid(cmp) -> Grid:
         cx = FRAME_W + PAD + c * (col_w + PAD)
         cy = FRAME_W + PAD + r * (cell_h + 2 * PAD)
         title = s + ("  (reference)" if s == cmp.reference else "")
-        draw.text((cx, cy), _fit(draw, title, f_label, col_w), font=f_label, fill=TEXT_RGB)
+        draw.text((cx, cy), fit_text(draw, title, f_label, col_w), font=f_label, fill=TEXT_RGB)
         sub = _subtitle(m, s == cmp.reference)
-        draw.text((cx, cy + 22), _fit(draw, sub, f_small, col_w), font=f_small, fill=MUTED_RGB)
+        draw.text((cx, cy + 22), fit_text(draw, sub, f_small, col_w), font=f_small, fill=MUTED_RGB)
         rgb = Image.fromarray(fr.rgb8())
-        if ts > 1:
-            tile = rgb.resize((tw, th), Image.NEAREST)
-        elif ts < 1:
-            tile = rgb.resize((tw, th), Image.LANCZOS)
-        else:
-            tile = rgb
         ty = cy + label_h
-        img.paste(tile, (cx, ty))
+        img.paste(_tile(rgb, ts, tw, th), (cx, ty))
+        cyy = ty + th + gap
+        if s not in boxes:
+            if boxes:
+                draw.text((cx, cyy), fit_text(draw, "crops of this frame: under each method", f_small, col_w),
+                          font=f_small, fill=MUTED_RGB)
+            continue
+        x0, y0, x1, y1 = boxes[s]
         bx0, by0 = cx + round(x0 * ts), ty + round(y0 * ts)
         bs = max(2, round(side * ts))
         draw.rectangle([bx0 - 1, by0 - 1, bx0 + bs, by0 + bs], outline=BOX_RGB, width=2)
-        crop = rgb.crop((x0, y0, x0 + side, y0 + side)).resize((cw, ch), Image.NEAREST)
-        cyy = ty + th + gap
-        draw.text((cx, cyy), f"crop {zoom}x: pixels ({x0},{y0})-({x0 + side},{y0 + side})", font=f_small,
+        px, py, peak = worst[s]
+        draw.text((cx, cyy), fit_text(draw, f"its worst window {zoom}x: ({x0},{y0})-({x1},{y1}), "
+                                            f"max {peak:g} at ({px},{py})", f_small, col_w),
+                  font=f_small, fill=MUTED_RGB)
+        img.paste(rgb.crop((x0, y0, x1, y1)).resize((cw, ch), Image.NEAREST), (cx, cyy + cap_h))
+        ry = cyy + cap_h + ch
+        draw.text((cx, ry), fit_text(draw, f"{cmp.reference}, same window", f_small, col_w), font=f_small,
                   fill=MUTED_RGB)
-        img.paste(crop, (cx, cyy + cap_h))
-    return Grid(image=img, box=(x0, y0, x0 + side, y0 + side), tile_scale=ts, crop_scale=zoom,
-                window_error=werr)
+        img.paste(ref_rgb.crop((x0, y0, x1, y1)).resize((cw, ch), Image.NEAREST), (cx, ry + cap_h))
+    return Grid(image=img, boxes=boxes, worst=worst, window_error=werr, tile_scale=ts, crop_scale=zoom)
+
+
+def _tile(rgb, ts: float, tw: int, th: int):
+    from PIL import Image
+
+    if ts > 1:
+        return rgb.resize((tw, th), Image.NEAREST)
+    if ts < 1:
+        return rgb.resize((tw, th), Image.LANCZOS)
+    return rgb
 
 
 def _subtitle(m: dict, is_ref: bool) -> str:

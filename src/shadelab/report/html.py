@@ -67,12 +67,15 @@ def write_report(cmp, directory: Path, bench=None, bench_plot=None) -> Path:
     from PIL import Image
 
     from ..metrics import level_map
-    from .heatmap import heatmap_png
+    from .heatmap import HeatScale, heatmap_png
 
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
     names = cmp.file_names()
     ref = cmp.frames[cmp.reference]
+    angles = {s: cmp.angle_map(s) for s in cmp.frames}
+    tops = [float(np.nanmax(a)) for a in angles.values() if a is not None and np.isfinite(a).any()]
+    angle_scale = HeatScale.log_degrees(max(tops, default=1.0))  # one scale for every method's map
     images: dict[str, dict[str, bytes]] = {}
     for spec, fr in cmp.frames.items():
         stem = names[spec]
@@ -83,12 +86,12 @@ def write_report(cmp, directory: Path, bench=None, bench_plot=None) -> Path:
         emax = float(err.max()) if err.size else 0.0
         imgs["error"] = heatmap_png(err, f"{spec}: colour error vs {cmp.reference} (max {emax:g} levels)",
                                     "8-bit levels (max over R, G, B)", outside=outside)
-        ang = cmp.angle_map(spec)
+        ang = angles[spec]
         if ang is not None:
             fin = ang[np.isfinite(ang)]
             amax = float(fin.max()) if fin.size else 0.0
-            imgs["angle"] = heatmap_png(ang, f"{spec}: normal angle error (max {amax:.3f}°)", "degrees",
-                                        min_vmax=0.01, cmap="viridis")
+            imgs["angle"] = heatmap_png(ang, f"{spec}: normal angle error (max {amax:.3f}°)",
+                                        "degrees (logarithmic)", scale=angle_scale)
         for kind, data in imgs.items():
             suffix = "" if kind == "frame" else f"-{kind}"
             (directory / f"{stem}{suffix}.png").write_bytes(data)
@@ -115,8 +118,10 @@ def write_report(cmp, directory: Path, bench=None, bench_plot=None) -> Path:
     data["files"] = {s: {"frame": f"{names[s]}.png", "error": f"{names[s]}-error.png",
                          **({"angle": f"{names[s]}-angle.png"} if "angle" in images[s] else {})}
                      for s in cmp.frames}
-    data["grid"] = {"file": "grid.png", "crop_window": list(grid.box), "crop_zoom": grid.crop_scale,
+    data["grid"] = {"file": "grid.png", "crop_windows": {s: list(b) for s, b in grid.boxes.items()},
+                    "worst_pixels": {s: list(w) for s, w in grid.worst.items()}, "crop_zoom": grid.crop_scale,
                     "tile_scale": grid.tile_scale, "window_error_levels_sum": grid.window_error}
+    data["angle_scale"] = {"log": True, "vmin_deg": angle_scale.vmin, "vmax_deg": angle_scale.vmax}
     (directory / "metrics.json").write_text(json.dumps(data, indent=2) + "\n", encoding="utf-8")
 
     bench_data = None if bench is None else read_bench(bench)
@@ -129,8 +134,8 @@ def write_report(cmp, directory: Path, bench=None, bench_plot=None) -> Path:
         if not plot_png.startswith(b"\x89PNG"):
             raise ShadelabError(f"--bench-plot: {bench_plot} is not a PNG file")
 
-    page = render_page(cmp, data, images, grid_png, grid, backend_imgs,
-                       bench_data, Path(bench).name if bench is not None else None, plot_png)
+    page = render_page(cmp, data, images, grid_png, grid, backend_imgs, bench_data,
+                       Path(bench).name if bench is not None else None, plot_png, angle_scale)
     out = directory / "index.html"
     out.write_text(page, encoding="utf-8")
     return out
@@ -209,7 +214,6 @@ COLUMNS = [
     ("coverage_mismatch", "coverage Δ", "{:d}", "pixels covered in one frame but not the other"),
     ("pixels", "pixels", "{:d}", "pixels compared"),
 ]
-
 
 def _cell(v, fmt: str, cls: str = "") -> str:
     if v is None:
@@ -373,7 +377,8 @@ def _stem(m: str) -> str:
     return safe_name(m)
 
 
-def render_page(cmp, data, images, grid_png, grid, backend_imgs, bench_data, bench_name, plot_png) -> str:
+def render_page(cmp, data, images, grid_png, grid, backend_imgs, bench_data, bench_name, plot_png,
+                angle_scale=None) -> str:
     sc = data.get("scene", {})
     src = sc.get("source") or "built-in default scene"
     title = f"shadelab compare — {Path(src).name if sc.get('source') else 'default scene'}"
@@ -386,15 +391,17 @@ def render_page(cmp, data, images, grid_png, grid, backend_imgs, bench_data, ben
     notes = ""
     if cmp.notes:
         notes = '<div class="notes">' + "<br>".join(esc(n) for n in cmp.notes) + "</div>"
-    x0, y0, x1, y1 = grid.box
     ts = grid.tile_scale
     shown = (f"enlarged {ts:g}× (nearest-neighbour)" if ts > 1 else
              f"shrunk to {ts:.0%}; full-size PNGs sit beside this page" if ts < 1 else "at full size")
+    windows = "; ".join(f"<code>{esc(s)}</code> ({x0}–{x1} × {y0}–{y1}, its largest error "
+                        f"{grid.worst[s][2]:g} levels at ({grid.worst[s][0]}, {grid.worst[s][1]}))"
+                        for s, (x0, y0, x1, y1) in grid.boxes.items())
     grid_fig = (f'<figure><a href="grid.png"><img src="{data_uri(grid_png)}" alt="comparison grid">'
-                f'</a><figcaption>Each method\'s frame ({shown}), and below it the window where the methods '
-                f'differ most from the reference (frame pixels {x0}–{x1} × {y0}–{y1}, yellow box: the largest '
-                f'error summed over all methods), enlarged {grid.crop_scale}× with nearest-neighbour '
-                f'sampling.</figcaption></figure>')
+                f'</a><figcaption>Each method\'s frame ({shown}). Below it, enlarged {grid.crop_scale}× with '
+                f'nearest-neighbour sampling, the crop of that method\'s own worst window (yellow box): the '
+                f'window that holds its largest error and, of those, the most error in all; under it the '
+                f'reference in the same window. Windows in frame pixels: {windows or "none"}.</figcaption></figure>')
     maps = []
     for spec, imgs in images.items():
         if spec == cmp.reference:
@@ -406,7 +413,9 @@ def render_page(cmp, data, images, grid_png, grid, backend_imgs, bench_data, ben
         if "angle" in imgs:
             maps.append(f'<figure><img src="{data_uri(imgs["angle"])}" alt="{esc(spec)} angle error">'
                         f'<figcaption><code>{esc(spec)}</code>: angle between its normal and the reference '
-                        f'normal, in degrees.</figcaption></figure>')
+                        f'normal, in degrees, on a logarithmic scale shared by every method '
+                        f'({angle_scale.vmin:g}° to {angle_scale.vmax:g}°; smaller errors, 0 included, take its '
+                        f'lowest colour).</figcaption></figure>')
     if not maps:
         maps.append("<p>Only the reference was rendered: nothing to map.</p>")
     ops_note = cmp.ops_note or ""
@@ -453,3 +462,4 @@ def notebook_html(cmp) -> str:
             f"<table><thead><tr><th>method</th><th>angle max °</th><th>level max</th><th>PSNR dB</th>"
             f"<th>frame ms</th></tr></thead><tbody>{''.join(rows)}</tbody></table>"
             f"<p>reference: <code>{esc(cmp.reference)}</code></p></div>")
+
