@@ -20,30 +20,12 @@ def compare_methods(scene=None, methods: Iterable[str] | str | None = None, refe
     stderr (None: only when stderr is a terminal).
     """
     from ..renderer import Renderer, as_scene
-    from ..spans.registry import DEFAULT_METHODS, parse_method, split_methods
+    from ..spans.registry import parse_method
 
-    notes: list[str] = []
-    specs = list(DEFAULT_METHODS) if methods is None else split_methods(methods)
-    if not specs:
-        raise ShadelabError("compare: no methods to compare")
-    parsed = [parse_method(s) for s in specs]
-    ref_spec = parse_method(reference)
+    order, ref_key, notes = distinct_methods(methods, reference, "compare")
+    if not any(k == ref_key for k, _ in order):
+        order.insert(0, (ref_key, parse_method(reference)))
     sc = as_scene(scene)
-
-    # one entry per distinct method, keyed by the spec as the user wrote it
-    order: list[tuple[str, Any]] = []
-    seen: dict[str, str] = {}
-    for text, p in zip(specs, parsed):
-        canon = str(p)
-        if canon in seen:
-            notes.append(f"{text!s} is the same method as {seen[canon]!s}: rendered once")
-            continue
-        seen[canon] = text.strip()
-        order.append((text.strip(), p))
-    ref_key = seen.get(str(ref_spec))
-    if ref_key is None:
-        ref_key = reference.strip()
-        order.insert(0, (ref_key, ref_spec))
 
     frames: dict[str, Frame] = {}
     with Renderer(sc, mesh=mesh, threads=threads) as r, Progress(len(order) + 1, "rendering", progress) as bar:
@@ -61,3 +43,29 @@ def compare_methods(scene=None, methods: Iterable[str] | str | None = None, refe
     else:
         cmp.ops_note = "operation counts not requested"
     return cmp
+
+
+def distinct_methods(methods: Iterable[str] | str | None, reference: str,
+                     what: str) -> tuple[list, str, list[str]]:
+    """([(spec as written, MethodSpec)] with each distinct method once, the key the reference goes by,
+    notes on what was merged) for a method list (None: `DEFAULT_METHODS`). The reference's key is its
+    spec as written in the list when the list has it, else `reference` itself (the caller renders it).
+    `what` names the caller in the error for an empty list."""
+    from ..spans.registry import DEFAULT_METHODS, parse_method, split_methods
+
+    specs = list(DEFAULT_METHODS) if methods is None else split_methods(methods)
+    if not specs:
+        raise ShadelabError(f"{what}: no methods to {what}")
+    parsed = [parse_method(s) for s in specs]
+    ref_spec = parse_method(reference)
+    notes: list[str] = []
+    order: list[tuple[str, Any]] = []
+    seen: dict[str, str] = {}
+    for text, p in zip(specs, parsed):
+        canon = str(p)
+        if canon in seen:
+            notes.append(f"{text!s} is the same method as {seen[canon]!s}: rendered once")
+            continue
+        seen[canon] = text.strip()
+        order.append((text.strip(), p))
+    return order, seen.get(str(ref_spec), reference.strip()), notes
