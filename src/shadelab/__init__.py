@@ -5,6 +5,7 @@
     with shadelab.Renderer("examples/bunny.json") as r: ...                    # many frames, one mesh
     shadelab.compare(frame, shadelab.render("examples/bunny.json", "phong"))   # accuracy figures
     shadelab.compare_methods(scene, ["gouraud", "phong", "binary:k=2"]).to_html("report/")
+    shadelab.animate(scene, "gouraud,phong,binary:k=2", frames=72).save("turntable.mp4")
 
 Importing shadelab compiles nothing and imports neither numba nor trimesh: every name below is loaded on
 first use.
@@ -21,11 +22,13 @@ _LAZY = {
     "load_mesh": ("mesh", "load_mesh"), "Mesh": ("mesh", "Mesh"),
     "compare": ("metrics", "compare"), "image_diff": ("metrics", "image_diff"),
     "compare_methods": ("report", "compare_methods"), "Comparison": ("report", "Comparison"),
+    "animate": ("animation", "animate"), "Animation": ("animation", "Animation"),
     "parse_method": ("spans.registry", "parse_method"), "split_methods": ("spans.registry", "split_methods"),
     "METHODS": ("spans.registry", "METHODS"), "methods": ("spans.registry", "methods_table"),
     "BACKENDS": ("backends", "BACKENDS"),
     "ops": ("ops", None), "scene": ("scene", None), "mesh": ("mesh", None), "metrics": ("metrics", None),
-    "report": ("report", None), "bench": ("bench", None), "backends": ("backends", None),
+    "report": ("report", None), "animation": ("animation", None), "bench": ("bench", None),
+    "backends": ("backends", None),
     "workload": ("workload", None), "spans": ("spans", None),
 }
 
@@ -44,6 +47,6 @@ def __dir__():
     return sorted(set(globals()) | set(_LAZY))
 
 
-__all__ = ["Frame", "FrameStats", "MeshError", "MethodSpecError", "SceneError", "ShadelabError", "Comparison",
-           "Mesh", "METHODS", "Renderer", "Scene", "compare", "compare_methods", "default_scene", "image_diff",
-           "load_mesh", "load_scene", "parse_method", "render", "split_methods"]
+__all__ = ["Animation", "Frame", "FrameStats", "MeshError", "MethodSpecError", "SceneError", "ShadelabError",
+           "Comparison", "Mesh", "METHODS", "Renderer", "Scene", "animate", "compare", "compare_methods",
+           "default_scene", "image_diff", "load_mesh", "load_scene", "parse_method", "render", "split_methods"]

@@ -463,3 +463,31 @@ def notebook_html(cmp) -> str:
             f"<th>frame ms</th></tr></thead><tbody>{''.join(rows)}</tbody></table>"
             f"<p>reference: <code>{esc(cmp.reference)}</code></p></div>")
 
+
+def video_uri(mp4: bytes) -> str:
+    return "data:video/mp4;base64," + base64.b64encode(mp4).decode("ascii")
+
+
+def video_tag(mp4: bytes, alt: str) -> str:
+    """An inline, looping, muted MP4 that plays by itself (browsers autoplay only muted videos)."""
+    return (f'<video class="anim" controls autoplay loop muted playsinline aria-label="{esc(alt)}" '
+            f'src="{video_uri(mp4)}"></video>')
+
+
+def animation_html(mp4: bytes, anim) -> str:
+    """Jupyter view of an Animation: the video and its temporal figures (no script)."""
+    rows = []
+    for spec, m in anim.metrics.items():
+        cells = "".join(f"<td>{esc(_fmt(m.get(k), f))}</td>" for k, f in
+                        (("temporal_mean", "{:.3f}"), ("temporal_p99", "{:g}"), ("pops", "{:d}")))
+        peak = max(m["max_levels_per_frame"]) if m.get("max_levels_per_frame") else None
+        rows.append(f"<tr><td><code>{esc(spec)}</code></td>{cells}<td>{esc(_fmt(peak, '{:d}'))}</td></tr>")
+    return (f'<div>{video_tag(mp4, "animation")}'
+            f"<table><thead><tr><th>method</th><th>temporal mean</th><th>temporal p99</th><th>pops</th>"
+            f"<th>max levels</th></tr></thead><tbody>{''.join(rows)}</tbody></table>"
+            f"<p>{esc(anim.n_frames)} frames, {esc(anim.motion)} motion over {esc(f'{anim.degrees:g}')}°, "
+            f"against <code>{esc(anim.reference)}</code></p></div>")
+
+
+def _fmt(v, fmt: str) -> str:
+    return "—" if v is None else fmt.format(v)
