@@ -1,9 +1,11 @@
 """`shadelab compare` and `shadelab.report`: metrics.json, heat maps, safe names, escaping, the page in a browser."""
 from __future__ import annotations
 
+import base64
 import json
 import re
 import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -219,3 +221,86 @@ def test_bench_table_and_plot(report, tmp_path):
     with pytest.raises(ShadelabError, match="scene.json is not a shadelab bench report"):
         cmp.to_html(tmp_path / "b3", bench=scene)
 
+
+# --------------------------------------------------------------------------- compare --animate
+
+ANIM_FRAMES = 8
+VIDEO_PROBE = """<script>(function () { var v = document.querySelector('video');
+function done() { document.title = 'video:' + v.videoWidth + 'x' + v.videoHeight + ':' + v.readyState; }
+if (v.readyState >= 2) done(); v.addEventListener('loadeddata', done);
+v.addEventListener('error', function () { document.title = 'video-error:' + (v.error && v.error.code); });
+})();</script></body>"""
+
+
+@pytest.fixture(scope="module")
+def animated(tmp_path_factory):
+    out = tmp_path_factory.mktemp("animated") / "cmp"
+    r = subprocess.run([sys.executable, "-m", "shadelab", "compare", "-m", "gouraud,phong,binary:k=2", "--width",
+                        "64", "--height", "64", "--animate", "--frames", str(ANIM_FRAMES), "--no-ops", "-o", str(out)],
+                       capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    return out, r
+
+
+def _video_frames(data: bytes, tmp_path) -> np.ndarray:
+    import imageio.v3 as iio
+
+    f = tmp_path / "v.mp4"
+    f.write_bytes(data)
+    return np.stack(list(iio.imiter(f, plugin="FFMPEG")))
+
+
+def test_compare_animate_page_video_plot_and_temporal_columns(animated, tmp_path):
+    out, r = animated
+    page = (out / "index.html").read_text()
+    data = json.loads((out / "metrics.json").read_text())
+    anim = data["animation"]
+    assert anim["frames"] == ANIM_FRAMES and anim["motion"] == "light" and anim["file"] == "animation.mp4"
+    # the page's video is the file beside it, and it decodes to every frame at the tiled size
+    uris = re.findall(r'<video[^>]+src="data:video/mp4;base64,([A-Za-z0-9+/=]+)"', page)
+    assert len(uris) == 1
+    embedded = base64.b64decode(uris[0])
+    assert embedded == (out / "animation.mp4").read_bytes()
+    w, h = anim["tiled_size"]
+    assert _video_frames(embedded, tmp_path).shape == (ANIM_FRAMES, h, w, 3)
+    # the error-over-frames plot, and the temporal columns filled from the animation's metrics
+    assert (out / "frames.png").is_file() and 'alt="error over frames"' in page
+    for col in ("temporal mean", "temporal p99", "pops"):
+        assert f">{col}</th>" in page
+    for spec in ("gouraud", "binary:k=2"):
+        m = data["methods"][spec]
+        assert m["pops"] is not None and len(m["max_levels_per_frame"]) == ANIM_FRAMES
+    assert data["methods"]["gouraud"]["temporal_mean"] > data["methods"]["binary:k=2"]["temporal_mean"]
+    assert data["methods"]["phong"]["pops"] == 0
+    assert "temporal mean" in r.stdout and "pops" in r.stdout
+
+
+def test_compare_animate_page_in_chromium(animated, tmp_path):
+    exe = chromium()
+    out, _ = animated
+    shot = tmp_path / "page.png"
+    base = [exe, "--headless", "--no-sandbox", "--disable-gpu", "--hide-scrollbars"]
+    subprocess.run(base + ["--window-size=1200,2400", f"--screenshot={shot}", (out / "index.html").as_uri()],
+                   capture_output=True, timeout=120)
+    img = np.asarray(Image.open(shot).convert("RGB"))
+    assert img.std() > 20  # not blank
+    assert (img == FRAME_RGB).all(axis=-1).sum() > 1000  # the grid's frame is drawn
+    # Chromium decodes the embedded video: a copy of the page with a probe that names the video's size
+    probe = out / "probe.html"
+    probe.write_text((out / "index.html").read_text().replace("</body>", VIDEO_PROBE))
+    r = subprocess.run(base + ["--autoplay-policy=no-user-gesture-required", "--virtual-time-budget=10000",
+                               "--dump-dom", probe.as_uri()], capture_output=True, text=True, timeout=120)
+    probe.unlink()
+    w, h = json.loads((out / "metrics.json").read_text())["animation"]["tiled_size"]
+    title = re.search(r"<title>(.*?)</title>", r.stdout)
+    assert title and title.group(1).startswith(f"video:{w}x{h}:"), (title and title.group(1), r.stderr[-500:])
+
+
+def test_compare_frames_without_animate_is_exit_2(tmp_path):
+    r = subprocess.run([sys.executable, "-m", "shadelab", "compare", "--frames", "10", "-o", str(tmp_path / "c")],
+                       capture_output=True, text=True, timeout=600)
+    assert r.returncode == 2 and r.stderr.strip() == "shadelab: error: --frames goes with --animate"
+    r = subprocess.run([sys.executable, "-m", "shadelab", "compare", "--animate", "--frames", "1", "-o",
+                        str(tmp_path / "c")], capture_output=True, text=True, timeout=600)
+    assert r.returncode == 2 and "--frames: must be an integer in 2..10000, got 1" in r.stderr
+    assert not (tmp_path / "c").exists()

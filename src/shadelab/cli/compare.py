@@ -29,6 +29,10 @@ def compare(
     backend_check: bool = typer.Option(False, "--backend-check",
                                        help="Also render phong and gouraud with OpenGL and compare backends."),
     no_ops: bool = typer.Option(False, "--no-ops", help="Skip the operation counts."),
+    animate: bool = typer.Option(False, "--animate", help="Add an animation of the methods (the light circling "
+                                 "the line of sight), a plot of error over its frames and temporal columns."),
+    frames: Optional[int] = typer.Option(None, "--frames", help="With --animate: number of frames (2..10000; "
+                                         "default 72)."),
 ):
     """Compare shading methods on one scene: PNGs, error heat maps, a grid, metrics.json and index.html."""
     from ..errors import ShadelabError
@@ -53,6 +57,13 @@ def compare(
             read_bench(bench)
         if bench_plot is not None and not bench_plot.is_file():
             fail(f"--bench-plot: {bench_plot}: file not found")
+        if frames is not None and not animate:
+            fail("--frames goes with --animate")
+        if animate:
+            from ..animation.motion import check_params
+
+            frames = 72 if frames is None else frames
+            check_params(frames, 360.0, keys=("--frames", "--degrees", "--fps", "--motion"))
         if backend_check:
             from ..backends.opengl import available
 
@@ -64,6 +75,12 @@ def compare(
         cmp = compare_methods(sc, specs, reference=reference, threads=threads, mesh=mesh, ops=not no_ops)
         if backend_check:
             cmp.run_backend_check(mesh=mesh)
+        if animate:
+            from ..animation import animate as run_animation
+
+            output.mkdir(exist_ok=True)
+            cmp.add_animation(run_animation(sc, specs, frames=frames, reference=reference, threads=threads,
+                                            mesh=mesh, keep_frames=False, output=output / "animation.mp4"))
         page = cmp.to_html(output, bench=bench, bench_plot=bench_plot)
     except ShadelabError as exc:
         fail(str(exc))
@@ -75,7 +92,9 @@ def compare(
         t = m.get("frame_seconds")
         typer.echo(f"{spec}: max {m['level_max']:g} levels"
                    + (f", max {ang:.3f}°" if ang is not None else "")
-                   + (f", {t * 1e3:.1f} ms" if t is not None else ""))
+                   + (f", {t * 1e3:.1f} ms" if t is not None else "")
+                   + (f"; temporal mean {m['temporal_mean']:.3f}, p99 {m['temporal_p99']:g}, {m['pops']} pops"
+                      if m.get("temporal_mean") is not None else ""))
     if cmp.backend:
         for m, r in cmp.backend.items():
             psnr = r.get("psnr_db")

@@ -122,6 +122,9 @@ def write_report(cmp, directory: Path, bench=None, bench_plot=None) -> Path:
                     "worst_pixels": {s: list(w) for s, w in grid.worst.items()}, "crop_zoom": grid.crop_scale,
                     "tile_scale": grid.tile_scale, "window_error_levels_sum": grid.window_error}
     data["angle_scale"] = {"log": True, "vmin_deg": angle_scale.vmin, "vmax_deg": angle_scale.vmax}
+    anim_files = _animation_files(cmp.animation, directory) if cmp.animation is not None else None
+    if anim_files is not None:
+        data["animation"].update(file=anim_files["file"], plot=anim_files["plot"])
     (directory / "metrics.json").write_text(json.dumps(data, indent=2) + "\n", encoding="utf-8")
 
     bench_data = None if bench is None else read_bench(bench)
@@ -135,7 +138,7 @@ def write_report(cmp, directory: Path, bench=None, bench_plot=None) -> Path:
             raise ShadelabError(f"--bench-plot: {bench_plot} is not a PNG file")
 
     page = render_page(cmp, data, images, grid_png, grid, backend_imgs, bench_data,
-                       Path(bench).name if bench is not None else None, plot_png, angle_scale)
+                       Path(bench).name if bench is not None else None, plot_png, anim_files, angle_scale)
     out = directory / "index.html"
     out.write_text(page, encoding="utf-8")
     return out
@@ -161,6 +164,7 @@ figure { margin:14px 0; }
 figure img { display:block; max-width:100%; height:auto; border-radius:4px; }
 figcaption { color:var(--muted); font-size:13px; margin-top:6px; }
 .pix { image-rendering: pixelated; }
+video.anim { display:block; max-width:100%; height:auto; border-radius:4px; background:#000; }
 .maps { display:grid; grid-template-columns:repeat(auto-fill, minmax(360px, 1fr)); gap:10px 22px; }
 .maps figure { margin:6px 0; background:var(--soft); border-radius:6px; padding:8px; }
 .scroll { overflow-x:auto; }
@@ -215,6 +219,14 @@ COLUMNS = [
     ("pixels", "pixels", "{:d}", "pixels compared"),
 ]
 
+#: The animation's columns (shown when `compare --animate` measured them).
+TEMPORAL_COLUMNS = [
+    ("temporal_mean", "temporal mean", "{:.4f}", "mean |D_m - D_ref| over covered pixels and frames, levels"),
+    ("temporal_p99", "temporal p99", "{:g}", "99th percentile of |D_m - D_ref|, levels"),
+    ("pops", "pops", "{:d}", "pixel-frames whose |D_m - D_ref| exceeds 8 levels"),
+]
+
+
 def _cell(v, fmt: str, cls: str = "") -> str:
     if v is None:
         return '<td data-v="">—</td>'
@@ -230,6 +242,8 @@ def _cell(v, fmt: str, cls: str = "") -> str:
 def _metrics_table(cmp, data: dict) -> str:
     has_ops = any("ops_per_pixel" in m for m in cmp.metrics.values())
     head = ["<th>method</th>"] + [f'<th title="{esc(tip)}">{esc(h)}</th>' for _, h, _, tip in COLUMNS]
+    temporal = [c for c in TEMPORAL_COLUMNS if any(m.get(c[0]) is not None for m in cmp.metrics.values())]
+    head += [f'<th title="{esc(tip)}">{esc(h)}</th>' for _, h, _, tip in temporal]
     head.append('<th title="frame time of this run (stats seconds total)">frame ms</th>')
     if has_ops:
         head += ['<th title="operations per pixel, normal only">ops/px N</th>',
@@ -244,6 +258,7 @@ def _metrics_table(cmp, data: dict) -> str:
         for key, _, fmt, _ in COLUMNS:
             v = psnr if key == "psnr_db" else m.get(key)
             tds.append(_cell(v, fmt))
+        tds += [_cell(m.get(key), fmt) for key, _, fmt, _ in temporal]
         t = m.get("frame_seconds")
         tds.append(_cell(None if t is None else t * 1e3, "{:.2f}"))
         if has_ops:
@@ -371,14 +386,45 @@ def _backend_section(cmp, backend_imgs: dict) -> str:
             + "".join(rows) + f'</tbody></table></div><div class="maps">{figs}</div>')
 
 
+def _animation_section(cmp, files: dict) -> str:
+    a = cmp.animation
+    temporal = any(m.get("temporal_mean") is not None for m in a.metrics.values())
+    what = (f"{a.n_frames} frames, {esc(a.motion)} motion over {a.degrees:g}°, {a.fps:g} frames/s "
+            f"(file <code>{esc(files['file'])}</code>)")
+    measured = (f"The temporal columns of the table measure, per method, how much more its image changes "
+                f"from one frame to the next than <code>{esc(a.reference)}</code>'s (|D<sub>m</sub> − "
+                f"D<sub>ref</sub>|, docs/methods.md); a pop is a pixel in a frame where that exceeds 8 levels."
+                if temporal else esc(" ".join(a.notes)))
+    return ('<h2 id="animation">Moving</h2>'
+            f'<figure>{video_tag(files["mp4"], "animation of the methods side by side")}'
+            f'<figcaption>The methods side by side: {what}. {measured}</figcaption></figure>'
+            f'<figure><img src="{data_uri(files["plot_png"])}" alt="error over frames">'
+            f'<figcaption>Each method\'s largest error in every frame'
+            f'{" and its pops between one frame and the next" if temporal else ""}, against the angle '
+            f'(file <code>{esc(files["plot"])}</code>).</figcaption></figure>')
+
+
 def _stem(m: str) -> str:
     from .names import safe_name
 
     return safe_name(m)
 
 
+def _animation_files(anim, directory: Path) -> dict:
+    """Write the animation (animation.mp4, unless it was rendered there) and its error-over-frames plot
+    (frames.png) into `directory`; their bytes and names for the page."""
+    from .frameplot import error_over_frames_png
+
+    video = directory / "animation.mp4"
+    if anim.path is None or Path(anim.path).resolve() != video.resolve():
+        anim.save(video)
+    plot = error_over_frames_png(anim)
+    (directory / "frames.png").write_bytes(plot)
+    return {"file": video.name, "plot": "frames.png", "mp4": video.read_bytes(), "plot_png": plot}
+
+
 def render_page(cmp, data, images, grid_png, grid, backend_imgs, bench_data, bench_name, plot_png,
-                angle_scale=None) -> str:
+                anim_files=None, angle_scale=None) -> str:
     sc = data.get("scene", {})
     src = sc.get("source") or "built-in default scene"
     title = f"shadelab compare — {Path(src).name if sc.get('source') else 'default scene'}"
@@ -428,6 +474,7 @@ def render_page(cmp, data, images, grid_png, grid, backend_imgs, bench_data, ben
         f'<header><h1>Shading methods compared</h1><div class="meta">{meta}</div></header>',
         notes,
         '<h2 id="grid">Images</h2>', grid_fig,
+        _animation_section(cmp, anim_files) if anim_files is not None else "",
         '<h2 id="metrics-h">Accuracy and cost</h2>',
         f'<p class="meta">Against <code>{esc(cmp.reference)}</code>; click a column header to sort. '
         f'Frame time: one frame of this run (<code>stats.seconds.total</code>, after a warm-up frame). '

@@ -24,7 +24,9 @@ class Comparison:
                "canonical", "ops_per_pixel"?}};
     reference: the spec every frame is measured against;
     notes:     lines about what was merged or left out (shown on the page and in metrics.json);
-    backend:   the OpenGL cross-check, when asked for ({method: agreement figures}).
+    backend:   the OpenGL cross-check, when asked for ({method: agreement figures});
+    animation: an `Animation` of the same methods (`add_animation`), shown on the page with its temporal
+               error, whose figures are added to `metrics`.
     """
 
     frames: dict[str, Frame]
@@ -35,6 +37,7 @@ class Comparison:
     ops_note: str | None = None
     backend: dict[str, dict] | None = None
     backend_frames: dict[str, Frame] = field(default_factory=dict)
+    animation: Any = None
 
     @classmethod
     def from_frames(cls, frames: dict[str, Frame], reference: str, scene=None, notes=None) -> Comparison:
@@ -83,6 +86,15 @@ class Comparison:
         for m in self.metrics.values():
             m["ops_per_pixel"] = counts[m["canonical"]]
 
+    def add_animation(self, anim) -> None:
+        """Show `anim` (a `shadelab.animate` result of these methods) on the page, and add each method's
+        temporal figures and per-frame series to its metrics (methods the animation lacks get none)."""
+        self.animation = anim
+        for spec, m in self.metrics.items():
+            t = anim.metrics.get(spec)
+            if t is not None:
+                m.update({k: v for k, v in t.items() if k != "canonical"})
+
     def run_backend_check(self, methods=("phong", "gouraud"), mesh=None) -> dict:
         """Render `methods` with the OpenGL backend too and measure its agreement with the software frames
         (`shadelab.metrics.image_diff`). Raises ShadelabError with the backend's reason when unavailable."""
@@ -127,6 +139,8 @@ class Comparison:
             "notes": self.notes,
             "methods": self.metrics,
             "backend_check": self.backend,
+            "animation": None if self.animation is None else
+            {k: v for k, v in self.animation.to_json().items() if k != "methods"},
         })
 
     def to_html(self, directory: str | Path = "shadelab-compare", bench: str | Path | None = None,
