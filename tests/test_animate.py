@@ -274,6 +274,7 @@ def test_error_row_and_fps(tmp_path):
     (["--motion", "spin"], "--motion: must be one of camera, object, light"),
     (["-m", "binary:k=99"], "binary"),
     (["-o", "missing-folder/x.mp4"], "folder missing-folder does not exist"),
+    (["--width", "4000"], "at most 8192 pixels a side"),
 ])
 def test_bad_arguments_exit_2_with_one_line(tmp_path, args, msg):
     r = run_cli("animate", "--width", 16, "--height", 16, "--frames", 2, *args, cwd=tmp_path)

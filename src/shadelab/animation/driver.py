@@ -55,8 +55,10 @@ def animate(scene=None, methods: Iterable[str] | str | None = ANIMATE_METHODS, f
                      f"from frame to frame (it is measured on light motion)")
     angles = frame_angles(frames, degrees)
     errors = {k: TemporalError(temporal) for k in tiled}
-    kept = {k: np.empty((frames, sc.image.height, sc.image.width, 3), np.uint8) for k in tiled} if keep_frames else None
-    strip = np.empty((frames, layout.height, layout.width, 3), np.uint8) if keep_frames else None
+    kept = strip = None
+    if keep_frames:
+        kept = {k: np.empty((frames, sc.image.height, sc.image.width, 3), np.uint8) for k in tiled}
+        strip = np.empty((frames, layout.height, layout.width, 3), np.uint8)
     writer = None if output is None else AnimationWriter(output, (layout.width, layout.height), fps)
     buffers: dict = {}
     t_start = time.perf_counter()
@@ -64,7 +66,7 @@ def animate(scene=None, methods: Iterable[str] | str | None = ANIMATE_METHODS, f
     try:
         with Renderer(sc, mesh=mesh, threads=threads) as r, \
                 Progress(frames, "animating", progress, rate_unit="frames/s") as bar:
-            mesh = r.mesh  # loaded once; kept for `Animation.save` to render again
+            loaded_mesh = r.mesh  # loaded once; kept for `Animation.save` to render again
             for t, angle in enumerate(angles):
                 sc_t = scene_at(sc, motion, float(angle))
                 t0 = time.perf_counter()
@@ -94,11 +96,11 @@ def animate(scene=None, methods: Iterable[str] | str | None = ANIMATE_METHODS, f
             writer.abort()
         raise
     total_s = time.perf_counter() - t_start
-    metrics = {k: {"canonical": str(spec), **errors[k].result()} for k, spec in order if k in errors}
+    metrics = {k: {"canonical": str(spec), **errors[k].result()} for k, spec in order[:len(tiled)]}
     return Animation(
         methods=tiled, reference=ref_key, motion=motion, degrees=degrees, fps=fps, angles=angles.tolist(),
         frame_size=(sc.image.width, sc.image.height), size=(layout.width, layout.height), error=error,
         metrics=metrics, frames=kept, strip=strip, path=path, notes=notes, scene=sc,
         seconds={"render": render_s, "total": total_s, "frames_per_second": frames / total_s if total_s else None},
-        _rerender=dict(scene=sc, methods=[k for k, _ in order if k in errors], frames=frames, motion=motion,
-                       degrees=degrees, fps=fps, error=error, reference=reference, threads=threads, mesh=mesh))
+        _rerender=dict(scene=sc, methods=tiled, frames=frames, motion=motion, degrees=degrees, fps=fps,
+                       error=error, reference=reference, threads=threads, mesh=loaded_mesh))

@@ -11,6 +11,7 @@ of a tenth of a degree is two decades above the floor and 5 deg stands out from 
 """
 from __future__ import annotations
 
+import functools
 import io
 import math
 from dataclasses import dataclass
@@ -56,9 +57,7 @@ class HeatScale:
         return LogNorm(self.vmin, self.vmax) if self.log else Normalize(self.vmin, self.vmax)
 
     def colormap(self):
-        import matplotlib as mpl
-
-        return mpl.colormaps[self.cmap].with_extremes(bad=OUTSIDE)
+        return _colormap(self.cmap)
 
     def colour(self, values: np.ndarray, outside: np.ndarray | None = None) -> np.ndarray:
         """(H, W, 3) uint8 colours of `values` (H, W); NaN and `outside` pixels light grey. Integer maps
@@ -90,6 +89,15 @@ class HeatScale:
         return out
 
 
+@functools.lru_cache(maxsize=8)
+def _colormap(name: str):
+    """matplotlib's colour map `name`, NaN drawn as OUTSIDE (made once: an animation colours every frame)."""
+    import matplotlib as mpl
+
+    return mpl.colormaps[name].with_extremes(bad=OUTSIDE)
+
+
+@functools.lru_cache(maxsize=1)
 def _outside_rgb() -> np.ndarray:
     from matplotlib.colors import to_rgb
 
