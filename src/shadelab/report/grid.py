@@ -130,9 +130,9 @@ def make_grid(cmp) -> Grid:
         bs = max(2, round(side * ts))
         draw.rectangle([bx0 - 1, by0 - 1, bx0 + bs, by0 + bs], outline=BOX_RGB, width=2)
         px, py, peak = worst[s]
-        draw.text((cx, cyy), fit_text(draw, f"its worst window {zoom}x: ({x0},{y0})-({x1},{y1}), "
-                                            f"max {peak:g} at ({px},{py})", f_small, col_w),
-                  font=f_small, fill=MUTED_RGB)
+        where = f"max {peak:g} at ({px},{py})" if peak > 0 else "no error: the middle"
+        draw.text((cx, cyy), fit_text(draw, f"its worst window {zoom}x: ({x0},{y0})-({x1},{y1}), {where}",
+                                      f_small, col_w), font=f_small, fill=MUTED_RGB)
         img.paste(rgb.crop((x0, y0, x1, y1)).resize((cw, ch), Image.NEAREST), (cx, cyy + cap_h))
         ry = cyy + cap_h + ch
         draw.text((cx, ry), fit_text(draw, f"{cmp.reference}, same window", f_small, col_w), font=f_small,

@@ -440,8 +440,9 @@ def render_page(cmp, data, images, grid_png, grid, backend_imgs, bench_data, ben
     ts = grid.tile_scale
     shown = (f"enlarged {ts:g}× (nearest-neighbour)" if ts > 1 else
              f"shrunk to {ts:.0%}; full-size PNGs sit beside this page" if ts < 1 else "at full size")
-    windows = "; ".join(f"<code>{esc(s)}</code> ({x0}–{x1} × {y0}–{y1}, its largest error "
-                        f"{grid.worst[s][2]:g} levels at ({grid.worst[s][0]}, {grid.worst[s][1]}))"
+    windows = "; ".join(f"<code>{esc(s)}</code> ({x0}–{x1} × {y0}–{y1}, " +
+                        (f"its largest error {grid.worst[s][2]:g} levels at ({grid.worst[s][0]}, "
+                         f"{grid.worst[s][1]}))" if grid.worst[s][2] > 0 else "no error: the middle of the mesh)")
                         for s, (x0, y0, x1, y1) in grid.boxes.items())
     grid_fig = (f'<figure><a href="grid.png"><img src="{data_uri(grid_png)}" alt="comparison grid">'
                 f'</a><figcaption>Each method\'s frame ({shown}). Below it, enlarged {grid.crop_scale}× with '
