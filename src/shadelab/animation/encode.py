@@ -25,6 +25,9 @@ from ..frame import check_output_path
 #: Extension -> what it is written as.
 ANIMATION_FORMATS = {".mp4": "MP4 (H.264)", ".webp": "animated WebP", ".gif": "GIF"}
 MP4_CRF = 18
+#: x264's preset: the encoder shares the cores with the renderer. 72 frames of the default 3-tile animation
+#: (1552x544) on the 2-core VM: superfast 1.1-1.8 s and 0.53 MB, veryfast 2.3-3.0 s and 0.28 MB.
+MP4_PRESET = "superfast"
 WEBP_QUALITY = 90
 
 
@@ -57,7 +60,7 @@ class AnimationWriter:
         import imageio_ffmpeg
 
         if self.ext == ".mp4":
-            codec, params = "libx264", ["-crf", str(MP4_CRF), "-preset", "veryfast", "-movflags", "+faststart"]
+            codec, params = "libx264", ["-crf", str(MP4_CRF), "-preset", MP4_PRESET, "-movflags", "+faststart"]
         else:
             codec, params = "libwebp_anim", ["-loop", "0", "-quality", str(WEBP_QUALITY), "-lossless", "0"]
         gen = imageio_ffmpeg.write_frames(str(self._tmp), self.size, fps=self.fps, codec=codec, quality=None,

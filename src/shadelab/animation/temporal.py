@@ -47,9 +47,12 @@ class TemporalError:
         err = rgb.astype(np.int16)
         err -= ref_rgb
         if self._prev_err is not None:
+            both = mask & self._prev_mask
             change = largest_channel(np.abs(err - self._prev_err))
-            change[~(mask & self._prev_mask)] = _BINS  # counted in a bin of its own, then dropped
-            counts = np.bincount(change.ravel(), minlength=_BINS + 1)[:_BINS]
+            change[~both] = 0
+            moved = change[change != 0]  # most pixels change as the reference's do: count those at once
+            counts = np.bincount(moved, minlength=_BINS)
+            counts[0] += int(np.count_nonzero(both)) - moved.size
             self.hist += counts
             self.pops_per_frame.append(int(counts[POP_LEVELS + 1:].sum()))
         self._prev_err, self._prev_mask = err, mask
