@@ -1,9 +1,11 @@
 """`shadelab compare` and `shadelab.report`: metrics.json, heat maps, safe names, escaping, the page in a browser."""
 from __future__ import annotations
 
+import base64
 import json
 import re
 import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -13,7 +15,10 @@ from typer.testing import CliRunner
 
 from shadelab.errors import MethodSpecError, ShadelabError
 from shadelab.report import compare_methods, safe_name
-from shadelab.report.grid import FRAME_RGB
+from matplotlib.colors import to_rgb
+
+from shadelab.report.grid import FRAME_RGB, worst_window
+from shadelab.report.heatmap import OUTSIDE, HeatScale, heatmap_rgb
 from shadelab.scene import default_scene, default_scene_dict
 from shadelab.spans.registry import split_methods
 
@@ -115,8 +120,64 @@ def test_heat_maps_zero_for_identical_and_nonzero_where_methods_differ(report):
     # the error is where the teapot is, not on the background
     covered = cmp.frames["phong"].mask
     assert float(diff[~covered].max(initial=0.0)) == 0.0
-    for f in ("phong-error.png", "gouraud-error.png"):
-        assert Image.open(out / f).size[0] > 100
+    # the colours the heat maps draw: a single colour inside the teapot for the self-comparison (the
+    # scale's zero), many for gouraud; light grey outside for both
+    grey = tuple(int(round(c * 255)) for c in to_rgb(OUTSIDE))
+    zero = tuple(HeatScale.linear(1.0).colour(np.zeros((1, 1), np.int16))[0, 0])
+    n_zero = {}
+    for spec, n_inside in (("phong", 1), ("gouraud", 20)):
+        rgb, _ = heatmap_rgb(cmp.error_map(spec), outside=~(cmp.frames[spec].mask | covered))
+        inside = np.unique(rgb[covered], axis=0)
+        assert (len(inside) == 1 and tuple(inside[0]) == zero) if n_inside == 1 else len(inside) >= n_inside, \
+            (spec, len(inside))
+        assert (rgb[~covered] == grey).all()
+        png = np.asarray(Image.open(out / f"{spec}-error.png").convert("RGB"))
+        n_zero[spec] = int((png == zero).all(axis=-1).sum())
+    # and the PNGs show them: the zero colour fills the teapot (enlarged by the figure) only in phong's
+    assert n_zero["phong"] > covered.sum() and n_zero["gouraud"] < 0.7 * n_zero["phong"], n_zero
+
+
+def test_angle_maps_use_a_labelled_log_scale(report):
+    """binary's 5-degree worst and a tenth of a degree must not look alike (they did on a linear 0..max)."""
+    cmp, out, _ = report
+    data = json.loads((out / "metrics.json").read_text())
+    top = max(m["angle_max_deg"] for m in data["methods"].values() if m["angle_max_deg"] is not None)
+    scale = HeatScale.log_degrees(top)
+    assert data["angle_scale"] == {"log": True, "vmin_deg": 0.01, "vmax_deg": scale.vmax} and scale.vmax >= top
+    assert [t for _, t in scale.tick_labels()][:3] == ["0.01°", "0.1°", "1°"]
+    c = scale.colour(np.array([[0.0, 0.01, 0.1, 0.5, 5.0]]))[0].astype(int)
+    assert (c[0] == c[1]).all()  # zero takes the floor's colour
+    assert min(np.abs(c[i + 1] - c[i]).sum() for i in range(1, 4)) > 60  # each step a clearly other colour
+    lin = HeatScale.linear(5.0, "viridis").colour(np.array([[0.01, 0.1]]))[0].astype(int)
+    assert np.abs(lin[1] - lin[0]).sum() < 20  # what a linear scale made of them
+    assert "logarithmic scale" in (out / "index.html").read_text()
+
+
+def test_each_method_gets_the_crop_of_its_own_worst_pixel(report):
+    cmp, out, _ = report
+    grid = cmp.grid_image()
+    data = json.loads((out / "metrics.json").read_text())["grid"]
+    assert set(grid.boxes) == set(_methods()) - {"phong"}
+    for spec, (x0, y0, x1, y1) in grid.boxes.items():
+        err = cmp.error_map(spec)
+        peak = float(err.max())
+        ys, xs = np.nonzero(err == peak)
+        assert any(x0 <= x < x1 and y0 <= y < y1 for x, y in zip(xs, ys)), spec  # its worst pixel is in it
+        assert data["crop_windows"][spec] == [x0, y0, x1, y1] and data["worst_pixels"][spec][2] == peak
+    # the methods' windows are not all one window (the old grid gave every method Gouraud's)
+    assert len({b for b in grid.boxes.values()}) >= 3
+    page = (out / "index.html").read_text()
+    assert "own worst window" in page
+
+
+def test_worst_window_holds_an_isolated_peak():
+    err = np.zeros((40, 40))
+    err[5:15, 5:15] = 3.0  # a broad region of small errors (sum 300) ...
+    err[30, 33] = 11.0     # ... and one pixel of the largest error elsewhere
+    x0, y0, total, (px, py, peak) = worst_window(err, np.ones((40, 40), bool), 8)
+    assert (px, py, peak) == (33, 30, 11.0) and x0 <= 33 < x0 + 8 and y0 <= 30 < y0 + 8 and total == 11.0
+    x0, y0, total, _ = worst_window(np.zeros((40, 40)), np.ones((40, 40), bool), 8)
+    assert total == 0.0 and (x0, y0) == (15, 15)  # centred on the covered pixels
 
 
 def test_html_escapes_method_and_scene_strings(tmp_path):
@@ -159,3 +220,87 @@ def test_bench_table_and_plot(report, tmp_path):
     scene.write_text(json.dumps(default_scene_dict()))
     with pytest.raises(ShadelabError, match="scene.json is not a shadelab bench report"):
         cmp.to_html(tmp_path / "b3", bench=scene)
+
+
+# --------------------------------------------------------------------------- compare --animate
+
+ANIM_FRAMES = 8
+VIDEO_PROBE = """<script>(function () { var v = document.querySelector('video');
+function done() { document.title = 'video:' + v.videoWidth + 'x' + v.videoHeight + ':' + v.readyState; }
+if (v.readyState >= 2) done(); v.addEventListener('loadeddata', done);
+v.addEventListener('error', function () { document.title = 'video-error:' + (v.error && v.error.code); });
+})();</script></body>"""
+
+
+@pytest.fixture(scope="module")
+def animated(tmp_path_factory):
+    out = tmp_path_factory.mktemp("animated") / "cmp"
+    r = subprocess.run([sys.executable, "-m", "shadelab", "compare", "-m", "gouraud,phong,binary:k=2", "--width",
+                        "64", "--height", "64", "--animate", "--frames", str(ANIM_FRAMES), "--no-ops", "-o", str(out)],
+                       capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    return out, r
+
+
+def _video_frames(data: bytes, tmp_path) -> np.ndarray:
+    import imageio.v3 as iio
+
+    f = tmp_path / "v.mp4"
+    f.write_bytes(data)
+    return np.stack(list(iio.imiter(f, plugin="FFMPEG")))
+
+
+def test_compare_animate_page_video_plot_and_temporal_columns(animated, tmp_path):
+    out, r = animated
+    page = (out / "index.html").read_text()
+    data = json.loads((out / "metrics.json").read_text())
+    anim = data["animation"]
+    assert anim["frames"] == ANIM_FRAMES and anim["motion"] == "light" and anim["file"] == "animation.mp4"
+    # the page's video is the file beside it, and it decodes to every frame at the tiled size
+    uris = re.findall(r'<video[^>]+src="data:video/mp4;base64,([A-Za-z0-9+/=]+)"', page)
+    assert len(uris) == 1
+    embedded = base64.b64decode(uris[0])
+    assert embedded == (out / "animation.mp4").read_bytes()
+    w, h = anim["tiled_size"]
+    assert _video_frames(embedded, tmp_path).shape == (ANIM_FRAMES, h, w, 3)
+    # the error-over-frames plot, and the temporal columns filled from the animation's metrics
+    assert (out / "frames.png").is_file() and 'alt="error over frames"' in page
+    for col in ("temporal mean", "temporal p99", "pops"):
+        assert f">{col}</th>" in page
+    for spec in ("gouraud", "binary:k=2"):
+        m = data["methods"][spec]
+        assert m["pops"] is not None and len(m["max_levels_per_frame"]) == ANIM_FRAMES
+    assert data["methods"]["gouraud"]["temporal_mean"] > data["methods"]["binary:k=2"]["temporal_mean"]
+    assert data["methods"]["phong"]["pops"] == 0
+    assert "temporal mean" in r.stdout and "pops" in r.stdout
+
+
+def test_compare_animate_page_in_chromium(animated, tmp_path):
+    exe = chromium()
+    out, _ = animated
+    shot = tmp_path / "page.png"
+    base = [exe, "--headless", "--no-sandbox", "--disable-gpu", "--hide-scrollbars"]
+    subprocess.run(base + ["--window-size=1200,2400", f"--screenshot={shot}", (out / "index.html").as_uri()],
+                   capture_output=True, timeout=120)
+    img = np.asarray(Image.open(shot).convert("RGB"))
+    assert img.std() > 20  # not blank
+    assert (img == FRAME_RGB).all(axis=-1).sum() > 1000  # the grid's frame is drawn
+    # Chromium decodes the embedded video: a copy of the page with a probe that names the video's size
+    probe = out / "probe.html"
+    probe.write_text((out / "index.html").read_text().replace("</body>", VIDEO_PROBE))
+    r = subprocess.run(base + ["--autoplay-policy=no-user-gesture-required", "--virtual-time-budget=10000",
+                               "--dump-dom", probe.as_uri()], capture_output=True, text=True, timeout=120)
+    probe.unlink()
+    w, h = json.loads((out / "metrics.json").read_text())["animation"]["tiled_size"]
+    title = re.search(r"<title>(.*?)</title>", r.stdout)
+    assert title and title.group(1).startswith(f"video:{w}x{h}:"), (title and title.group(1), r.stderr[-500:])
+
+
+def test_compare_frames_without_animate_is_exit_2(tmp_path):
+    r = subprocess.run([sys.executable, "-m", "shadelab", "compare", "--frames", "10", "-o", str(tmp_path / "c")],
+                       capture_output=True, text=True, timeout=600)
+    assert r.returncode == 2 and r.stderr.strip() == "shadelab: error: --frames goes with --animate"
+    r = subprocess.run([sys.executable, "-m", "shadelab", "compare", "--animate", "--frames", "1", "-o",
+                        str(tmp_path / "c")], capture_output=True, text=True, timeout=600)
+    assert r.returncode == 2 and "--frames: must be an integer in 2..10000, got 1" in r.stderr
+    assert not (tmp_path / "c").exists()

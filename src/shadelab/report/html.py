@@ -67,12 +67,15 @@ def write_report(cmp, directory: Path, bench=None, bench_plot=None) -> Path:
     from PIL import Image
 
     from ..metrics import level_map
-    from .heatmap import heatmap_png
+    from .heatmap import HeatScale, heatmap_png
 
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
     names = cmp.file_names()
     ref = cmp.frames[cmp.reference]
+    angles = {s: cmp.angle_map(s) for s in cmp.frames}
+    tops = [float(np.nanmax(a)) for a in angles.values() if a is not None and np.isfinite(a).any()]
+    angle_scale = HeatScale.log_degrees(max(tops, default=1.0))  # one scale for every method's map
     images: dict[str, dict[str, bytes]] = {}
     for spec, fr in cmp.frames.items():
         stem = names[spec]
@@ -83,12 +86,12 @@ def write_report(cmp, directory: Path, bench=None, bench_plot=None) -> Path:
         emax = float(err.max()) if err.size else 0.0
         imgs["error"] = heatmap_png(err, f"{spec}: colour error vs {cmp.reference} (max {emax:g} levels)",
                                     "8-bit levels (max over R, G, B)", outside=outside)
-        ang = cmp.angle_map(spec)
+        ang = angles[spec]
         if ang is not None:
             fin = ang[np.isfinite(ang)]
             amax = float(fin.max()) if fin.size else 0.0
-            imgs["angle"] = heatmap_png(ang, f"{spec}: normal angle error (max {amax:.3f}°)", "degrees",
-                                        min_vmax=0.01, cmap="viridis")
+            imgs["angle"] = heatmap_png(ang, f"{spec}: normal angle error (max {amax:.3f}°)",
+                                        "degrees (logarithmic)", scale=angle_scale)
         for kind, data in imgs.items():
             suffix = "" if kind == "frame" else f"-{kind}"
             (directory / f"{stem}{suffix}.png").write_bytes(data)
@@ -115,8 +118,13 @@ def write_report(cmp, directory: Path, bench=None, bench_plot=None) -> Path:
     data["files"] = {s: {"frame": f"{names[s]}.png", "error": f"{names[s]}-error.png",
                          **({"angle": f"{names[s]}-angle.png"} if "angle" in images[s] else {})}
                      for s in cmp.frames}
-    data["grid"] = {"file": "grid.png", "crop_window": list(grid.box), "crop_zoom": grid.crop_scale,
+    data["grid"] = {"file": "grid.png", "crop_windows": {s: list(b) for s, b in grid.boxes.items()},
+                    "worst_pixels": {s: list(w) for s, w in grid.worst.items()}, "crop_zoom": grid.crop_scale,
                     "tile_scale": grid.tile_scale, "window_error_levels_sum": grid.window_error}
+    data["angle_scale"] = {"log": True, "vmin_deg": angle_scale.vmin, "vmax_deg": angle_scale.vmax}
+    anim_files = _animation_files(cmp.animation, directory) if cmp.animation is not None else None
+    if anim_files is not None:
+        data["animation"].update(file=anim_files["file"], plot=anim_files["plot"])
     (directory / "metrics.json").write_text(json.dumps(data, indent=2) + "\n", encoding="utf-8")
 
     bench_data = None if bench is None else read_bench(bench)
@@ -129,8 +137,8 @@ def write_report(cmp, directory: Path, bench=None, bench_plot=None) -> Path:
         if not plot_png.startswith(b"\x89PNG"):
             raise ShadelabError(f"--bench-plot: {bench_plot} is not a PNG file")
 
-    page = render_page(cmp, data, images, grid_png, grid, backend_imgs,
-                       bench_data, Path(bench).name if bench is not None else None, plot_png)
+    page = render_page(cmp, data, images, grid_png, grid, backend_imgs, bench_data,
+                       Path(bench).name if bench is not None else None, plot_png, anim_files, angle_scale)
     out = directory / "index.html"
     out.write_text(page, encoding="utf-8")
     return out
@@ -156,6 +164,7 @@ figure { margin:14px 0; }
 figure img { display:block; max-width:100%; height:auto; border-radius:4px; }
 figcaption { color:var(--muted); font-size:13px; margin-top:6px; }
 .pix { image-rendering: pixelated; }
+video.anim { display:block; max-width:100%; height:auto; border-radius:4px; background:#000; }
 .maps { display:grid; grid-template-columns:repeat(auto-fill, minmax(360px, 1fr)); gap:10px 22px; }
 .maps figure { margin:6px 0; background:var(--soft); border-radius:6px; padding:8px; }
 .scroll { overflow-x:auto; }
@@ -210,6 +219,13 @@ COLUMNS = [
     ("pixels", "pixels", "{:d}", "pixels compared"),
 ]
 
+#: The animation's columns (shown when `compare --animate` measured them).
+TEMPORAL_COLUMNS = [
+    ("temporal_mean", "temporal mean", "{:.4f}", "mean |D_m - D_ref| over covered pixels and frames, levels"),
+    ("temporal_p99", "temporal p99", "{:g}", "99th percentile of |D_m - D_ref|, levels"),
+    ("pops", "pops", "{:d}", "pixel-frames whose |D_m - D_ref| exceeds 8 levels"),
+]
+
 
 def _cell(v, fmt: str, cls: str = "") -> str:
     if v is None:
@@ -226,6 +242,8 @@ def _cell(v, fmt: str, cls: str = "") -> str:
 def _metrics_table(cmp, data: dict) -> str:
     has_ops = any("ops_per_pixel" in m for m in cmp.metrics.values())
     head = ["<th>method</th>"] + [f'<th title="{esc(tip)}">{esc(h)}</th>' for _, h, _, tip in COLUMNS]
+    temporal = [c for c in TEMPORAL_COLUMNS if any(m.get(c[0]) is not None for m in cmp.metrics.values())]
+    head += [f'<th title="{esc(tip)}">{esc(h)}</th>' for _, h, _, tip in temporal]
     head.append('<th title="frame time of this run (stats seconds total)">frame ms</th>')
     if has_ops:
         head += ['<th title="operations per pixel, normal only">ops/px N</th>',
@@ -240,6 +258,7 @@ def _metrics_table(cmp, data: dict) -> str:
         for key, _, fmt, _ in COLUMNS:
             v = psnr if key == "psnr_db" else m.get(key)
             tds.append(_cell(v, fmt))
+        tds += [_cell(m.get(key), fmt) for key, _, fmt, _ in temporal]
         t = m.get("frame_seconds")
         tds.append(_cell(None if t is None else t * 1e3, "{:.2f}"))
         if has_ops:
@@ -367,13 +386,45 @@ def _backend_section(cmp, backend_imgs: dict) -> str:
             + "".join(rows) + f'</tbody></table></div><div class="maps">{figs}</div>')
 
 
+def _animation_section(cmp, files: dict) -> str:
+    a = cmp.animation
+    temporal = any(m.get("temporal_mean") is not None for m in a.metrics.values())
+    what = (f"{a.n_frames} frames, {esc(a.motion)} motion over {a.degrees:g}°, {a.fps:g} frames/s "
+            f"(file <code>{esc(files['file'])}</code>)")
+    measured = (f"The temporal columns of the table measure, per method, how much more its image changes "
+                f"from one frame to the next than <code>{esc(a.reference)}</code>'s (|D<sub>m</sub> − "
+                f"D<sub>ref</sub>|, docs/methods.md); a pop is a pixel in a frame where that exceeds 8 levels."
+                if temporal else esc(" ".join(a.notes)))
+    return ('<h2 id="animation">Moving</h2>'
+            f'<figure>{video_tag(files["mp4"], "animation of the methods side by side")}'
+            f'<figcaption>The methods side by side: {what}. {measured}</figcaption></figure>'
+            f'<figure><img src="{data_uri(files["plot_png"])}" alt="error over frames">'
+            f'<figcaption>Each method\'s largest error in every frame'
+            f'{" and its pops between one frame and the next" if temporal else ""}, against the angle '
+            f'(file <code>{esc(files["plot"])}</code>).</figcaption></figure>')
+
+
 def _stem(m: str) -> str:
     from .names import safe_name
 
     return safe_name(m)
 
 
-def render_page(cmp, data, images, grid_png, grid, backend_imgs, bench_data, bench_name, plot_png) -> str:
+def _animation_files(anim, directory: Path) -> dict:
+    """Write the animation (animation.mp4, unless it was rendered there) and its error-over-frames plot
+    (frames.png) into `directory`; their bytes and names for the page."""
+    from .frameplot import error_over_frames_png
+
+    video = directory / "animation.mp4"
+    if anim.path is None or Path(anim.path).resolve() != video.resolve():
+        anim.save(video)
+    plot = error_over_frames_png(anim)
+    (directory / "frames.png").write_bytes(plot)
+    return {"file": video.name, "plot": "frames.png", "mp4": video.read_bytes(), "plot_png": plot}
+
+
+def render_page(cmp, data, images, grid_png, grid, backend_imgs, bench_data, bench_name, plot_png,
+                anim_files=None, angle_scale=None) -> str:
     sc = data.get("scene", {})
     src = sc.get("source") or "built-in default scene"
     title = f"shadelab compare — {Path(src).name if sc.get('source') else 'default scene'}"
@@ -386,15 +437,18 @@ def render_page(cmp, data, images, grid_png, grid, backend_imgs, bench_data, ben
     notes = ""
     if cmp.notes:
         notes = '<div class="notes">' + "<br>".join(esc(n) for n in cmp.notes) + "</div>"
-    x0, y0, x1, y1 = grid.box
     ts = grid.tile_scale
     shown = (f"enlarged {ts:g}× (nearest-neighbour)" if ts > 1 else
              f"shrunk to {ts:.0%}; full-size PNGs sit beside this page" if ts < 1 else "at full size")
+    windows = "; ".join(f"<code>{esc(s)}</code> ({x0}–{x1} × {y0}–{y1}, " +
+                        (f"its largest error {grid.worst[s][2]:g} levels at ({grid.worst[s][0]}, "
+                         f"{grid.worst[s][1]}))" if grid.worst[s][2] > 0 else "no error: the middle of the mesh)")
+                        for s, (x0, y0, x1, y1) in grid.boxes.items())
     grid_fig = (f'<figure><a href="grid.png"><img src="{data_uri(grid_png)}" alt="comparison grid">'
-                f'</a><figcaption>Each method\'s frame ({shown}), and below it the window where the methods '
-                f'differ most from the reference (frame pixels {x0}–{x1} × {y0}–{y1}, yellow box: the largest '
-                f'error summed over all methods), enlarged {grid.crop_scale}× with nearest-neighbour '
-                f'sampling.</figcaption></figure>')
+                f'</a><figcaption>Each method\'s frame ({shown}). Below it, enlarged {grid.crop_scale}× with '
+                f'nearest-neighbour sampling, the crop of that method\'s own worst window (yellow box): the '
+                f'window that holds its largest error and, of those, the most error in all; under it the '
+                f'reference in the same window. Windows in frame pixels: {windows or "none"}.</figcaption></figure>')
     maps = []
     for spec, imgs in images.items():
         if spec == cmp.reference:
@@ -406,7 +460,9 @@ def render_page(cmp, data, images, grid_png, grid, backend_imgs, bench_data, ben
         if "angle" in imgs:
             maps.append(f'<figure><img src="{data_uri(imgs["angle"])}" alt="{esc(spec)} angle error">'
                         f'<figcaption><code>{esc(spec)}</code>: angle between its normal and the reference '
-                        f'normal, in degrees.</figcaption></figure>')
+                        f'normal, in degrees, on a logarithmic scale shared by every method '
+                        f'({angle_scale.vmin:g}° to {angle_scale.vmax:g}°; smaller errors, 0 included, take its '
+                        f'lowest colour).</figcaption></figure>')
     if not maps:
         maps.append("<p>Only the reference was rendered: nothing to map.</p>")
     ops_note = cmp.ops_note or ""
@@ -419,6 +475,7 @@ def render_page(cmp, data, images, grid_png, grid, backend_imgs, bench_data, ben
         f'<header><h1>Shading methods compared</h1><div class="meta">{meta}</div></header>',
         notes,
         '<h2 id="grid">Images</h2>', grid_fig,
+        _animation_section(cmp, anim_files) if anim_files is not None else "",
         '<h2 id="metrics-h">Accuracy and cost</h2>',
         f'<p class="meta">Against <code>{esc(cmp.reference)}</code>; click a column header to sort. '
         f'Frame time: one frame of this run (<code>stats.seconds.total</code>, after a warm-up frame). '
@@ -453,3 +510,32 @@ def notebook_html(cmp) -> str:
             f"<table><thead><tr><th>method</th><th>angle max °</th><th>level max</th><th>PSNR dB</th>"
             f"<th>frame ms</th></tr></thead><tbody>{''.join(rows)}</tbody></table>"
             f"<p>reference: <code>{esc(cmp.reference)}</code></p></div>")
+
+
+def video_uri(mp4: bytes) -> str:
+    return "data:video/mp4;base64," + base64.b64encode(mp4).decode("ascii")
+
+
+def video_tag(mp4: bytes, alt: str) -> str:
+    """An inline, looping, muted MP4 that plays by itself (browsers autoplay only muted videos)."""
+    return (f'<video class="anim" controls autoplay loop muted playsinline aria-label="{esc(alt)}" '
+            f'src="{video_uri(mp4)}"></video>')
+
+
+def animation_html(mp4: bytes, anim) -> str:
+    """Jupyter view of an Animation: the video and its temporal figures (no script)."""
+    rows = []
+    for spec, m in anim.metrics.items():
+        cells = "".join(f"<td>{esc(_fmt(m.get(k), f))}</td>" for k, f in
+                        (("temporal_mean", "{:.3f}"), ("temporal_p99", "{:g}"), ("pops", "{:d}")))
+        peak = max(m["max_levels_per_frame"]) if m.get("max_levels_per_frame") else None
+        rows.append(f"<tr><td><code>{esc(spec)}</code></td>{cells}<td>{esc(_fmt(peak, '{:d}'))}</td></tr>")
+    return (f'<div>{video_tag(mp4, "animation")}'
+            f"<table><thead><tr><th>method</th><th>temporal mean</th><th>temporal p99</th><th>pops</th>"
+            f"<th>max levels</th></tr></thead><tbody>{''.join(rows)}</tbody></table>"
+            f"<p>{esc(anim.n_frames)} frames, {esc(anim.motion)} motion over {esc(f'{anim.degrees:g}')}°, "
+            f"against <code>{esc(anim.reference)}</code></p></div>")
+
+
+def _fmt(v, fmt: str) -> str:
+    return "—" if v is None else fmt.format(v)
