@@ -1,0 +1,83 @@
+"""`shadelab sweep` (every method over mesh collections, on Dask) and `shadelab sweep-report`."""
+from __future__ import annotations
+
+import signal
+from pathlib import Path
+from typing import List, Optional
+
+import typer
+
+from ..spans.registry import DEFAULT_METHODS, METHOD_LIST_HELP
+from .app import command, fail
+
+
+def _terminate(signum, frame):
+    raise KeyboardInterrupt  # SIGTERM (a batch system's stop) writes the finished rows as Ctrl-C does
+
+
+@command()
+def sweep(
+    meshes: List[str] = typer.Argument(..., help="Mesh files, folders (searched recursively) or glob patterns."),
+    methods: Optional[str] = typer.Option(
+        None, "--methods", "-m",
+        help="Method list: " + METHOD_LIST_HELP + ". Default: " + ", ".join(DEFAULT_METHODS) + "."),
+    sizes: str = typer.Option("256", "--sizes", help="Square image sizes, e.g. 256,512."),
+    views: int = typer.Option(12, "--views", help="Views per mesh, spread evenly over a sphere around it."),
+    reference: str = typer.Option("phong", "--reference", help="Method every other is compared against."),
+    workers: Optional[int] = typer.Option(None, "--workers",
+                                          help="Local worker processes (default: one per core)."),
+    scheduler: Optional[str] = typer.Option(None, "--scheduler",
+                                            help="Address of a running Dask scheduler, e.g. tcp://host:8786."),
+    output: Path = typer.Option(Path("results.parquet"), "-o", "--output",
+                                help="Results folder (Parquet parts) to write."),
+    resume: bool = typer.Option(False, "--resume",
+                                help="Keep the rows already in the output; run only the missing and failed ones."),
+    report: Optional[Path] = typer.Option(None, "--report", help="Also write the report (plots, index.html) here."),
+    flush_seconds: float = typer.Option(1.0, "--flush-seconds",
+                                        help="Write finished rows at least this often (0: after every task)."),
+    progress: Optional[bool] = typer.Option(None, "--progress/--no-progress",
+                                            help="Progress bar on stderr (default: when it is a terminal)."),
+):
+    """Render every method on every mesh x view x size on a Dask cluster; one Parquet row per method."""
+    from .. import _jit
+    from ..sweep.report import check_report_dir
+    from ..sweep.runner import SweepInterrupted, run_sweep
+
+    if not (flush_seconds >= 0):
+        fail(f"--flush-seconds: must be >= 0, got {flush_seconds}")
+    if report is not None:
+        check_report_dir(report)
+    if not _jit.kernels_cached():
+        typer.echo("first run of this shadelab version: the workers compile the kernels first (1-2 minutes "
+                   "per method on one core; cached afterwards)", err=True)
+    old = signal.signal(signal.SIGTERM, _terminate)
+    try:
+        summary = run_sweep(meshes, ",".join(DEFAULT_METHODS) if methods is None else methods, sizes=sizes,
+                            views=views, reference=reference, output=output, resume=resume, workers=workers,
+                            scheduler=scheduler, progress=progress, flush_seconds=flush_seconds)
+    except SweepInterrupted as e:
+        typer.echo(f"shadelab: {e}", err=True)
+        raise typer.Exit(130)
+    finally:
+        signal.signal(signal.SIGTERM, old)
+    typer.echo(summary.line())
+    if report is not None:
+        from ..sweep.report import write_report
+
+        page = write_report(output, report)
+        typer.echo(f"report -> {page}")
+
+
+@command("sweep-report")
+def sweep_report(
+    results: Path = typer.Argument(..., help="A sweep's results folder (or one Parquet file)."),
+    output: Path = typer.Option(Path("sweep-report"), "-o", "--output", help="Directory to write."),
+    metric: str = typer.Option("angle_max_deg", "--metric",
+                               help="Error figure of the plots (a column: angle_max_deg, level_max, level_p99, ...)."),
+):
+    """Plots (error against k, speed against error with the Pareto front, worst meshes) and index.html."""
+    from ..sweep.report import check_report_dir, write_report
+
+    check_report_dir(output)
+    page = write_report(results, output, metric=metric)
+    typer.echo(f"report -> {page}")

@@ -1,0 +1,112 @@
+"""Where a sweep's tasks run: a `LocalCluster` of worker processes (one numba thread each), or an
+existing Dask cluster reached at a scheduler address.
+
+Local workers get `NUMBA_NUM_THREADS=1` and the parent's `SHADELAB_CACHE_DIR` (and mesh folder), so they
+load the kernels the parent's cache holds instead of each compiling them. Remote workers are started by
+whoever runs the cluster (`dask worker ... --nthreads 1`, see the README).
+"""
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+
+from ..errors import ShadelabError
+
+#: Variables local workers inherit from the parent when it has them set.
+PASSED_ENV = ("SHADELAB_CACHE_DIR", "SHADELAB_MESHES", "NUMBA_CACHE_DIR", "XDG_CACHE_HOME")
+
+#: How long to wait for a scheduler to answer and for its first worker to join.
+CONNECT_SECONDS = 10
+
+
+def default_workers() -> int:
+    """One worker per core this process may run on."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:
+        return os.cpu_count() or 1
+
+
+def worker_env() -> dict[str, str]:
+    env = {k: os.environ[k] for k in PASSED_ENV if os.environ.get(k)}
+    env["NUMBA_NUM_THREADS"] = "1"
+    return env
+
+
+def worker_info() -> dict:
+    """What a worker runs with (called on every worker before a sweep)."""
+    import numba
+
+    from .. import __version__
+    from ..backends import backend_class
+
+    backend_class("software")  # imports the kernels' module, which sets numba's cache folder
+
+    return {"version": __version__, "numba_threads": numba.config.NUMBA_NUM_THREADS,
+            "cache_dir": numba.config.CACHE_DIR, "pid": os.getpid()}
+
+
+@dataclass
+class Cluster:
+    """A Dask client and, when the sweep started one, its LocalCluster (closed with `close`)."""
+
+    client: object
+    local: object = None
+    address: str = ""
+
+    @property
+    def workers(self) -> int:
+        return len(self.client.scheduler_info(n_workers=-1)["workers"])
+
+    @property
+    def threads(self) -> int:
+        return sum(self.client.nthreads().values())
+
+    def info(self) -> dict:
+        """worker address -> worker_info(); ShadelabError when the workers cannot run shadelab."""
+        try:
+            return self.client.run(worker_info)
+        except Exception as e:  # noqa: BLE001  (an import error on a worker comes back as itself)
+            raise ShadelabError(f"the workers at {self.address} cannot run shadelab "
+                                f"({type(e).__name__}: {str(e).splitlines()[0] if str(e) else ''})") from None
+
+    def close(self) -> None:
+        self.client.close()
+        if self.local is not None:
+            self.local.close()
+
+    def __enter__(self) -> Cluster:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+def local_cluster(workers: int | None = None) -> Cluster:
+    """A LocalCluster of `workers` processes (default: one per core), one thread each."""
+    from distributed import Client, LocalCluster
+
+    n = default_workers() if workers is None else int(workers)
+    if n < 1:
+        raise ShadelabError(f"--workers: must be at least 1, got {n}")
+    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+                           env=worker_env())
+    return Cluster(Client(cluster), cluster, cluster.scheduler_address)
+
+
+def connect(address: str) -> Cluster:
+    """A client of the scheduler at `address` (tcp://host:8786), once it has at least one worker."""
+    from distributed import Client
+
+    try:
+        client = Client(address, timeout=f"{CONNECT_SECONDS}s")
+    except (OSError, TimeoutError, ValueError) as e:
+        raise ShadelabError(f"--scheduler {address}: cannot connect "
+                            f"({str(e).splitlines()[0] if str(e) else type(e).__name__})") from None
+    try:
+        client.wait_for_workers(1, timeout=CONNECT_SECONDS)
+    except TimeoutError:
+        client.close()
+        raise ShadelabError(f"--scheduler {address}: no worker joined within {CONNECT_SECONDS} s "
+                            "(start one with `dask worker ADDRESS --nthreads 1`)") from None
+    return Cluster(client, None, address)

@@ -1,0 +1,171 @@
+"""`run_sweep`: a sweep's tasks onto a Dask cluster, their rows into the results folder as they finish.
+
+A bounded window of tasks is in flight (a few per worker thread), so a sweep of millions of renders
+neither floods the scheduler nor keeps results waiting in workers' memory, and stops promptly when
+interrupted. A task whose worker dies is run again by Dask on another worker (its rows then come once);
+a task that keeps killing workers becomes error rows like any failed task.
+"""
+from __future__ import annotations
+
+import itertools
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+from ..errors import ShadelabError
+from ..progress import Progress
+from . import plan, store
+from .cluster import Cluster, connect, local_cluster
+from .task import error_rows, error_text, run_task
+
+#: Tasks in flight per worker thread.
+WINDOW_PER_THREAD = 3
+
+
+@dataclass
+class SweepSummary:
+    """What a sweep did; `line()` is the summary line the CLI prints."""
+
+    output: str
+    meshes: int
+    tasks: int            # mesh x view x size combinations in all
+    skipped: int          # already in the output (--resume)
+    run: int              # finished in this run
+    failed: int           # of those, error rows
+    rows_written: int
+    rows_total: int       # rows in the output afterwards
+    workers: int
+    seconds: float        # from the first task submitted to the last row written
+    start_seconds: float  # starting or reaching the cluster
+    task_seconds: float   # the workers' own time in this run's tasks, summed
+
+    @property
+    def tasks_per_second(self) -> float:
+        return self.run / self.seconds if self.seconds > 0 else 0.0
+
+    def line(self) -> str:
+        skipped = f", {self.skipped} already done" if self.skipped else ""
+        return (f"sweep: {self.run} of {self.tasks} tasks run{skipped}, {self.failed} failed; "
+                f"{self.rows_written} rows written, {self.rows_total} in {self.output}; "
+                f"{self.seconds:.1f} s on {self.workers} worker(s), {self.tasks_per_second:.2f} tasks/s")
+
+    def to_dict(self) -> dict:
+        return {**asdict(self), "tasks_per_second": self.tasks_per_second}
+
+
+class SweepInterrupted(KeyboardInterrupt):
+    """Ctrl-C (or SIGTERM, in the CLI) during a sweep, after every finished row was written."""
+
+    def __init__(self, rows_written: int, output):
+        super().__init__(f"interrupted: {rows_written} rows written to {output}; run again with --resume "
+                         "to add the rest")
+        self.rows_written = rows_written
+
+
+def run_sweep(meshes, methods, *, sizes="256", views: int = 12, reference: str = "phong",
+              output="results.parquet", resume: bool = False, workers: int | None = None,
+              scheduler: str | None = None, cluster: Cluster | None = None, progress: bool | None = None,
+              flush_seconds: float = 1.0) -> SweepSummary:
+    """Render and compare every method on every mesh x view x size, on Dask; rows go to `output`.
+
+    meshes:  mesh files, folders, glob patterns; methods: a method list (`split_methods`) or specs;
+    sizes:   '256,512' or ints (square images); views: directions spread over the sphere;
+    resume:  keep the rows `output` already holds and run only the missing (and failed) ones;
+    workers: local worker processes (default one per core); scheduler: an existing cluster's address;
+    cluster: an open `Cluster` to use (not closed here), instead of either;
+    progress: the bar on stderr (default: when stderr is a terminal); flush_seconds: see ResultsWriter.
+    Bad arguments raise ShadelabError before anything starts.
+    """
+    if workers is not None and scheduler is not None:
+        raise ShadelabError("--workers and --scheduler: give one of them (workers are the cluster's)")
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
+        raise ShadelabError(f"--workers: must be a positive integer, got {workers!r}")
+    specs, ref = plan.parse_specs(methods, reference)
+    size_list = plan.parse_sizes(sizes)
+    views = plan.check_views(views)
+    paths = plan.find_meshes(meshes)
+    out = Path(output).expanduser().absolute()
+    store.check_output(out, resume)
+
+    done: set = set()
+    if resume and out.is_dir() and store.part_files(out):
+        existing = store.read_results(out)
+        done = store.done_keys(existing)
+        tasks, skipped = plan.make_tasks(paths, size_list, views, specs, ref, done)
+        retry = {t.key(m) for t in tasks for m in t.methods}
+        store.compact(out, drop=retry)  # failed rows about to run again leave the table first
+    else:
+        tasks, skipped = plan.make_tasks(paths, size_list, views, specs, ref)
+    total = len(tasks) + skipped
+
+    t_start = time.perf_counter()
+    counts = {"finished": 0, "failed": 0, "task_seconds": 0.0, "seconds": 0.0}
+    start_seconds, n_workers, written = 0.0, 0, 0
+    if tasks:
+        own = cluster is None
+        if own:
+            cluster = connect(scheduler) if scheduler else local_cluster(workers)
+        try:
+            cluster.info()  # every worker can import shadelab (else one line, before any task)
+            start_seconds = time.perf_counter() - t_start
+            n_workers = cluster.workers
+            writer = store.ResultsWriter(out, flush_seconds)
+            try:
+                _run(cluster, tasks, writer, progress, total, skipped, counts)
+            except KeyboardInterrupt:
+                writer.close()
+                raise SweepInterrupted(writer.written, output) from None
+            finally:
+                writer.close()
+            written = writer.written
+        finally:
+            if own:
+                cluster.close()
+    merged = store.compact(out) if out.is_dir() else None
+    return SweepSummary(output=str(output), meshes=len(paths), tasks=total, skipped=skipped,
+                        run=counts["finished"], failed=counts["failed"], rows_written=written,
+                        rows_total=0 if merged is None else merged.num_rows, workers=n_workers,
+                        seconds=counts["seconds"], start_seconds=start_seconds,
+                        task_seconds=counts["task_seconds"])
+
+
+def _run(cluster: Cluster, tasks: list, writer: store.ResultsWriter, progress, total: int, skipped: int,
+         counts: dict) -> None:
+    """Submit `tasks` through a window and write each one's rows as it finishes, counting into `counts`."""
+    from distributed import as_completed
+
+    client = cluster.client
+    window = max(2, WINDOW_PER_THREAD * max(1, cluster.threads))
+    pending = iter(tasks)
+    of_future: dict = {}
+
+    def submit(n: int) -> list:
+        futs = []
+        for task in itertools.islice(pending, n):
+            f = client.submit(run_task, task, pure=False)
+            of_future[f] = task
+            futs.append(f)
+        return futs
+
+    t0 = time.perf_counter()
+    try:
+        with Progress(total, "sweep", progress, rate_unit="tasks/s") as bar:
+            bar.step("0 failed", advance=skipped, rate="")
+            queue = as_completed(submit(window))
+            for fut in queue:
+                task = of_future.pop(fut)
+                try:
+                    rows = fut.result()
+                except Exception as e:  # noqa: BLE001  (a worker that died too often, a lost task)
+                    rows = error_rows(task, f"worker: {error_text(e)}")
+                fut.release()
+                writer.add(rows)
+                counts["finished"] += 1
+                counts["failed"] += rows[0]["error"] is not None
+                counts["task_seconds"] += rows[0].get("task_seconds") or 0.0
+                rate = counts["finished"] / (time.perf_counter() - t0)
+                bar.step(f"{counts['failed']} failed", advance=1, rate=f"{rate:.2f}")
+                for f in submit(max(0, window - queue.count())):
+                    queue.add(f)
+    finally:
+        counts["seconds"] = time.perf_counter() - t0
