@@ -77,6 +77,9 @@ def error_vs_k_png(stats: SweepStats) -> bytes | None:
     flat = [m for m in stats.methods if "k" not in stats.params.get(m, {}) and median_error(stats, m) is not None]
     for j, m in enumerate(flat):
         ax.axhline(median_error(stats, m), color=COLORS[(len(fams) + j) % len(COLORS)], ls="--", lw=1, label=m)
+    from matplotlib.ticker import MaxNLocator
+
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     ax.set_xlabel("k (segments of 2^k pixels)")
     ax.set_ylabel(METRIC_LABELS[stats.metric] + ", worst view of a mesh")
     ax.set_title("Error against k: median over meshes, band from best to worst mesh", fontsize=10)

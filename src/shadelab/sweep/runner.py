@@ -84,16 +84,17 @@ def run_sweep(meshes, methods, *, sizes="256", views: int = 12, reference: str =
     size_list = plan.parse_sizes(sizes)
     views = plan.check_views(views)
     paths = plan.find_meshes(meshes)
+    store.check_output(Path(output).expanduser(), resume)
     out = Path(output).expanduser().absolute()
-    store.check_output(out, resume)
 
     done: set = set()
     if resume and out.is_dir() and store.part_files(out):
         existing = store.read_results(out)
-        done = store.done_keys(existing)
+        done = store.row_keys(existing, failed=False)
         tasks, skipped = plan.make_tasks(paths, size_list, views, specs, ref, done)
-        retry = {t.key(m) for t in tasks for m in t.methods}
-        store.compact(out, drop=retry)  # failed rows about to run again leave the table first
+        retry = store.row_keys(existing, failed=True) & {t.key(m) for t in tasks for m in t.methods}
+        if retry:
+            store.compact(out, drop=retry)  # failed rows about to run again leave the table first
     else:
         tasks, skipped = plan.make_tasks(paths, size_list, views, specs, ref)
     total = len(tasks) + skipped

@@ -107,10 +107,11 @@ def sorted_rows(t: pa.Table) -> pa.Table:
                       ("method", "ascending")])
 
 
-def done_keys(t: pa.Table) -> set[tuple]:
-    """Keys of the rows that hold measurements (error rows are run again)."""
-    ok = t.filter(pc.is_null(t.column("error")))
-    return set(zip(*(ok.column(k).to_pylist() for k in KEY)))
+def row_keys(t: pa.Table, failed: bool) -> set[tuple]:
+    """Keys of the rows that hold measurements (`failed` False) or an error (True)."""
+    err = pc.is_valid(t.column("error"))
+    sel = t.filter(err if failed else pc.invert(err))
+    return set(zip(*(sel.column(k).to_pylist() for k in KEY)))
 
 
 class ResultsWriter:
@@ -164,10 +165,9 @@ def compact(path, drop: set | None = None) -> pa.Table:
     old = part_files(p)
     table = read_results(p)
     if drop:
-        err = table.column("error").is_valid().to_pylist()
+        failed = pc.is_valid(table.column("error")).to_pylist()
         keys = zip(*(table.column(k).to_pylist() for k in KEY))
-        keep = [not (e and k in drop) for e, k in zip(err, keys)]
-        table = table.filter(pa.array(keep))
+        table = table.filter(pa.array([not (f and k in drop) for f, k in zip(failed, keys)]))
     if len(old) == 1 and not drop:
         return table
     write_part(p, sorted_rows(table), time.strftime("%Y%m%dT%H%M%S") + f"-{os.getpid()}-merged")

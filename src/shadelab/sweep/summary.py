@@ -136,14 +136,16 @@ def summarize(table: pa.Table, metric: str = "level_max") -> SweepStats:
         g = bad.group_by(["mesh", "error"], use_threads=False).aggregate([("method", "count")]).to_pylist()
         failures = [{"mesh": labels[r["mesh"]], "error": r["error"], "rows": r["method_count"]} for r in g]
 
-    cost = {r["method"]: (r["ns_per_pixel"], float(np.median(list(per_mesh[r["method"]].values()))))
-            for r in summary if r["ns_per_pixel"] is not None and per_mesh[r["method"]]}
-    return SweepStats(
+    stats = SweepStats(
         metric=metric, rows=table.num_rows, failed_rows=bad.num_rows, meshes=list(labels.values()),
         methods=methods, sizes=sorted(set(column(table, "size").tolist())),
         views=sorted(set(column(table, "views").tolist())),
         references=unique_in_order(column(table, "reference").tolist()), summary=summary, per_mesh=per_mesh,
-        params=params, failures=failures, pareto=pareto_front(cost))
+        params=params, failures=failures)
+    stats.pareto = pareto_front({r["method"]: (r["ns_per_pixel"], median_error(stats, r["method"]))
+                                 for r in summary if r["ns_per_pixel"] is not None
+                                 and median_error(stats, r["method"]) is not None})
+    return stats
 
 
 def median_error(stats: SweepStats, method: str) -> float | None:

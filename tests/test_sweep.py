@@ -1,0 +1,388 @@
+"""`shadelab sweep` and `shadelab sweep-report`: tasks on Dask, the Parquet results, resume, the report.
+
+Small on purpose (48 px images, the cube, the low-poly sphere and a broken OBJ, two or three views): the
+clusters are real (LocalCluster processes, a `dask scheduler` and `dask worker` started here), the
+renders tiny. The kernels are loaded (compiled when the cache is cold) in this process first, so the
+workers, which share its cache folder, load them instead of compiling.
+"""
+from __future__ import annotations
+
+import datetime as dt
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.parquet as pq
+import pytest
+
+import shadelab
+from shadelab.errors import ShadelabError
+from shadelab.mesh import load_mesh_file
+from shadelab.scene import Scene
+from shadelab.scene.framing import framed_scene_dict, sphere_directions
+from shadelab.sweep import plan, store
+from shadelab.sweep.schema import ACCURACY, KEY, results_schema
+from shadelab.sweep.summary import pareto_front
+
+from conftest import chromium, mesh_path
+
+SIZE = 48
+METHODS = "gouraud,binary:k=2"
+SPECS = ["gouraud", "binary:k=2,tail=extend,divisor=per-point"]
+BROKEN = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 7\n"  # a face past the last vertex
+
+
+def shadelab_cmd(*args) -> list[str]:
+    return [sys.executable, "-m", "shadelab", *map(str, args)]
+
+
+def run_cli(*args, timeout=180, **kw) -> subprocess.CompletedProcess:
+    return subprocess.run(shadelab_cmd(*args), capture_output=True, text=True, timeout=timeout, **kw)
+
+
+def rows_of(path) -> list[dict]:
+    return store.read_results(path).to_pylist()
+
+
+def keys_of(rows) -> list[tuple]:
+    return [tuple(r[k] for k in KEY) for r in rows]
+
+
+@pytest.fixture(scope="module")
+def meshes(tmp_path_factory):
+    """Three meshes, one of them broken: the cube, the low-poly sphere and an OBJ whose face is out of range."""
+    d = tmp_path_factory.mktemp("meshes")
+    (d / "broken.obj").write_text(BROKEN)
+    cube, sphere = mesh_path("cube/cube.obj"), mesh_path("sphere/sphere-cylcoords-1k.obj")
+    # the kernels the workers will need, in this process's cache (which they share)
+    for m in ["phong"] + SPECS:
+        shadelab.render(shadelab.default_scene().with_image_size(8, 8), m)
+    return [cube, sphere, d / "broken.obj"]
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    from shadelab.sweep.cluster import local_cluster
+
+    with local_cluster(2) as c:
+        yield c
+
+
+@pytest.fixture(scope="module")
+def swept(meshes, cluster, tmp_path_factory):
+    """A two-worker sweep over the three meshes, two views, one size."""
+    from shadelab.sweep import run_sweep
+
+    out = tmp_path_factory.mktemp("swept") / "results.parquet"
+    summary = run_sweep([str(m) for m in meshes], METHODS, sizes=str(SIZE), views=2, output=out, cluster=cluster,
+                        progress=False)
+    return summary, out
+
+
+# --------------------------------------------------------------------------- arguments and tasks
+
+
+def test_find_meshes_takes_files_folders_and_globs(tmp_path):
+    (tmp_path / "a").mkdir()
+    (tmp_path / "a" / "x.obj").write_text(BROKEN)
+    (tmp_path / "a" / "deep").mkdir()
+    (tmp_path / "a" / "deep" / "y.PLY").write_text("ply")
+    (tmp_path / "a" / "notes.txt").write_text("not a mesh")
+    (tmp_path / "z.stl").write_text("solid")
+    found = plan.find_meshes([tmp_path / "a", str(tmp_path / "*.stl"), tmp_path / "a" / "x.obj"])
+    assert found == sorted([(tmp_path / "a" / "x.obj").resolve(), (tmp_path / "a" / "deep" / "y.PLY").resolve(),
+                            (tmp_path / "z.stl").resolve()])
+    assert plan.find_meshes([str(tmp_path / "**" / "*.obj")]) == [(tmp_path / "a" / "x.obj").resolve()]
+    with pytest.raises(ShadelabError, match="no meshes found: .*nothing-here"):
+        plan.find_meshes([tmp_path / "nothing-here"])
+    (tmp_path / "empty").mkdir()
+    with pytest.raises(ShadelabError, match="holds no mesh file"):
+        plan.find_meshes([tmp_path / "empty"])
+
+
+def test_parse_sizes_checks_each_size():
+    assert plan.parse_sizes("256,512,256") == [256, 512]
+    for bad, msg in [("0", "positive"), ("64,abc", "'abc' is not an integer"), ("", "no size"),
+                     ("40000", "40000: image: 40000 x 40000")]:
+        with pytest.raises(ShadelabError, match=msg):
+            plan.parse_sizes(bad)
+
+
+def test_make_tasks_runs_only_the_missing_methods():
+    specs, ref = plan.parse_specs("gouraud;binary:k=2,tail=exact;gouraud", "phong")
+    assert specs == ["gouraud", "binary:k=2,tail=exact,divisor=per-point"] and ref == "phong"
+    meshes = [Path("/m/a.obj"), Path("/m/b.obj")]
+    tasks, skipped = plan.make_tasks(meshes, [32, 64], 3, specs, ref)
+    assert (len(tasks), skipped) == (12, 0)
+    assert [t.direction for t in tasks[:3]] == [tuple(d) for d in sphere_directions(3).tolist()]
+    done = {tasks[0].key(s) for s in specs} | {tasks[1].key("gouraud")}
+    again, skipped = plan.make_tasks(meshes, [32, 64], 3, specs, ref, done)
+    assert skipped == 1 and len(again) == 11
+    assert again[0].view == 1 and again[0].methods == (specs[1],)
+
+
+# --------------------------------------------------------------------------- the store
+
+
+def _row(mesh="/m/a.obj", view=0, method="phong", at=0, error=None, **kw) -> dict:
+    return {"mesh": mesh, "views": 2, "view": view, "size": 8, "reference": "phong", "method": method,
+            "finished_at": dt.datetime(2026, 1, 1, tzinfo=dt.timezone.utc) + dt.timedelta(seconds=at),
+            "error": error, **kw}
+
+
+def test_store_parts_resume_keys_and_compaction(tmp_path):
+    out = tmp_path / "r.parquet"
+    w = store.ResultsWriter(out, flush_seconds=0)
+    w.add([_row(view=0, level_max=3), _row(view=1, error="MeshError: broken")])
+    w.add([_row(view=0, level_max=4, at=5)])  # the same key again, later (a merge cut short by a kill)
+    w.close()
+    assert len(store.part_files(out)) == 2 and not list(out.glob(".*"))
+    t = store.read_results(out)
+    assert t.schema.equals(results_schema())
+    assert t.num_rows == 2 and sorted(t.column("level_max").to_pylist(), key=str) == [4, None]
+    assert store.row_keys(t, failed=False) == {("/m/a.obj", 2, 0, 8, "phong", "phong")}
+    assert store.row_keys(t, failed=True) == {("/m/a.obj", 2, 1, 8, "phong", "phong")}
+    merged = store.compact(out, drop=store.row_keys(t, failed=True))
+    assert len(store.part_files(out)) == 1 and merged.num_rows == 1
+    assert pq.read_table(out).num_rows == 1  # any Parquet reader sees the folder as one table
+    with pytest.raises(ShadelabError, match="already holds results"):
+        store.check_output(out, resume=False)
+    store.check_output(out, resume=True)
+    (tmp_path / "file").write_text("x")
+    with pytest.raises(ShadelabError, match="is a file"):
+        store.check_output(tmp_path / "file", resume=True)
+    with pytest.raises(ShadelabError, match="does not exist"):
+        store.check_output(tmp_path / "no" / "r.parquet", resume=False)
+
+
+def test_pareto_front():
+    pts = {"fast-bad": (1.0, 9.0), "mid": (2.0, 3.0), "slow-good": (5.0, 0.0), "dominated": (3.0, 4.0),
+           "tie": (2.0, 3.0), "nan": (float("nan"), 0.0)}
+    assert pareto_front(pts) == ["fast-bad", "mid", "slow-good"]
+
+
+# --------------------------------------------------------------------------- a sweep on a LocalCluster
+
+
+def test_workers_run_one_numba_thread_on_the_parents_cache(cluster):
+    import numba
+
+    info = cluster.info()
+    assert len(info) == 2
+    for w in info.values():
+        assert w["numba_threads"] == 1
+        assert w["cache_dir"] == numba.config.CACHE_DIR
+        assert w["version"] == shadelab.__version__
+
+
+def test_sweep_writes_every_row_and_an_error_row_for_the_broken_mesh(swept, meshes, cluster):
+    summary, out = swept
+    rows = rows_of(out)
+    assert summary.tasks == summary.run == 3 * 2 and summary.failed == 2
+    assert summary.rows_total == summary.rows_written == len(rows) == 3 * 2 * len(SPECS)
+    assert sorted(set(keys_of(rows))) == sorted(keys_of(rows))  # no key twice
+    assert {(r["mesh"], r["view"], r["method"]) for r in rows} == {
+        (str(m.resolve()), v, s) for m in meshes for v in range(2) for s in SPECS}
+    broken = [r for r in rows if r["mesh_name"] == "broken.obj"]
+    assert len(broken) == 2 * len(SPECS)
+    for r in broken:
+        assert r["error"].startswith("MeshError: ") and "broken.obj" in r["error"]
+        assert r["level_max"] is None and r["warm_ms"] is None
+    good = [r for r in rows if r["mesh_name"] != "broken.obj"]
+    assert all(r["error"] is None for r in good)
+    assert {r["worker_pid"] for r in rows} <= {w["pid"] for w in cluster.info().values()}
+    for r in good:
+        assert r["warm_ms"] > 0 and r["ns_per_pixel"] == pytest.approx(r["warm_ms"] * 1e6 / r["pixels_shaded"])
+        assert r["faces"] == {"cube.obj": 12, "sphere-cylcoords-1k.obj": 960}[r["mesh_name"]]
+        assert r["shadelab_version"] == shadelab.__version__ and len(r["mesh_hash"]) == 64
+    assert next(r for r in good if r["method"] == SPECS[1])["param_k"] == 2
+
+
+def test_sweep_values_equal_shadelab_compare_run_directly(swept):
+    _, out = swept
+    rows = [r for r in rows_of(out) if r["error"] is None]
+    by_mesh: dict = {}
+    for r in rows:
+        by_mesh.setdefault(r["mesh"], []).append(r)
+    for path, mrows in by_mesh.items():
+        mesh = load_mesh_file(path)
+        for r in mrows:
+            direction = (r["view_x"], r["view_y"], r["view_z"])
+            assert direction == tuple(sphere_directions(r["views"])[r["view"]].tolist())
+            scene = Scene.from_dict(framed_scene_dict(path, SIZE, SIZE, mesh.bounds(), direction))
+            ref = shadelab.render(scene, "phong", mesh=mesh)
+            frame = shadelab.render(scene, r["method"], mesh=mesh)
+            want = shadelab.compare(frame, ref)
+            assert {k: r[k] for k in ACCURACY} == want
+            assert r["pixels_shaded"] == frame.stats.pixels_shaded
+
+
+def test_report_from_a_results_table(swept, tmp_path):
+    from shadelab.sweep import write_report
+
+    _, out = swept
+    page = write_report(out, tmp_path / "rep")
+    html = page.read_text()
+    for spec in SPECS:
+        assert f"<code>{spec}</code>" in html
+    assert "broken.obj" in html and "MeshError" in html
+    assert html.count("data:image/png;base64,") == 3
+    for f in ("error-vs-k.png", "speed-vs-error.png", "worst-meshes.png"):
+        assert (tmp_path / "rep" / f).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    with pytest.raises(ShadelabError, match="--metric"):
+        write_report(out, tmp_path / "rep2", metric="psnr")
+
+
+# --------------------------------------------------------------------------- the command line
+
+
+def _wait_for_rows(proc, out: Path, n: int, timeout: float = 120) -> list[dict]:
+    """Poll the results folder until it holds at least `n` rows (the sweep must still be running)."""
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < timeout:
+        if store.part_files(out):
+            rows = rows_of(out)
+            if len(rows) >= n:
+                return rows
+        assert proc.poll() is None, f"the sweep ended before {n} rows were written: {proc.communicate()}"
+        time.sleep(0.02)
+    raise AssertionError(f"no {n} rows in {out} after {timeout} s")
+
+
+def _sweep_args(meshes, out, views):
+    return ["sweep", *meshes, "-m", METHODS, "--sizes", SIZE, "--views", views, "--workers", 2, "-o", out,
+            "--flush-seconds", 0]
+
+
+def test_cli_sweep_survives_a_killed_worker(meshes, tmp_path):
+    out = tmp_path / "r.parquet"
+    views = 24
+    proc = subprocess.Popen(shadelab_cmd(*_sweep_args(meshes[:2], out, views)), stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    try:
+        first = _wait_for_rows(proc, out, 1)
+        victim = first[0]["worker_pid"]
+        os.kill(victim, signal.SIGKILL)  # a worker of the sweep's LocalCluster, by the pid it wrote
+        killed_at = dt.datetime.now(dt.timezone.utc)
+        assert proc.poll() is None
+        stdout, stderr = proc.communicate(timeout=180)
+    finally:
+        proc.kill()
+    assert proc.returncode == 0, stderr
+    rows = rows_of(out)
+    n = 2 * views * len(SPECS)
+    assert len(rows) == n and len(set(keys_of(rows))) == n, "a row lost or written twice"
+    assert pq.read_table(out).num_rows == n  # the merged folder holds each row once for any reader
+    assert all(r["error"] is None for r in rows)
+    assert sum(r["finished_at"] > killed_at for r in rows) > 0, "the sweep had finished before the kill"
+    assert f"{views * 2} of {views * 2} tasks run, 0 failed" in stdout
+
+
+def test_cli_resume_after_an_interrupted_sweep_adds_only_the_missing_rows(meshes, tmp_path):
+    out = tmp_path / "r.parquet"
+    args = _sweep_args(meshes[:2], out, 16)
+    proc = subprocess.Popen(shadelab_cmd(*args), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        _wait_for_rows(proc, out, 1)
+        proc.send_signal(signal.SIGINT)
+        _, stderr = proc.communicate(timeout=120)
+    finally:
+        proc.kill()
+    assert proc.returncode == 130 and "run again with --resume" in stderr
+    before = {tuple(r[k] for k in KEY): r for r in rows_of(out)}
+    n = 2 * 16 * len(SPECS)
+    assert 0 < len(before) < n
+    again = run_cli(*args)
+    assert again.returncode == 2 and "already holds results" in again.stderr  # never overwritten by accident
+    resumed = run_cli(*args, "--resume")
+    assert resumed.returncode == 0, resumed.stderr
+    rows = rows_of(out)
+    assert len(rows) == n and len(set(keys_of(rows))) == n
+    for r in rows:  # the rows of the first run are kept as they were
+        k = tuple(r[c] for c in KEY)
+        if k in before:
+            assert r["finished_at"] == before[k]["finished_at"] and r["worker_pid"] == before[k]["worker_pid"]
+    tasks_before = len({k[:4] for k in before})
+    assert "already done" in resumed.stdout
+    done = int(resumed.stdout.split(" already done")[0].rsplit(", ", 1)[1])
+    assert done <= tasks_before  # a task interrupted half-way is run for its missing methods only
+    assert sum(1 for k in keys_of(rows) if k not in before) == n - len(before)
+
+
+@pytest.fixture()
+def dask_cluster(tmp_path):
+    """A `dask scheduler` and one `dask worker` (no nanny: its pid is the worker's) on localhost."""
+    info = tmp_path / "scheduler.json"
+    env = {**os.environ, "NUMBA_NUM_THREADS": "1"}
+    sched = subprocess.Popen([sys.executable, "-m", "dask", "scheduler", "--host", "127.0.0.1", "--port", "0",
+                              "--no-dashboard", "--scheduler-file", str(info)],
+                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    procs = [sched]
+    try:
+        t0 = time.monotonic()
+        while not info.exists() or not info.read_text().strip():
+            assert time.monotonic() - t0 < 60 and sched.poll() is None, "the scheduler did not start"
+            time.sleep(0.05)
+        address = json.loads(info.read_text())["address"]
+        worker = subprocess.Popen([sys.executable, "-m", "dask", "worker", address, "--nthreads", "1",
+                                   "--no-nanny", "--no-dashboard", "--name", "test-worker"], env=env,
+                                  stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        procs.append(worker)
+        yield address, worker.pid
+    finally:
+        for p in procs[::-1]:
+            p.terminate()
+        for p in procs[::-1]:
+            try:
+                p.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                p.kill()
+
+
+def test_cli_sweep_on_a_running_scheduler_with_a_report(meshes, dask_cluster, tmp_path):
+    address, worker_pid = dask_cluster
+    out = tmp_path / "r.parquet"
+    r = run_cli("sweep", *meshes, "-m", METHODS, "--sizes", SIZE, "--views", 1, "--scheduler", address,
+                "-o", out, "--report", tmp_path / "rep")
+    assert r.returncode == 0, r.stderr
+    rows = rows_of(out)
+    assert len(rows) == 3 * len(SPECS)
+    assert {row["worker_pid"] for row in rows} == {worker_pid}
+    assert all(row["worker"].startswith("tcp://127.0.0.1:") for row in rows)
+    assert "3 of 3 tasks run, 1 failed" in r.stdout and (tmp_path / "rep" / "index.html").is_file()
+
+
+def test_cli_sweep_report(swept, tmp_path):
+    _, out = swept
+    r = run_cli("sweep-report", out, "-o", tmp_path / "rep", "--metric", "angle_max_deg")
+    assert r.returncode == 0, r.stderr
+    page = tmp_path / "rep" / "index.html"
+    assert r.stdout.strip() == f"report -> {page}"
+    assert "<code>angle_max_deg</code>" in page.read_text()
+
+
+@pytest.mark.parametrize("args, message", [
+    (["sweep", "{tmp}/nothing"], "no meshes found: {tmp}/nothing: no such file, folder or pattern"),
+    (["sweep", "{cube}", "-m", "phong,bogus"], "method: unknown method 'bogus'"),
+    (["sweep", "{cube}", "--reference", "binary:k=99"], "binary: k must be in"),
+    (["sweep", "{cube}", "--sizes", "256,big"], "--sizes: 'big' is not an integer"),
+    (["sweep", "{cube}", "--views", "0"], "--views: must be an integer in 1..10000, got 0"),
+    (["sweep", "{cube}", "--workers", "2", "--scheduler", "tcp://127.0.0.1:1"], "give one of them"),
+    (["sweep", "{cube}", "-o", "{tmp}/no/r.parquet"], "does not exist"),
+    (["sweep-report", "{tmp}/missing.parquet"], "no such results file or folder"),
+])
+def test_cli_bad_arguments_exit_2_with_one_line(args, message, tmp_path):
+    cube = mesh_path("cube/cube.obj")
+    fill = [a.format(tmp=tmp_path, cube=cube) for a in args]
+    r = run_cli(*fill, cwd=tmp_path)
+    assert r.returncode == 2
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("shadelab: error: "), r.stderr
+    assert message.format(tmp=tmp_path) in lines[0]
+    assert not list(tmp_path.glob("*.parquet"))
