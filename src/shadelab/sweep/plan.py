@@ -121,16 +121,24 @@ def check_views(views: int) -> int:
     return views
 
 
+def file_size(path) -> int:
+    try:
+        return Path(path).stat().st_size
+    except OSError:
+        return 0
+
+
 def make_tasks(meshes: list[Path], sizes: list[int], views: int, methods: list[str], reference: str,
                done: set | frozenset = frozenset()) -> tuple[list[Task], int]:
     """(tasks still to run, tasks skipped because every row of theirs is in `done`, a set of row keys).
-    A task some of whose rows are done runs only the missing methods."""
+    A task some of whose rows are done runs only the missing methods. The largest mesh files come first:
+    long tasks started early leave short ones to fill the end, so no worker waits long for the last."""
     from ..scene.framing import sphere_directions
 
     dirs = [tuple(float(x) for x in d) for d in sphere_directions(views)]
     tasks: list[Task] = []
     skipped = 0
-    for mesh in meshes:
+    for mesh in sorted(meshes, key=lambda p: (-file_size(p), str(p))):
         for size in sizes:
             for v, d in enumerate(dirs):
                 t = Task(str(mesh), views, v, d, size, tuple(methods), reference)
