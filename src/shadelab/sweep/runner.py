@@ -112,7 +112,7 @@ def run_sweep(meshes, methods, *, sizes="256", views: int = 12, reference: str =
             n_workers = cluster.workers
             writer = store.ResultsWriter(out, flush_seconds)
             try:
-                _run(cluster, tasks, writer, progress, total, skipped, counts)
+                _run(cluster, tasks, writer, progress, skipped, counts)
             except KeyboardInterrupt:
                 writer.close()
                 raise SweepInterrupted(writer.written, output) from None
@@ -130,8 +130,7 @@ def run_sweep(meshes, methods, *, sizes="256", views: int = 12, reference: str =
                         task_seconds=counts["task_seconds"])
 
 
-def _run(cluster: Cluster, tasks: list, writer: store.ResultsWriter, progress, total: int, skipped: int,
-         counts: dict) -> None:
+def _run(cluster: Cluster, tasks: list, writer: store.ResultsWriter, progress, skipped: int, counts: dict) -> None:
     """Submit `tasks` through a window and write each one's rows as it finishes, counting into `counts`."""
     from distributed import as_completed
 
@@ -150,8 +149,9 @@ def _run(cluster: Cluster, tasks: list, writer: store.ResultsWriter, progress, t
 
     t0 = time.perf_counter()
     try:
-        with Progress(total, "sweep", progress, rate_unit="tasks/s") as bar:
-            bar.step("0 failed", advance=skipped, rate="")
+        done = f", {skipped} done before" if skipped else ""
+        with Progress(len(tasks), "sweep", progress, rate_unit="tasks/s") as bar:
+            bar.step(f"0 failed{done}", rate="")
             queue = as_completed(submit(window))
             for fut in queue:
                 task = of_future.pop(fut)
@@ -165,7 +165,7 @@ def _run(cluster: Cluster, tasks: list, writer: store.ResultsWriter, progress, t
                 counts["failed"] += rows[0]["error"] is not None
                 counts["task_seconds"] += rows[0].get("task_seconds") or 0.0
                 rate = counts["finished"] / (time.perf_counter() - t0)
-                bar.step(f"{counts['failed']} failed", advance=1, rate=f"{rate:.2f}")
+                bar.step(f"{counts['failed']} failed{done}", advance=1, rate=f"{rate:.2f}")
                 for f in submit(max(0, window - queue.count())):
                     queue.add(f)
     finally:
