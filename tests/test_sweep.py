@@ -10,14 +10,13 @@ from __future__ import annotations
 import datetime as dt
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
 import time
 from pathlib import Path
 
-import numpy as np
-import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
 
@@ -76,12 +75,12 @@ def cluster():
 
 @pytest.fixture(scope="module")
 def swept(meshes, cluster, tmp_path_factory):
-    """A two-worker sweep over the three meshes, two views, one size."""
+    """A two-worker sweep over the three meshes, two views, one size (handed a plain distributed.Client)."""
     from shadelab.sweep import run_sweep
 
     out = tmp_path_factory.mktemp("swept") / "results.parquet"
-    summary = run_sweep([str(m) for m in meshes], METHODS, sizes=str(SIZE), views=2, output=out, cluster=cluster,
-                        progress=False)
+    summary = run_sweep([str(m) for m in meshes], METHODS, sizes=str(SIZE), views=2, output=out,
+                        cluster=cluster.client, progress=False)
     return summary, out
 
 
@@ -237,6 +236,29 @@ def test_report_from_a_results_table(swept, tmp_path):
         assert (tmp_path / "rep" / f).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     with pytest.raises(ShadelabError, match="--metric"):
         write_report(out, tmp_path / "rep2", metric="psnr")
+
+
+def test_report_page_sorts_its_table_in_a_browser(swept, tmp_path):
+    """The page as a user opens it: Chromium runs its script; a click on "level max" sorts the rows."""
+    from shadelab.sweep import write_report
+
+    exe = chromium()
+    _, out = swept
+    html = write_report(out, tmp_path / "rep").read_text()
+    heads = re.findall(r"<th>([^<]*)</th>", html.split('id="summary-table"')[1].split("</tr>")[0])
+    col = heads.index("level max")
+    probe = (f"<script>var t = document.getElementById('summary-table'); t.tHead.rows[0].cells[{col}].click();"
+             "document.body.setAttribute('data-order', Array.prototype.map.call(t.tBodies[0].rows, function (r) "
+             f"{{ return r.cells[0].getAttribute('data-v') + '=' + r.cells[{col}].getAttribute('data-v'); }})"
+             ".join('|'));</script></body>")
+    page = tmp_path / "probe.html"
+    page.write_text(html.replace("</body>", probe))
+    dom = subprocess.run([exe, "--headless", "--no-sandbox", "--disable-gpu", "--dump-dom", page.as_uri()],
+                         capture_output=True, text=True, timeout=60).stdout
+    order = re.search(r'data-order="([^"]*)"', dom).group(1).split("|")
+    assert sorted(o.rsplit("=", 1)[0] for o in order) == sorted(SPECS)
+    values = [int(o.rsplit("=", 1)[1]) for o in order]
+    assert values == sorted(values) and values[0] < values[-1]
 
 
 # --------------------------------------------------------------------------- the command line

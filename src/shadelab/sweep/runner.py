@@ -72,7 +72,8 @@ def run_sweep(meshes, methods, *, sizes="256", views: int = 12, reference: str =
     sizes:   '256,512' or ints (square images); views: directions spread over the sphere;
     resume:  keep the rows `output` already holds and run only the missing (and failed) ones;
     workers: local worker processes (default one per core); scheduler: an existing cluster's address;
-    cluster: an open `Cluster` to use (not closed here), instead of either;
+    cluster: an open `Cluster`, or a `distributed.Client` of any cluster (dask-jobqueue, Kubernetes, ...),
+             to use instead of either (not closed here);
     progress: the bar on stderr (default: when stderr is a terminal); flush_seconds: see ResultsWriter.
     Bad arguments raise ShadelabError before anything starts.
     """
@@ -106,6 +107,8 @@ def run_sweep(meshes, methods, *, sizes="256", views: int = 12, reference: str =
         own = cluster is None
         if own:
             cluster = connect(scheduler) if scheduler else local_cluster(workers)
+        elif not isinstance(cluster, Cluster):
+            cluster = Cluster(cluster, None, cluster.scheduler.address)
         try:
             cluster.info()  # every worker can import shadelab (else one line, before any task)
             start_seconds = time.perf_counter() - t_start
