@@ -160,6 +160,19 @@ def test_store_parts_resume_keys_and_compaction(tmp_path):
         store.check_output(tmp_path / "no" / "r.parquet", resume=False)
 
 
+def test_sweep_modules_stay_out_of_the_kernels_cache_key():
+    """shadelab hashes every module whose text imports numba into the kernels' cache folder name: were a
+    sweep module one of them, each edit to it would make every user recompile every kernel."""
+    import shadelab.cli.sweep as cli
+    import shadelab.sweep as pkg
+
+    files = list(Path(pkg.__file__).parent.glob("*.py")) + [Path(cli.__file__)]
+    assert len(files) > 5
+    for f in files:
+        text = f.read_text()
+        assert "import numba" not in text and "_jit import" not in text, f
+
+
 def test_pareto_front():
     pts = {"fast-bad": (1.0, 9.0), "mid": (2.0, 3.0), "slow-good": (5.0, 0.0), "dominated": (3.0, 4.0),
            "tie": (2.0, 3.0), "nan": (float("nan"), 0.0)}

@@ -35,12 +35,14 @@ def worker_env() -> dict[str, str]:
 
 def worker_info() -> dict:
     """What a worker runs with (called on every worker before a sweep)."""
-    import numba
+    import importlib
 
     from .. import __version__
     from ..backends import backend_class
 
     backend_class("software")  # imports the kernels' module, which sets numba's cache folder
+    # by importlib: a module whose text imports numba is hashed into the kernels' cache key (_jit)
+    numba = importlib.import_module("numba")
 
     return {"version": __version__, "numba_threads": numba.config.NUMBA_NUM_THREADS,
             "cache_dir": numba.config.CACHE_DIR, "pid": os.getpid()}

@@ -35,7 +35,7 @@ class SweepSummary:
     rows_written: int
     rows_total: int       # rows in the output afterwards
     workers: int
-    seconds: float        # from the first task submitted to the last row written
+    seconds: float        # from the first task submitted to the last row written (cluster start excluded)
     start_seconds: float  # starting or reaching the cluster
     task_seconds: float   # the workers' own time in this run's tasks, summed
 
@@ -114,13 +114,17 @@ def run_sweep(meshes, methods, *, sizes="256", views: int = 12, reference: str =
             start_seconds = time.perf_counter() - t_start
             n_workers = cluster.workers
             writer = store.ResultsWriter(out, flush_seconds)
+            interrupted = False
+            t0 = time.perf_counter()
             try:
                 _run(cluster, tasks, writer, progress, skipped, counts)
             except KeyboardInterrupt:
-                writer.close()
-                raise SweepInterrupted(writer.written, output) from None
+                interrupted = True
             finally:
-                writer.close()
+                writer.close()  # every finished row, whatever stopped the loop
+                counts["seconds"] = time.perf_counter() - t0
+            if interrupted:
+                raise SweepInterrupted(writer.written, output)
             written = writer.written
         finally:
             if own:
@@ -134,7 +138,7 @@ def run_sweep(meshes, methods, *, sizes="256", views: int = 12, reference: str =
 
 
 def _run(cluster: Cluster, tasks: list, writer: store.ResultsWriter, progress, skipped: int, counts: dict) -> None:
-    """Submit `tasks` through a window and write each one's rows as it finishes, counting into `counts`."""
+    """Submit `tasks` through a window and hand each one's rows to `writer` as it finishes; count them."""
     from distributed import as_completed
 
     client = cluster.client
@@ -151,25 +155,22 @@ def _run(cluster: Cluster, tasks: list, writer: store.ResultsWriter, progress, s
         return futs
 
     t0 = time.perf_counter()
-    try:
-        done = f", {skipped} done before" if skipped else ""
-        with Progress(len(tasks), "sweep", progress, rate_unit="tasks/s") as bar:
-            bar.step(f"0 failed{done}", rate="")
-            queue = as_completed(submit(window))
-            for fut in queue:
-                task = of_future.pop(fut)
-                try:
-                    rows = fut.result()
-                except Exception as e:  # noqa: BLE001  (a worker that died too often, a lost task)
-                    rows = error_rows(task, f"worker: {error_text(e)}")
-                fut.release()
-                writer.add(rows)
-                counts["finished"] += 1
-                counts["failed"] += rows[0]["error"] is not None
-                counts["task_seconds"] += rows[0].get("task_seconds") or 0.0
-                rate = counts["finished"] / (time.perf_counter() - t0)
-                bar.step(f"{counts['failed']} failed{done}", advance=1, rate=f"{rate:.2f}")
-                for f in submit(max(0, window - queue.count())):
-                    queue.add(f)
-    finally:
-        counts["seconds"] = time.perf_counter() - t0
+    done = f", {skipped} done before" if skipped else ""
+    with Progress(len(tasks), "sweep", progress, rate_unit="tasks/s") as bar:
+        bar.step(f"0 failed{done}", rate="")
+        queue = as_completed(submit(window))
+        for fut in queue:
+            task = of_future.pop(fut)
+            try:
+                rows = fut.result()
+            except Exception as e:  # noqa: BLE001  (a worker that died too often, a lost task)
+                rows = error_rows(task, f"worker: {error_text(e)}")
+            fut.release()
+            writer.add(rows)
+            counts["finished"] += 1
+            counts["failed"] += rows[0]["error"] is not None
+            counts["task_seconds"] += rows[0].get("task_seconds") or 0.0
+            rate = counts["finished"] / (time.perf_counter() - t0)
+            bar.step(f"{counts['failed']} failed{done}", advance=1, rate=f"{rate:.2f}")
+            for f in submit(max(0, window - queue.count())):
+                queue.add(f)

@@ -68,7 +68,10 @@ def read_results(path) -> pa.Table:
         missing = [n for n in KEY if n not in t.column_names]
         if missing:
             raise ShadelabError(f"{f}: not sweep results (no column {missing[0]!r})")
-        tables.append(conform(t, schema))
+        try:
+            tables.append(conform(t, schema))
+        except pa.ArrowException as e:
+            raise ShadelabError(f"{f}: not sweep results ({str(e).splitlines()[0]})") from None
     return unique_rows(pa.concat_tables(tables))
 
 
