@@ -173,6 +173,20 @@ def test_sweep_modules_stay_out_of_the_kernels_cache_key():
         assert "import numba" not in text and "_jit import" not in text, f
 
 
+def test_writer_flushes_on_time_while_no_task_finishes(tmp_path):
+    w = store.ResultsWriter(tmp_path / "r.parquet", flush_seconds=0.2)
+    try:
+        w.add([_row(view=0)])  # buffered: only the writer's own thread can write it now
+        t0 = time.monotonic()
+        while not store.part_files(tmp_path / "r.parquet"):
+            assert time.monotonic() - t0 < 5, "the buffered row was never written"
+            time.sleep(0.02)
+        w.add([_row(view=1)])
+    finally:
+        w.close()
+    assert w.written == 2 and len(store.part_files(tmp_path / "r.parquet")) == 2
+
+
 def test_pareto_front():
     pts = {"fast-bad": (1.0, 9.0), "mid": (2.0, 3.0), "slow-good": (5.0, 0.0), "dominated": (3.0, 4.0),
            "tie": (2.0, 3.0), "nan": (float("nan"), 0.0)}

@@ -8,6 +8,7 @@ from typing import List, Optional
 import typer
 
 from ..spans.registry import DEFAULT_METHODS, METHOD_LIST_HELP
+from ..sweep.summary import DEFAULT_METRIC, ERROR_METRICS
 from .app import command, fail
 
 
@@ -34,7 +35,8 @@ def sweep(
                                 help="Keep the rows already in the output; run only the missing and failed ones."),
     report: Optional[Path] = typer.Option(None, "--report", help="Also write the report (plots, index.html) here."),
     flush_seconds: float = typer.Option(1.0, "--flush-seconds",
-                                        help="Write finished rows at least this often (0: after every task)."),
+                                        help="Write finished rows at least this often, in seconds (0: after "
+                                             "every task); a killed sweep loses at most this much."),
     progress: Optional[bool] = typer.Option(None, "--progress/--no-progress",
                                             help="Progress bar on stderr (default: when it is a terminal)."),
 ):
@@ -72,8 +74,8 @@ def sweep(
 def sweep_report(
     results: Path = typer.Argument(..., help="A sweep's results folder (or one Parquet file)."),
     output: Path = typer.Option(Path("sweep-report"), "-o", "--output", help="Directory to write."),
-    metric: str = typer.Option("angle_max_deg", "--metric",
-                               help="Error figure of the plots (a column: angle_max_deg, level_max, level_p99, ...)."),
+    metric: str = typer.Option(DEFAULT_METRIC, "--metric", help="Error figure of the plots: " +
+                               ", ".join(ERROR_METRICS) + " (Gouraud and flat have no angles)."),
 ):
     """Plots (error against k, speed against error with the Pareto front, worst meshes) and index.html."""
     from ..sweep.report import check_report_dir, write_report

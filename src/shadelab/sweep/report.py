@@ -13,7 +13,7 @@ from pathlib import Path
 import pyarrow as pa
 
 from ..errors import ShadelabError
-from .summary import SUMMARY, SweepStats, check_metric, summarize
+from .summary import DEFAULT_METRIC, SUMMARY, SweepStats, check_metric, summarize
 
 TEMPLATE = "report.html.j2"
 
@@ -62,7 +62,7 @@ def figures(stats: SweepStats) -> list[dict]:
             if png is not None]
 
 
-def write_report(results, directory, metric: str = "level_max") -> Path:
+def write_report(results, directory, metric: str = DEFAULT_METRIC) -> Path:
     """Write the figures and index.html for `results` (a results folder or file, or a pyarrow Table)
     into `directory` (created); return the page's path."""
     import jinja2

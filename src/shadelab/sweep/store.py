@@ -2,14 +2,15 @@
 write one), appended to while tasks finish.
 
 Each flush writes one new, complete part file (to a hidden temporary name, then renamed), so the folder is
-readable at every moment and a killed sweep loses at most the rows of its last `flush_seconds`; nothing is
-ever rewritten in place. pyarrow, pandas, polars and DuckDB read the folder as one table. When a sweep
+readable at every moment and a killed sweep loses at most the rows of its last `flush_seconds`; no part is
+ever changed once written. pyarrow, pandas, polars and DuckDB read the folder as one table. When a sweep
 completes, its parts are merged into one file (`compact`); `read_results` drops the duplicates a merge cut
 short by a kill could leave, keeping the newest row of each key.
 """
 from __future__ import annotations
 
 import os
+import threading
 import time
 from pathlib import Path
 
@@ -118,8 +119,9 @@ def row_keys(t: pa.Table, failed: bool) -> set[tuple]:
 
 
 class ResultsWriter:
-    """Rows in, part files out: `add(rows)` buffers, and writes a part once `flush_seconds` have passed
-    since the last one (0: a part per `add`); `close()` writes what is left."""
+    """Rows in, part files out: `add(rows)` buffers them and a background thread writes what is buffered
+    every `flush_seconds` (0: `add` writes a part itself), so no finished row waits longer than that for
+    the disk, however long the next task takes; `close()` writes what is left."""
 
     def __init__(self, path, flush_seconds: float = 1.0):
         self.path = Path(path)
@@ -129,25 +131,38 @@ class ResultsWriter:
         self.written = 0
         self.parts = 0
         self.run_id = time.strftime("%Y%m%dT%H%M%S") + f"-{os.getpid()}"
-        self.last_flush = time.monotonic()
         self.path.mkdir(exist_ok=True)
+        self.lock = threading.Lock()
+        self.stop = threading.Event()
+        self.thread = None
+        if self.flush_seconds > 0:
+            self.thread = threading.Thread(target=self._flush_every, name="shadelab-sweep-writer", daemon=True)
+            self.thread.start()
+
+    def _flush_every(self) -> None:
+        while not self.stop.wait(self.flush_seconds):
+            self.flush()
 
     def add(self, rows: list[dict]) -> None:
-        self.rows.extend(rows)
-        if time.monotonic() - self.last_flush >= self.flush_seconds:
+        with self.lock:
+            self.rows.extend(rows)
+        if self.thread is None:
             self.flush()
 
     def flush(self) -> None:
-        self.last_flush = time.monotonic()
-        if not self.rows:
-            return
-        table = pa.Table.from_pylist(self.rows, schema=self.schema)
-        write_part(self.path, table, f"{self.run_id}-{self.parts:06d}")
-        self.written += len(self.rows)
-        self.parts += 1
-        self.rows = []
+        with self.lock:
+            if not self.rows:
+                return
+            table = pa.Table.from_pylist(self.rows, schema=self.schema)
+            write_part(self.path, table, f"{self.run_id}-{self.parts:06d}")
+            self.written += len(self.rows)
+            self.parts += 1
+            self.rows = []
 
     def close(self) -> None:
+        self.stop.set()
+        if self.thread is not None:
+            self.thread.join()
         self.flush()
 
 

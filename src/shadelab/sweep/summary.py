@@ -1,7 +1,8 @@
 """A results table boiled down for the report: per method (the summary table, the Pareto front), per
 method x mesh (the spread over meshes, the worst meshes) and the failures.
 
-Group-bys are pyarrow's; a mesh's error under a method is its worst over the sweep's views and sizes.
+Group-bys are pyarrow's (imported on use: the CLI reads this module's constants at start-up); a mesh's
+error under a method is its worst over the sweep's views and sizes.
 """
 from __future__ import annotations
 
@@ -9,11 +10,17 @@ import math
 import os
 from dataclasses import dataclass, field
 
+from typing import TYPE_CHECKING
+
 import numpy as np
-import pyarrow as pa
-import pyarrow.compute as pc
 
 from ..errors import ShadelabError
+
+if TYPE_CHECKING:
+    import pyarrow as pa
+
+#: The error figure of the report's plots unless one is asked for (every method has it, Gouraud too).
+DEFAULT_METRIC = "level_max"
 
 #: Error figures a report may rank by (lower is better for each).
 ERROR_METRICS = ("angle_max_deg", "angle_mean_deg", "angle_p99_deg", "level_max", "level_mean", "level_p99",
@@ -68,7 +75,7 @@ def mesh_labels(paths: list[str]) -> dict[str, str]:
     return {p: os.path.relpath(p, root) if root else p for p in paths}
 
 
-def column(t: pa.Table, name: str) -> np.ndarray:
+def column(t: "pa.Table", name: str) -> np.ndarray:
     return t.column(name).to_numpy(zero_copy_only=False)
 
 
@@ -88,7 +95,9 @@ def pareto_front(points: dict[str, tuple[float, float]]) -> list[str]:
     return front
 
 
-def summarize(table: pa.Table, metric: str = "level_max") -> SweepStats:
+def summarize(table: "pa.Table", metric: str = DEFAULT_METRIC) -> SweepStats:
+    import pyarrow.compute as pc
+
     check_metric(metric)
     if table.num_rows == 0:
         raise ShadelabError("results: the table has no rows")
