@@ -197,14 +197,16 @@ def test_pareto_front():
 
 
 def test_workers_run_one_numba_thread_on_the_parents_cache(cluster):
-    import numba
+    from shadelab.sweep.cluster import worker_info
 
     info = cluster.info()
+    here = worker_info()  # the same questions asked of this process
     assert len(info) == 2
     for w in info.values():
         assert w["numba_threads"] == 1
-        assert w["cache_dir"] == numba.config.CACHE_DIR
+        assert w["cache_dir"] == here["cache_dir"] and w["pid"] != here["pid"]
         assert w["version"] == shadelab.__version__
+        assert w["malloc_trim_threshold"] is None  # glibc's adaptive allocator, not Dask's 64 KiB trim
 
 
 def test_sweep_writes_every_row_and_an_error_row_for_the_broken_mesh(swept, meshes, cluster):

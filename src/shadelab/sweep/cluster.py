@@ -45,7 +45,8 @@ def worker_info() -> dict:
     numba = importlib.import_module("numba")
 
     return {"version": __version__, "numba_threads": numba.config.NUMBA_NUM_THREADS,
-            "cache_dir": numba.config.CACHE_DIR, "pid": os.getpid()}
+            "cache_dir": numba.config.CACHE_DIR, "pid": os.getpid(),
+            "malloc_trim_threshold": os.environ.get("MALLOC_TRIM_THRESHOLD_")}
 
 
 @dataclass
@@ -88,11 +89,16 @@ def local_cluster(workers: int | None = None) -> Cluster:
     """A LocalCluster of `workers` processes (default: one per core), one thread each."""
     from distributed import Client, LocalCluster
 
+    import dask
+
     n = default_workers() if workers is None else int(workers)
     if n < 1:
         raise ShadelabError(f"--workers: must be at least 1, got {n}")
-    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
-                           env=worker_env())
+    # Dask starts workers with MALLOC_TRIM_THRESHOLD_=65536, which turns off glibc's adaptive mmap
+    # threshold: every frame's and mesh's large arrays would then be fresh pages (sys time doubled here).
+    with dask.config.set({"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}):
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+                               env=worker_env())
     return Cluster(Client(cluster), cluster, cluster.scheduler_address)
 
 
