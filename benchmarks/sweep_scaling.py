@@ -18,8 +18,9 @@ started and warmed (every kernel loaded on every worker) before the clock starts
   against it: (Dask ratio) / (plain ratio).
 
 Then one sweep on 1 worker of every shared mesh, one view, at each of `--cost-sizes` with the ten methods of
-`COST_METHODS` (the issue's example: 10 methods), gives the mean task seconds per size, and from them the
-projected time of 10,000 meshes x 12 views x those sizes on N workers (at the measured overhead).
+`COST_METHODS` (the issue's example: 10 methods), gives the mean task seconds per size, wall and CPU, and
+from the CPU seconds (which other users' load on a shared machine does not inflate as much) the projected
+time of 10,000 meshes x 12 views x those sizes on N workers (at the measured overhead).
 """
 from __future__ import annotations
 
@@ -115,15 +116,43 @@ def task_cost(meshes: str, reference: str, sizes: list[int], overhead: float) ->
     methods, _ = parse_specs(COST_METHODS, reference)
     s, table, _ = sweep_on(1, meshes, methods, reference, 1, ",".join(map(str, sizes)))
     ok = table.filter(pc.is_null(table.column("error")))
-    per_size = {}
+    per_size, cpu_per_size = {}, {}
     for size in sizes:
         t = ok.filter(pc.equal(ok.column("size"), size))
-        tasks = {(m, v): sec for m, v, sec in zip(t.column("mesh").to_pylist(), t.column("view").to_pylist(),
-                                                  t.column("task_seconds").to_pylist())}
-        per_size[size] = statistics.mean(tasks.values())
-    task_s = sum(per_size.values()) * 12 * 10_000 * (1 + overhead)  # 10,000 meshes x 12 views x the sizes
-    return {"methods": methods, "mean_task_seconds": per_size, "tasks": s.run, "failed": s.failed,
+        cols = [t.column(c).to_pylist() for c in ("mesh", "view", "task_seconds", "task_cpu_seconds")]
+        tasks = {(m, v): (sec, cpu) for m, v, sec, cpu in zip(*cols)}  # a task's columns repeat per method
+        per_size[size] = statistics.mean(w for w, _ in tasks.values())
+        cpu_per_size[size] = statistics.mean(c for _, c in tasks.values())
+    # 10,000 meshes x 12 views x the sizes, from the CPU time (the load of other users adds wall time only)
+    task_s = sum(cpu_per_size.values()) * 12 * 10_000 * (1 + overhead)
+    return {"methods": methods, "mean_task_seconds": per_size, "mean_task_cpu_seconds": cpu_per_size,
+            "tasks": s.run, "failed": s.failed,
             "projection_10k_x12_seconds": {n: task_s / n for n in (1, 2, 16, 64, 256)}}
+
+
+def scaling_summary(runs: list, plain: list, rounds: int, size: int) -> dict:
+    """Paired 2/1 ratios (Dask, plain processes), overheads; printed as one line."""
+    by = {(x["round"], x["workers"]): x for x in runs}
+    ratios = [by[(r, 2)]["tasks_per_second"] / by[(r, 1)]["tasks_per_second"] for r in range(rounds)]
+    pby = {(x["round"], x["workers"]): x for x in plain}
+    pratios = [pby[(r, 2)]["tasks_per_second"] / pby[(r, 1)]["tasks_per_second"] for r in range(rounds)]
+    one = [x for x in runs if x["workers"] == 1]
+    summary = {
+        "speedup_2_over_1": statistics.median(ratios), "speedup_per_round": ratios,
+        "plain_speedup_2_over_1": statistics.median(pratios), "plain_speedup_per_round": pratios,
+        "efficiency_against_plain": statistics.median(d / p for d, p in zip(ratios, pratios)),
+        "tasks_per_second_1": statistics.median(x["tasks_per_second"] for x in one),
+        "mean_task_ms_1": statistics.median(x["mean_task_ms"] for x in one),
+        "overhead_ratio_1": statistics.median(x["overhead_ratio"] for x in one),
+        "overhead_ms_per_task_1": statistics.median(x["overhead_ms_per_task"] for x in one),
+        "overhead_ratio_2": statistics.median(x["overhead_ratio"] for x in runs if x["workers"] == 2),
+    }
+    print(f"2 workers / 1 worker throughput: {summary['speedup_2_over_1']:.2f}x (per round: "
+          f"{', '.join(f'{x:.2f}' for x in ratios)}); plain processes: {summary['plain_speedup_2_over_1']:.2f}x; "
+          f"efficiency {summary['efficiency_against_plain']:.2f}; per-task overhead on 1 worker "
+          f"{summary['overhead_ms_per_task_1']:.1f} ms = {summary['overhead_ratio_1']:.1%} of a "
+          f"{summary['mean_task_ms_1']:.0f} ms task at {size}x{size}")
+    return summary
 
 
 def main(argv=None) -> int:
@@ -137,7 +166,7 @@ def main(argv=None) -> int:
     ap.add_argument("--reference", default="phong")
     ap.add_argument("--views", type=int, default=4)
     ap.add_argument("--size", type=int, default=256)
-    ap.add_argument("--rounds", type=int, default=2)
+    ap.add_argument("--rounds", type=int, default=2, help="scaling rounds (0: only the cost per task)")
     ap.add_argument("--cost-sizes", default="256,512,1024", help="sizes of the cost per task ('' to skip)")
     ap.add_argument("--json", type=Path, help="write every run and the summary here")
     a = ap.parse_args(argv)
@@ -161,38 +190,24 @@ def main(argv=None) -> int:
             plain.append(p)
             print(f"round {r}: {n} plain process(es): {p['tasks']} tasks in {p['seconds']:.2f} s = "
                   f"{p['tasks_per_second']:.3f} tasks/s", flush=True)
-    by = {(x["round"], x["workers"]): x for x in runs}
-    ratios = [by[(r, 2)]["tasks_per_second"] / by[(r, 1)]["tasks_per_second"] for r in range(a.rounds)]
-    pby = {(x["round"], x["workers"]): x for x in plain}
-    pratios = [pby[(r, 2)]["tasks_per_second"] / pby[(r, 1)]["tasks_per_second"] for r in range(a.rounds)]
-    one = [x for x in runs if x["workers"] == 1]
-    summary = {
-        "speedup_2_over_1": statistics.median(ratios), "speedup_per_round": ratios,
-        "plain_speedup_2_over_1": statistics.median(pratios), "plain_speedup_per_round": pratios,
-        "efficiency_against_plain": statistics.median(d / p for d, p in zip(ratios, pratios)),
-        "tasks_per_second_1": statistics.median(x["tasks_per_second"] for x in one),
-        "mean_task_ms_1": statistics.median(x["mean_task_ms"] for x in one),
-        "overhead_ratio_1": statistics.median(x["overhead_ratio"] for x in one),
-        "overhead_ms_per_task_1": statistics.median(x["overhead_ms_per_task"] for x in one),
-        "overhead_ratio_2": statistics.median(x["overhead_ratio"] for x in runs if x["workers"] == 2),
-    }
-    print(f"2 workers / 1 worker throughput: {summary['speedup_2_over_1']:.2f}x (per round: "
-          f"{', '.join(f'{x:.2f}' for x in ratios)}); plain processes: {summary['plain_speedup_2_over_1']:.2f}x; "
-          f"efficiency {summary['efficiency_against_plain']:.2f}; per-task overhead on 1 worker "
-          f"{summary['overhead_ms_per_task_1']:.1f} ms = {summary['overhead_ratio_1']:.1%} of a "
-          f"{summary['mean_task_ms_1']:.0f} ms task at {a.size}x{a.size}")
+    summary: dict = {}
+    if runs:
+        summary = scaling_summary(runs, plain, a.rounds, a.size)
     if a.cost_sizes:
         cost = task_cost(a.meshes, reference, [int(x) for x in a.cost_sizes.split(",")],
-                         summary["overhead_ratio_1"])
+                         summary.get("overhead_ratio_1", 0.0))
         summary["cost"] = cost
-        sizes = ", ".join(f"{k}x{k}: {v:.2f} s" for k, v in cost["mean_task_seconds"].items())
+        sizes = ", ".join(f"{k}x{k}: {v:.2f} s ({cost['mean_task_cpu_seconds'][k]:.2f} s CPU)"
+                          for k, v in cost["mean_task_seconds"].items())
         print(f"mean task on 1 worker, {len(cost['methods'])} methods + reference: {sizes}")
         print("projected 10,000 meshes x 12 views x " + "+".join(map(str, cost["mean_task_seconds"])) + ": " +
               ", ".join(f"{n} workers {sec / 3600:.1f} h" for n, sec in cost["projection_10k_x12_seconds"].items()))
     if a.json:
-        a.json.write_text(json.dumps({"args": {k: str(v) for k, v in vars(a).items()},
-                                      "machine": machine_info(), "load_average": os.getloadavg(),
-                                      "runs": runs, "plain_runs": plain, "summary": summary}, indent=2, default=str) + "\n")
+        args = {k: str(v) for k, v in vars(a).items()}
+        args["meshes"] = os.path.relpath(a.meshes, Path(__file__).resolve().parents[1])  # no machine's path
+        a.json.write_text(json.dumps({"args": args, "machine": machine_info(), "load_average": os.getloadavg(),
+                                      "runs": runs, "plain_runs": plain, "summary": summary},
+                                     indent=2, default=str) + "\n")
     return 0
 
 

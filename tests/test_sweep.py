@@ -226,6 +226,7 @@ def test_sweep_writes_every_row_and_an_error_row_for_the_broken_mesh(swept, mesh
     assert all(r["error"] is None for r in good)
     assert {r["worker_pid"] for r in rows} <= {w["pid"] for w in cluster.info().values()}
     for r in good:
+        assert 0 < r["task_cpu_seconds"] and 0 < r["load_ms"] < r["task_seconds"] * 1e3
         assert r["warm_ms"] > 0 and r["ns_per_pixel"] == pytest.approx(r["warm_ms"] * 1e6 / r["pixels_shaded"])
         assert r["faces"] == {"cube.obj": 12, "sphere-cylcoords-1k.obj": 960}[r["mesh_name"]]
         assert r["shadelab_version"] == shadelab.__version__ and len(r["mesh_hash"]) == 64

@@ -8,7 +8,8 @@
 
 Modules: `plan` (meshes, sizes, views -> tasks), `task` (one task on a worker), `cluster` (LocalCluster or
 a scheduler address), `store` (the Parquet results folder, resume), `runner` (tasks through Dask into the
-store), `schema` (the table's columns), `report` (plots and the HTML page).
+store), `schema` (the table's columns), `summary` (the table per method and mesh), `plots` (the figures),
+`report` (the HTML page).
 """
 from __future__ import annotations
 

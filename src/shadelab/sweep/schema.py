@@ -41,6 +41,8 @@ BASE_COLUMNS: tuple[tuple[str, pa.DataType, str], ...] = (
     ("ns_per_pixel", pa.float64(), "warm_ms per shaded pixel, ns"),
     ("load_ms", pa.float64(), "loading the mesh in this task, ms"),
     ("task_seconds", pa.float64(), "the whole task on its worker (load, every frame, comparisons), s"),
+    ("task_cpu_seconds", pa.float64(), "the worker process's CPU time in the task (what other load on the "
+                                       "machine does not add to), s"),
     ("worker", pa.string(), "the Dask worker's address"),
     ("worker_pid", pa.int64(), "the worker's process id"),
     ("host", pa.string(), "the worker's host name"),

@@ -81,7 +81,7 @@ def measure(task: Task, base: dict) -> list[dict]:
     from ..renderer import Renderer
     from .schema import method_columns
 
-    t0 = time.perf_counter()
+    t0, cpu0 = time.perf_counter(), time.process_time()
     base["mesh_hash"] = file_sha256(task.mesh)
     mesh = load_mesh_file(task.mesh)
     base["load_ms"] = (time.perf_counter() - t0) * 1e3
@@ -100,10 +100,10 @@ def measure(task: Task, base: dict) -> list[dict]:
             px = frame.stats.pixels_shaded
             rows.append({**base, **method_columns(spec), **acc, "pixels_shaded": px, "warm_ms": warm_ms,
                          "first_ms": first_ms, "ns_per_pixel": warm_ms * 1e6 / px if px else None})
-    seconds = time.perf_counter() - t0
+    seconds, cpu = time.perf_counter() - t0, time.process_time() - cpu0
     now = dt.datetime.now(dt.timezone.utc)
     for row in rows:
-        row.update(task_seconds=seconds, finished_at=now, error=None)
+        row.update(task_seconds=seconds, task_cpu_seconds=cpu, finished_at=now, error=None)
     return rows
 
 
