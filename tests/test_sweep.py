@@ -187,6 +187,14 @@ def test_writer_flushes_on_time_while_no_task_finishes(tmp_path):
     assert w.written == 2 and len(store.part_files(tmp_path / "r.parquet")) == 2
 
 
+def test_mesh_labels_are_relative_to_the_shared_folder():
+    from shadelab.sweep.summary import mesh_labels
+
+    assert mesh_labels(["/d/m/a/x.obj", "/d/m/b/y.obj"]) == {"/d/m/a/x.obj": "a/x.obj", "/d/m/b/y.obj": "b/y.obj"}
+    assert mesh_labels(["/d/x.obj"]) == {"/d/x.obj": "x.obj"}
+    assert mesh_labels(["/d/x.obj", "/e/y.obj"]) == {"/d/x.obj": "/d/x.obj", "/e/y.obj": "/e/y.obj"}
+
+
 def test_pareto_front():
     pts = {"fast-bad": (1.0, 9.0), "mid": (2.0, 3.0), "slow-good": (5.0, 0.0), "dominated": (3.0, 4.0),
            "tie": (2.0, 3.0), "nan": (float("nan"), 0.0)}

@@ -72,6 +72,8 @@ def mesh_labels(paths: list[str]) -> dict[str, str]:
         root = os.path.commonpath([os.path.dirname(p) for p in paths])
     except ValueError:
         root = ""
+    if root == os.path.dirname(root):  # they share only the file system's root: keep whole paths
+        root = ""
     return {p: os.path.relpath(p, root) if root else p for p in paths}
 
 
