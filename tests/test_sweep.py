@@ -435,6 +435,7 @@ def test_cli_sweep_report(swept, tmp_path):
     (["sweep", "{cube}", "--views", "0"], "--views: must be an integer in 1..10000, got 0"),
     (["sweep", "{cube}", "--workers", "2", "--scheduler", "tcp://127.0.0.1:1"], "give one of them"),
     (["sweep", "{cube}", "-o", "{tmp}/no/r.parquet"], "does not exist"),
+    (["sweep", "{cube}", "--flush-seconds", "inf"], "--flush-seconds: must be a number >= 0"),
     (["sweep-report", "{tmp}/missing.parquet"], "no such results file or folder"),
 ])
 def test_cli_bad_arguments_exit_2_with_one_line(args, message, tmp_path):

@@ -9,7 +9,7 @@ import typer
 
 from ..spans.registry import DEFAULT_METHODS, METHOD_LIST_HELP
 from ..sweep.summary import DEFAULT_METRIC, ERROR_METRICS
-from .app import command, fail
+from .app import command
 
 
 def _terminate(signum, frame):
@@ -41,22 +41,17 @@ def sweep(
                                             help="Progress bar on stderr (default: when it is a terminal)."),
 ):
     """Render every method on every mesh x view x size on a Dask cluster; one Parquet row per method."""
-    from .. import _jit
     from ..sweep.report import check_report_dir
     from ..sweep.runner import SweepInterrupted, run_sweep
 
-    if not (flush_seconds >= 0):
-        fail(f"--flush-seconds: must be >= 0, got {flush_seconds}")
     if report is not None:
         check_report_dir(report)
-    if not _jit.kernels_cached():
-        typer.echo("first run of this shadelab version: the workers compile the kernels first (1-2 minutes "
-                   "per method on one core; cached afterwards)", err=True)
     old = signal.signal(signal.SIGTERM, _terminate)
     try:
         summary = run_sweep(meshes, ",".join(DEFAULT_METHODS) if methods is None else methods, sizes=sizes,
                             views=views, reference=reference, output=output, resume=resume, workers=workers,
-                            scheduler=scheduler, progress=progress, flush_seconds=flush_seconds)
+                            scheduler=scheduler, progress=progress, flush_seconds=flush_seconds,
+                            note=lambda line: typer.echo(f"shadelab: {line}", err=True))
     except SweepInterrupted as e:
         typer.echo(f"shadelab: {e}", err=True)
         raise typer.Exit(130)

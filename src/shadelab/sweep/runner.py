@@ -8,9 +8,11 @@ a task that keeps killing workers becomes error rows like any failed task.
 from __future__ import annotations
 
 import itertools
+import math
 import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
+from typing import Callable
 
 from ..errors import ShadelabError
 from ..progress import Progress
@@ -65,7 +67,7 @@ class SweepInterrupted(KeyboardInterrupt):
 def run_sweep(meshes, methods, *, sizes="256", views: int = 12, reference: str = "phong",
               output="results.parquet", resume: bool = False, workers: int | None = None,
               scheduler: str | None = None, cluster: Cluster | None = None, progress: bool | None = None,
-              flush_seconds: float = 1.0) -> SweepSummary:
+              flush_seconds: float = 1.0, note: Callable[[str], None] | None = None) -> SweepSummary:
     """Render and compare every method on every mesh x view x size, on Dask; rows go to `output`.
 
     meshes:  mesh files, folders, glob patterns; methods: a method list (`split_methods`) or specs;
@@ -74,13 +76,16 @@ def run_sweep(meshes, methods, *, sizes="256", views: int = 12, reference: str =
     workers: local worker processes (default one per core); scheduler: an existing cluster's address;
     cluster: an open `Cluster`, or a `distributed.Client` of any cluster (dask-jobqueue, Kubernetes, ...),
              to use instead of either (not closed here);
-    progress: the bar on stderr (default: when stderr is a terminal); flush_seconds: see ResultsWriter.
+    progress: the bar on stderr (default: when stderr is a terminal); flush_seconds: see ResultsWriter;
+    note:    told one-line notes before the cluster starts (that the kernels will be compiled first).
     Bad arguments raise ShadelabError before anything starts.
     """
     if workers is not None and scheduler is not None:
         raise ShadelabError("--workers and --scheduler: give one of them (workers are the cluster's)")
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
         raise ShadelabError(f"--workers: must be a positive integer, got {workers!r}")
+    if not (isinstance(flush_seconds, (int, float)) and 0 <= flush_seconds < math.inf):
+        raise ShadelabError(f"--flush-seconds: must be a number >= 0 (seconds), got {flush_seconds!r}")
     specs, ref = plan.parse_specs(methods, reference)
     size_list = plan.parse_sizes(sizes)
     views = plan.check_views(views)
@@ -104,6 +109,11 @@ def run_sweep(meshes, methods, *, sizes="256", views: int = 12, reference: str =
     counts = {"finished": 0, "failed": 0, "task_seconds": 0.0, "seconds": 0.0}
     start_seconds, n_workers, written = 0.0, 0, 0
     if tasks:
+        from .. import _jit
+
+        if note is not None and not _jit.kernels_cached():  # the workers share this process's cache
+            note("first run of this shadelab version: the workers compile the kernels first (1-2 minutes per "
+                 "method on one core; cached afterwards)")
         own = cluster is None
         if own:
             cluster = connect(scheduler) if scheduler else local_cluster(workers)
