@@ -35,7 +35,8 @@ class Renderer:
 
     scene:   the scene (a Scene, dict, path or None for the default); later calls may pass another scene
              that draws the same mesh (another camera, light, material, transform or image size);
-    mesh:    an already loaded `Mesh` (validated) instead of the scene's;
+    mesh:    an already loaded `Mesh` (validated) instead of the scene's; the renderer draws the mesh as it
+             is when the Renderer is made (edits to its arrays later are not seen);
     threads: threads for every parallel kernel (default all cores; the image does not depend on it);
     backend: "software" or "opengl" (see `shadelab.backends`).
     """
@@ -43,11 +44,15 @@ class Renderer:
     def __init__(self, scene=None, *, mesh=None, threads: int | None = None, backend: str = "software"):
         from .backends import get_backend
         from .mesh import load_mesh
+        from .mesh.order import draw_mesh
         from .mesh.validate import check_mesh
 
         self.scene = as_scene(scene)
         t0 = time.perf_counter()
         self.mesh = load_mesh(self.scene.mesh, self.scene.normals) if mesh is None else check_mesh(mesh)
+        # the mesh in draw order, taken once: the renderer draws this snapshot (edits to the mesh's arrays
+        # after this are not seen; make a new Renderer for them)
+        self.drawn = draw_mesh(self.mesh)
         self.load_seconds = time.perf_counter() - t0 if mesh is None else 0.0
         self.threads = threads
         self.backend = get_backend(backend, threads=threads)
@@ -72,7 +77,7 @@ class Renderer:
         if sc.mesh != self.scene.mesh:
             raise ShadelabError("scene: a Renderer draws one mesh; this scene names another "
                                 "(make a new Renderer for it)")
-        frame = self.backend.render(sc, spec, self.mesh, self.threads, out=out)
+        frame = self.backend.render(sc, spec, self.drawn, self.threads, out=out)
         if self.load_seconds:
             frame.stats.seconds.load = self.load_seconds
             frame.stats.seconds.total += self.load_seconds

@@ -75,7 +75,7 @@ def run_benchmarks(suites=("normalization",), quick: bool = False, rounds: int |
     if norm_methods:
         total += len(S.batch_specs(quick)) * 4 * len(norm_methods) * (rounds + 1)
     if "frame" in suites:
-        total += len(scenes) * len(frame_methods) * (rounds + 1)
+        total += len(scenes) * (len(frame_methods) + len(S.STAGE_CASES)) * (rounds + 1)
     if "threads" in suites:
         total += len(scenes) * len(frame_methods) * len(counts) * (rounds + 1)
     if "peer" in suites and gl_ok:
@@ -96,8 +96,12 @@ def run_benchmarks(suites=("normalization",), quick: bool = False, rounds: int |
         res = []
         for g in S.frame_groups(scenes, frame_methods, None):
             res += measure_group(g, rounds, rng, tick_fn)
+        stages = []
+        for g in S.stage_groups(scenes, None):
+            stages += measure_group(g, rounds, rng, tick_fn)
+        S.finish_frame_results(stages)
         S.finish_frame_results(res)
-        entry = {"unit": "ms/frame", "methods": frame_methods, "threads": nthreads,
+        entry = {"unit": "ms/frame", "methods": frame_methods, "threads": nthreads, "stages": stages,
                  "scenes": [{"name": b.name, "size": b.size, "triangles": b.mesh.faces.shape[0],
                              "mesh_array_bytes": S.mesh_bytes(b.mesh)} for b in scenes],
                  "skipped": skipped, "cases": res, "peak_rss_bytes": peak_rss_bytes()}

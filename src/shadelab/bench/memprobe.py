@@ -17,9 +17,8 @@ def main(argv: list[str]) -> int:
     from ..mesh import load_mesh_file
     from ..renderer import render
     from ..scene import Scene, default_scene
-    from ..scene.framing import framed_scene_dict
     from .machine import peak_rss_bytes
-    from .suites import frame_bytes, mesh_bytes, mesh_scene_view
+    from .suites import MeshScene, frame_bytes, mesh_bytes, mesh_scene
 
     path, w, h = Path(argv[0]), int(argv[1]), int(argv[2])
     method = argv[3] if len(argv) > 3 else "phong"
@@ -28,7 +27,9 @@ def main(argv: list[str]) -> int:
     base = peak_rss_bytes()
     mesh = load_mesh_file(path, "auto")
     after_load = peak_rss_bytes()
-    scene = Scene.from_dict(framed_scene_dict(path, w, h, mesh.bounds(), mesh_scene_view(path.parent.name)))
+    ms = mesh_scene(path.parent.name) or MeshScene(path.parent.name, str(path), w, h, (0.0, 0.25, 1.0))
+    ms = MeshScene(ms.name, ms.rel, w, h, ms.view, ms.zoom, ms.two_lights, ms.shininess)
+    scene = Scene.from_dict(ms.scene_dict(path, mesh.bounds()))
     frame = render(scene, method, threads=threads, mesh=mesh)
     peak = peak_rss_bytes()
     mb, fb = mesh_bytes(mesh), frame_bytes(frame)

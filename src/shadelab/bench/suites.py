@@ -157,14 +157,50 @@ def normalization_groups(methods: list[str], quick: bool, seed: int = 0):
 # --------------------------------------------------------------------------- scenes
 
 
-#: (name, folder/file under shared/meshes, width, height, view direction: spot and armadillo face -z)
-MESH_SCENES = (("spot", "spot/spot_triangulated.obj", 512, 512, (0.6, 0.25, -1.0)),
-               ("bunny", "bunny/bun_zipper.ply", 1024, 768, (0.0, 0.25, 1.0)),
-               ("armadillo", "armadillo/Armadillo.ply", 1024, 1024, (0.0, 0.15, -1.0)))
+@dataclass(frozen=True)
+class MeshScene:
+    """A benchmark scene: a shared mesh framed from `view` (`scene.framing`), the camera moved to `zoom`
+    times the framing distance; `two_lights` adds a second, dimmer point light; `shininess` overrides."""
+
+    name: str
+    rel: str          # the mesh file under the shared meshes
+    width: int
+    height: int
+    view: tuple
+    zoom: float = 1.0
+    two_lights: bool = False
+    shininess: float | None = None
+
+    def scene_dict(self, path, bounds) -> dict:
+        from ..scene.framing import framed_scene_dict
+
+        d = framed_scene_dict(path, self.width, self.height, bounds, self.view)
+        cam = d["camera"]
+        eye, target = np.asarray(cam["eye"]), np.asarray(cam["target"])
+        dist = float(np.linalg.norm(eye - target))
+        if self.zoom != 1.0:
+            cam["eye"] = (target + (eye - target) * self.zoom).tolist()
+            cam["near"] = min(cam["near"], 0.18 * dist * self.zoom)
+        if self.two_lights:
+            d["lights"][0]["color"] = [0.9, 0.9, 0.9]
+            d["lights"].append({"type": "point", "position": (target + np.array([3.0, 1.0, 2.0]) * 0.62 * dist)
+                                .tolist(), "color": [0.4, 0.4, 0.5]})
+        if self.shininess is not None:
+            d["material"]["shininess"] = self.shininess
+        return d
 
 
-def mesh_scene_view(name: str):
-    return next((v for n, _r, _w, _h, v in MESH_SCENES if n == name), (0.0, 0.25, 1.0))
+#: spot and armadillo face -z. teapot-fill is the pixel-bound frame: the archive teapot filling most of
+#: 1600x1200 (686K shaded pixels), two point lights, a local viewer, shininess 90.
+MESH_SCENES = (MeshScene("spot", "spot/spot_triangulated.obj", 512, 512, (0.6, 0.25, -1.0)),
+               MeshScene("bunny", "bunny/bun_zipper.ply", 1024, 768, (0.0, 0.25, 1.0)),
+               MeshScene("armadillo", "armadillo/Armadillo.ply", 1024, 1024, (0.0, 0.15, -1.0)),
+               MeshScene("teapot-fill", "teapot/teapot.obj", 1600, 1200, (0.3, 0.35, 1.0), zoom=0.694,
+                         two_lights=True, shininess=90.0))
+
+
+def mesh_scene(name: str) -> MeshScene | None:
+    return next((m for m in MESH_SCENES if m.name == name), None)
 
 
 @dataclass
@@ -187,7 +223,6 @@ def load_scenes(quick: bool, meshes: Path | None = None, names: list[str] | None
     from ..mesh import load_mesh, load_mesh_file
     from ..paths import meshes_dir
     from ..scene import Scene, default_scene
-    from ..scene.framing import framed_scene_dict
 
     out, skipped = [], []
     if names is None or "teapot" in names:
@@ -196,16 +231,15 @@ def load_scenes(quick: bool, meshes: Path | None = None, names: list[str] | None
     if quick:
         return out, skipped
     folder = Path(meshes) if meshes is not None else meshes_dir()
-    for name, rel, w, h, view in MESH_SCENES:
-        if names is not None and name not in names:
+    for ms in MESH_SCENES:
+        if names is not None and ms.name not in names:
             continue
-        path = folder / rel
+        path = folder / ms.rel
         if not path.is_file():
-            skipped.append(f"{name}: {path} not found")
+            skipped.append(f"{ms.name}: {path} not found")
             continue
         mesh = load_mesh_file(path, "auto")
-        sc = Scene.from_dict(framed_scene_dict(path, w, h, mesh.bounds(), view))
-        out.append(BenchScene(name, sc, mesh))
+        out.append(BenchScene(ms.name, Scene.from_dict(ms.scene_dict(path, mesh.bounds())), mesh))
     return out, skipped
 
 
@@ -247,6 +281,28 @@ def frame_groups(scenes: list[BenchScene], methods: list[str], threads: int | No
     for bs in scenes:
         cases = [_frame_case(bs, m, threads, f"frame/{bs.name}/{m}", m, {}) for m in methods]
         yield Group("frame", f"{bs.name} {bs.size}", cases, BASELINES)
+
+
+#: The frame's stages, measured by elimination on each scene: a view with nothing in it (setup and the
+#: per-band work: binning, clears), flat (+ the depth test, the span pass and the outputs, with a trivial
+#: span method and no lighting per pixel), phong (+ fill, normalisation and lighting: the shading).
+STAGE_CASES = (("empty view", "phong"), ("flat", "flat"), ("phong", "phong"))
+
+
+def away(scene):
+    """The scene with the camera turned round (the same eye, looking away from the mesh): nothing visible."""
+    c = scene.camera
+    e, t = np.asarray(c.eye, np.float64), np.asarray(c.target, np.float64)
+    return scene.with_camera(target=(2 * e - t).tolist())
+
+
+def stage_groups(scenes: list[BenchScene], threads: int | None):
+    for bs in scenes:
+        cases = []
+        for label, m in STAGE_CASES:
+            view = BenchScene(bs.name, away(bs.scene), bs.mesh) if label == "empty view" else bs
+            cases.append(_frame_case(view, m, threads, f"stages/{bs.name}/{label}", label, {"stage_case": label}))
+        yield Group("stages", f"{bs.name} {bs.size}", cases, ("phong",))
 
 
 def thread_counts(max_threads: int | None = None) -> list[int]:

@@ -79,13 +79,14 @@ def _dist_of(clip, f, w, p, guard):
     return _plane_dist(p, cx, cy, cz, cw, guard)
 
 
-@kernel
+@kernel(inline="always")
 def _outcode(clip, v, guard):
-    code = 0
-    for p in range(6):
-        if _plane_dist(p, clip[v, 0], clip[v, 1], clip[v, 2], clip[v, 3], guard) < 0.0:
-            code |= 1 << p
-    return code
+    """Bit p set when vertex v is outside plane p (the planes of `_plane_dist`), in straight-line code: a
+    loop over the planes calling `_plane_dist` cost 3.6 ms for the armadillo's 346K faces on one thread."""
+    cx, cy, cz, cw = clip[v, 0], clip[v, 1], clip[v, 2], clip[v, 3]
+    gw = guard * cw
+    return ((cw + cz < 0.0) * 1 | (cw - cz < 0.0) * 2 | (gw + cx < 0.0) * 4 | (gw - cx < 0.0) * 8
+            | (gw + cy < 0.0) * 16 | (gw - cy < 0.0) * 32)
 
 
 @kernel(parallel=True)

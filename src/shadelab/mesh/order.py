@@ -28,13 +28,16 @@ MORTON_BITS = 10  # cells per axis: 1024 (a 30-bit code; _spread3 handles 10 bit
 @dataclass(frozen=True)
 class DrawMesh:
     """What the renderer draws: positions/normals (V', 3) float64 of the referenced vertices, faces (F, 3)
-    int64 into them in draw order, and face_ids (F,) the index of each face in the source Mesh."""
+    int64 into them in draw order, face_ids (F,) the index of each face in the source Mesh, and the source
+    mesh's stats. A DrawMesh is drawn as it is: `draw_mesh` returns it unchanged (a `Renderer` keeps one,
+    so its frames do not hash the mesh again)."""
 
     positions: np.ndarray
     normals: np.ndarray
     faces: np.ndarray
     face_ids: np.ndarray
     fingerprint: tuple
+    stats: dict
 
 
 @kernel(parallel=True)
@@ -117,6 +120,8 @@ def _renumber(faces, nverts):
 
 def draw_mesh(mesh) -> DrawMesh:
     """The mesh in draw order, computed once per mesh and its array contents (see the module docstring)."""
+    if isinstance(mesh, DrawMesh):
+        return mesh
     check_mesh(mesh)
     fp = (id(mesh.positions), id(mesh.normals), id(mesh.faces)) + fingerprint(mesh.positions, mesh.normals,
                                                                               mesh.faces)
@@ -130,6 +135,6 @@ def draw_mesh(mesh) -> DrawMesh:
     order = np.argsort(codes, kind="stable")
     new_faces, old_of = _renumber(faces[order], pos.shape[0])
     nrm = np.ascontiguousarray(mesh.normals, dtype=np.float64)
-    d = DrawMesh(pos[old_of], nrm[old_of], new_faces, order.astype(np.int64), fp)
+    d = DrawMesh(pos[old_of], nrm[old_of], new_faces, order.astype(np.int64), fp, dict(mesh.stats))
     object.__setattr__(mesh, "_draw_mesh", d)
     return d
