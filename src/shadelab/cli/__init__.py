@@ -10,7 +10,7 @@ import typer
 from .app import app, fail
 
 #: The command modules, imported for their @command registrations.
-COMMANDS = ("render", "compare", "ops", "bench")
+COMMANDS = ("render", "compare", "ops", "bench", "view")
 
 
 def _register() -> None:

@@ -1,0 +1,83 @@
+"""`shadelab view`: serve the live viewer for one scene on a local port and open it in the browser."""
+from __future__ import annotations
+
+import ipaddress
+import socket
+import threading
+from pathlib import Path
+from typing import Optional
+
+import typer
+
+from .. import _jit
+from .app import command, fail
+from .render import load_cli_scene
+
+
+def listen(host: str, port: int) -> socket.socket:
+    """A listening TCP socket on host:port (port 0: a free one); a bad host or a busy port fails in one
+    line. Bound here rather than by uvicorn so that errors are ours and the URL names the real port."""
+    if not 0 <= port <= 65535:
+        fail(f"--port: must be in 0..65535, got {port}")
+    try:
+        family, kind, proto, _, addr = socket.getaddrinfo(host, port, type=socket.SOCK_STREAM,
+                                                          flags=socket.AI_PASSIVE)[0]
+    except (socket.gaierror, UnicodeError) as exc:
+        fail(f"--host {host}: not an address of this machine ({getattr(exc, 'strerror', None) or exc})")
+    sock = socket.socket(family, kind, proto)
+    sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+    try:
+        sock.bind(addr)
+        sock.listen(128)
+    except OSError as exc:
+        sock.close()
+        fail(f"--port {port}: cannot listen on {host} port {port}: {exc.strerror or exc}")
+    return sock
+
+
+def page_url(sock: socket.socket) -> tuple[str, bool]:
+    """The URL a browser on this machine opens for `sock`, and whether the socket is loopback-only."""
+    addr, port = sock.getsockname()[:2]
+    ip = ipaddress.ip_address(addr.split("%")[0])
+    shown = ("127.0.0.1" if ip.version == 4 else "[::1]") if ip.is_unspecified else \
+        (f"[{addr}]" if ip.version == 6 else addr)
+    return f"http://{shown}:{port}/", ip.is_loopback
+
+
+@command()
+def view(
+    scene: Optional[Path] = typer.Argument(None, help="Scene JSON file (default: the built-in teapot). Fixed "
+                                                      "for the server's life: the page cannot name a file."),
+    host: str = typer.Option("127.0.0.1", "--host", help="Address to listen on (default: this machine only)."),
+    port: int = typer.Option(8765, "--port", help="Port to listen on (0: any free port)."),
+    no_browser: bool = typer.Option(False, "--no-browser", help="Do not open the page in a browser."),
+    threads: Optional[int] = typer.Option(None, "--threads", help="Render threads (default: all cores)."),
+):
+    """Compare methods live in the browser: orbit the scene's mesh, switch methods, error views, split."""
+    import webbrowser
+
+    import uvicorn
+
+    from ..viewer import FrameSource, create_app
+    from ..viewer.app import LOOPBACK_HOSTS
+    from ..viewer.request import parse_view
+
+    source = FrameSource(load_cli_scene(scene, None, None), threads=threads)  # bad scenes and meshes stop here
+    sock = listen(host, port)
+    url, loopback = page_url(sock)
+    if not loopback:
+        typer.echo(f"shadelab view: warning: listening on {host}: anyone who can reach this machine on that "
+                   f"network can use the viewer (it serves only its page and frames of this scene)", err=True)
+    if not _jit.kernels_cached():
+        typer.echo("first run of this shadelab version: the first frame of each method compiles its kernels "
+                   "(up to a minute on 2 cores; cached afterwards)", err=True)
+    name = scene if scene is not None else "the default scene"
+    typer.echo(f"shadelab view: {name} at {url} (Ctrl-C stops it)", err=False)
+    # the first frame (kernels loaded or compiled) while the browser starts; requests wait for it
+    threading.Thread(target=source.render, args=(parse_view({}),), daemon=True).start()
+    if not no_browser:
+        webbrowser.open(url)
+    app = create_app(source, allowed_hosts=(*LOOPBACK_HOSTS, host) if loopback else None)
+    config = uvicorn.Config(app, log_level="warning", access_log=False, ws_per_message_deflate=False,
+                            lifespan="on")
+    uvicorn.Server(config).run(sockets=[sock])

@@ -1,0 +1,132 @@
+"""The viewer's frames: one `Renderer` for the server's fixed scene, each view drawn into reused buffers.
+
+A view request (`viewer.request`) turns into the scene's camera orbited about its target, an image size,
+and one or two methods; the error views render phong at the same camera as their reference and colour
+`metrics.level_map` / `metrics.angle_map_deg` (the one comparison) like the report's heat maps. Frames are
+drawn with `out=` into one buffer per image size and role (the method's frame, phong's reference), so an
+orbit allocates nothing per frame; the two most recent sizes are kept (the page's drag and full sizes).
+Rendering is serialised by a lock: the numba kernels already use every core.
+"""
+from __future__ import annotations
+
+import threading
+from collections import OrderedDict
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..frame import Frame, FrameStats
+from ..metrics import angle_map_deg, level_map
+from ..renderer import Renderer
+from ..scene.framing import orbit
+from .encode import CMAPS, UNITS, colorize
+from .request import ViewRequest
+
+REFERENCE = "phong"
+#: `scale=auto` uses the frame's largest error, but at least this (as the report's heat maps do), so an
+#: error-free frame stays the colour bar's lowest colour.
+AUTO_MIN_SCALE = {"error": 1.0, "angle": 0.01}
+KEEP_SIZES = 2
+
+
+@dataclass
+class ViewFrame:
+    """One image of a view, ready to encode, and what the stats line shows about it."""
+
+    slot: str               # "a" (the method) or "b" (the split method)
+    method: str
+    image: np.ndarray       # (H, W, 3) uint8, a copy (the render buffers are reused)
+    stats: FrameStats       # the method's frame
+    reference_ms: float | None = None  # phong's reference frame, for the error views
+    scale: dict | None = None          # {"vmax", "unit", "cmap"} for the error views
+    note: str | None = None
+
+    @property
+    def render_ms(self) -> float:
+        return self.stats.seconds.total * 1e3
+
+
+class FrameSource:
+    """Frames of one scene for view requests; `render(request)` is safe to call from any thread."""
+
+    def __init__(self, scene, *, threads: int | None = None):
+        self.renderer = Renderer(scene, threads=threads)
+        self.scene = self.renderer.scene
+        cam = self.scene.camera
+        self.distance = float(np.linalg.norm(np.subtract(cam.eye, cam.target)))
+        self._buffers: OrderedDict[tuple[int, int], dict[str, Frame]] = OrderedDict()
+        self._lock = threading.Lock()
+
+    @property
+    def far(self) -> float:
+        return self.scene.camera.far
+
+    def info(self) -> dict:
+        """The scene's own view, as the page starts from it."""
+        sc = self.scene
+        return {"width": sc.image.width, "height": sc.image.height, "distance": self.distance,
+                "far": sc.camera.far, "triangles": int(self.renderer.mesh.faces.shape[0]),
+                "mesh": sc.mesh.primitive or (sc.mesh.path.name if sc.mesh.path else "")}
+
+    def scene_for(self, req: ViewRequest):
+        """The server's scene with the request's camera (orbited from the scene's own) and size."""
+        cam = self.scene.camera
+        sc = self.scene
+        if req.azimuth or req.elevation or req.distance is not None:
+            eye = orbit(cam.eye, cam.target, req.azimuth, req.elevation, up=cam.up)
+            if req.distance is not None:
+                target = np.asarray(cam.target, np.float64)
+                eye = target + (eye - target) * (req.distance / self.distance)
+            sc = sc.with_camera(eye=eye)
+        if req.width is not None or req.height is not None:
+            sc = sc.with_image_size(req.width, req.height)
+        return sc
+
+    def render(self, req: ViewRequest) -> list[ViewFrame]:
+        """The request's frames: one per method (two in split mode), in the request's view."""
+        sc = self.scene_for(req)
+        with self._lock:
+            buffers = self._buffers_for(sc.image.width, sc.image.height)
+            ref = None
+            if req.view != "shaded":
+                ref = buffers["reference"] = self.renderer.render(REFERENCE, scene=sc,
+                                                                  out=buffers.get("reference"))
+            frames = []
+            for slot, spec in zip("ab", req.methods):
+                if ref is not None and str(spec) == REFERENCE:
+                    frame = ref
+                else:
+                    frame = buffers["frame"] = self.renderer.render(spec, scene=sc, out=buffers.get("frame"))
+                frames.append(self._view(slot, frame, ref, req))
+        return frames
+
+    def _buffers_for(self, w: int, h: int) -> dict[str, Frame]:
+        key = (w, h)
+        if key in self._buffers:
+            self._buffers.move_to_end(key)
+        else:
+            self._buffers[key] = {}
+            while len(self._buffers) > KEEP_SIZES:
+                self._buffers.popitem(last=False)
+        return self._buffers[key]
+
+    def _view(self, slot: str, frame: Frame, ref: Frame | None, req: ViewRequest) -> ViewFrame:
+        out = ViewFrame(slot=slot, method=frame.method, image=frame.rgb8(), stats=frame.stats)
+        if ref is None:
+            return out
+        out.reference_ms = ref.stats.seconds.total * 1e3
+        if req.view == "error":
+            values = level_map(frame, ref).astype(np.float32)
+            values[~(frame.mask | ref.mask)] = np.nan
+        else:
+            values = angle_map_deg(frame, ref)
+            if values is None:
+                values = np.full(frame.mask.shape, np.nan, np.float32)
+                out.note = f"{frame.method} interpolates no normals: no angle error to show"
+        vmax = req.scale
+        if vmax is None:
+            finite = values[np.isfinite(values)]
+            vmax = max(float(finite.max()) if finite.size else 0.0, AUTO_MIN_SCALE[req.view])
+        out.image = colorize(values, vmax, CMAPS[req.view])
+        out.scale = {"vmax": vmax, "unit": UNITS[req.view], "cmap": CMAPS[req.view], "auto": req.scale is None}
+        return out

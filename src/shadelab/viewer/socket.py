@@ -1,0 +1,172 @@
+"""The viewer's WebSocket: view requests in as JSON, frames out as a JSON stats message and a binary image.
+
+Protocol (one socket per page):
+  client -> server  text: a JSON object of view parameters (`viewer.request`), e.g.
+                    {"id": 7, "method": "binary:k=2", "azimuth": 30, "view": "error", "split": "phong"}
+  server -> client  per frame: text {"type": "frame", "id", "slot", "method", "ms", ...stats} and then, at
+                    once, binary: the encoded image (two such pairs in split mode, slot "a" then "b");
+                    text {"type": "ops", "method", "span_px", "per_px", "by_op", ...} when an operation
+                    count that a frame lacked is ready;
+                    text {"type": "error", "error": "...", "param": "width" | null, "id"} for a request
+                    that is malformed or cannot be drawn; the socket stays open and the next request works.
+Latest request wins: requests that arrive while a frame renders replace each other, and only the newest is
+drawn next (its stats say how many were `replaced`); nothing queues up.
+"""
+from __future__ import annotations
+
+import asyncio
+import json
+import logging
+import time
+from urllib.parse import urlsplit
+
+from starlette.concurrency import run_in_threadpool
+from starlette.websockets import WebSocket, WebSocketDisconnect
+
+from ..errors import ShadelabError
+from ..jsonutil import to_jsonable
+from .encode import encode
+from .frames import FrameSource, ViewFrame
+from .opcounts import OpsCounter
+from .request import RequestError, ViewRequest, parse_view
+
+log = logging.getLogger(__name__)
+
+
+def encoded_frames(source: FrameSource, req: ViewRequest) -> list[tuple[ViewFrame, bytes, float]]:
+    """The request's frames rendered and encoded: (frame, image bytes, encode ms) each (blocking)."""
+    out = []
+    for vf in source.render(req):
+        t0 = time.perf_counter()
+        data = encode(vf.image, req.format)
+        out.append((vf, data, (time.perf_counter() - t0) * 1e3))
+    return out
+
+
+def frame_message(req: ViewRequest, vf: ViewFrame, data: bytes, encode_ms: float, span: int,
+                  ops: dict | None, replaced: int = 0) -> dict:
+    """The stats message that goes with a frame's image (`ops` None: its count of `span`-pixel spans is
+    not ready yet)."""
+    s = vf.stats
+    return to_jsonable({
+        "type": "frame", "id": req.id, "slot": vf.slot, "method": vf.method, "view": req.view,
+        "format": req.format, "width": s.width, "height": s.height, "ms": vf.render_ms,
+        "reference_ms": vf.reference_ms, "encode_ms": encode_ms, "bytes": len(data), "triangles": s.triangles,
+        "triangles_drawn": s.triangles_drawn, "pixels_shaded": s.pixels_shaded, "threads": s.threads,
+        "ops": ops, "ops_span_px": span, "scale": vf.scale, "note": vf.note, "replaced": replaced, "frames": len(req.methods)})
+
+
+def error_message(exc: BaseException, rid=None) -> dict:
+    """{"type": "error", "error": one line, "param": the parameter at fault or None, "id": the request's}."""
+    text = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+    return {"type": "error", "error": text, "param": getattr(exc, "param", None), "id": rid}
+
+
+def origin_allowed(ws: WebSocket) -> bool:
+    """A page may only open the socket from the viewer's own origin (or a client that sends no Origin), so
+    another site open in the same browser cannot drive the local server."""
+    origin = ws.headers.get("origin")
+    return origin is None or urlsplit(origin).netloc == ws.headers.get("host")
+
+
+class _Latest:
+    """A one-request mailbox: `put` replaces what is there, `take` waits for a request and empties it."""
+
+    def __init__(self):
+        self._req: ViewRequest | None = None
+        self._event = asyncio.Event()
+        self.replaced = 0
+
+    def put(self, req: ViewRequest) -> None:
+        if self._req is not None:
+            self.replaced += 1
+        self._req = req
+        self._event.set()
+
+    async def take(self) -> tuple[ViewRequest, int]:
+        await self._event.wait()
+        self._event.clear()
+        req, self._req = self._req, None
+        replaced, self.replaced = self.replaced, 0
+        return req, replaced
+
+
+class ViewerSocket:
+    """One page's socket: a receiving loop that checks requests into the mailbox, a rendering loop that
+    draws the newest, and the sends of both serialised (a frame's stats and image go out together)."""
+
+    def __init__(self, ws: WebSocket, source: FrameSource, counter: OpsCounter):
+        self.ws, self.source, self.counter = ws, source, counter
+        self.latest = _Latest()
+        self.send_lock = asyncio.Lock()
+        self.waiting: set = set()  # ops counts this socket will send when they are ready
+        self.tasks: set[asyncio.Task] = set()
+
+    async def run(self) -> None:
+        if not origin_allowed(self.ws):
+            await self.ws.close(code=1008)
+            return
+        await self.ws.accept()
+        renderer = asyncio.create_task(self._render_loop())
+        try:
+            await self._receive_loop()
+        except WebSocketDisconnect:
+            pass
+        finally:
+            for t in (renderer, *self.tasks):
+                t.cancel()
+
+    async def _send(self, *messages) -> None:
+        async with self.send_lock:
+            for m in messages:
+                if isinstance(m, bytes):
+                    await self.ws.send_bytes(m)
+                else:
+                    await self.ws.send_text(json.dumps(m))
+
+    async def _receive_loop(self) -> None:
+        while True:
+            msg = await self.ws.receive()
+            if msg["type"] == "websocket.disconnect":
+                return
+            text, data = msg.get("text"), None
+            try:
+                if text is None:
+                    raise RequestError(None, "expected a text message holding a JSON object of view parameters")
+                try:
+                    data = json.loads(text)
+                except json.JSONDecodeError as exc:
+                    raise RequestError(None, f"malformed JSON: {exc}") from None
+                self.latest.put(parse_view(data, max_distance=self.source.far))
+            except RequestError as exc:
+                await self._send(error_message(exc, data.get("id") if isinstance(data, dict) else None))
+
+    async def _render_loop(self) -> None:
+        while True:
+            req, replaced = await self.latest.take()
+            try:
+                frames = await run_in_threadpool(encoded_frames, self.source, req)
+            except (ShadelabError, MemoryError) as exc:
+                await self._send(error_message(exc if not isinstance(exc, MemoryError) else
+                                               MemoryError("out of memory: ask for a smaller image"), req.id))
+                continue
+            except Exception as exc:  # noqa: BLE001 - the server stays up; the page shows the error
+                log.exception("viewer: frame failed")
+                await self._send(error_message(RuntimeError(f"internal error: {exc}"), req.id))
+                continue
+            for vf, data, encode_ms in frames:
+                spec = req.methods[0 if vf.slot == "a" else 1]
+                span, ops, fut = self.counter.lookup(spec, vf.stats)
+                await self._send(frame_message(req, vf, data, encode_ms, span, ops, replaced), data)
+                if ops is None and fut not in self.waiting:
+                    self.waiting.add(fut)
+                    task = asyncio.create_task(self._send_ops_when_ready(fut))
+                    self.tasks.add(task)
+                    task.add_done_callback(self.tasks.discard)
+
+    async def _send_ops_when_ready(self, fut) -> None:
+        try:
+            result = await asyncio.wrap_future(fut)
+        finally:
+            self.waiting.discard(fut)
+        await self._send(to_jsonable({"type": "ops", **result}))

@@ -1,0 +1,341 @@
+// shadelab view: the page. Sends view requests over the socket (/ws), draws the frames it gets back.
+// Protocol: see shadelab/viewer/socket.py. No dependencies, no build step.
+"use strict";
+
+const DRAG_DEG_PER_PX = 0.4;   // orbit speed
+const DRAG_FACTOR = 2;         // while dragging or zooming, frames are asked at 1/2 of each side
+const REFINE_MS = 180;         // full resolution once the mouse has been still this long
+const ZOOM = [0.15, 8];        // distance limits, as multiples of the scene's own
+const SCALES = {error: [1, 2, 4, 8, 16, 32, 64, 128, 255], angle: [0.1, 0.25, 0.5, 1, 2, 4, 8, 16, 45, 180]};
+const UNIT = {error: "levels", angle: "°"};
+
+const $ = (id) => document.getElementById(id);
+const canvas = $("view");
+const ctx = canvas.getContext("2d");
+
+const state = {
+  methods: {}, scene: null, ws: null, nextId: 1, sentAt: 0,
+  azimuth: 0, elevation: 0, distance: null,
+  view: "shaded", split: false, splitX: 0.5, format: "png",
+  images: {a: null, b: null},   // {bitmap, meta} per slot: the latest decoded frames
+  pending: null,                // the stats message whose image is the next binary message
+  decoding: Promise.resolve(), // decodes run in arrival order
+  ops: {},                      // "method|span" -> ops message
+  drag: null, refineTimer: null, shown: 0, shownAt: [],
+};
+
+// ---------------------------------------------------------------- method selectors
+
+function fillMethodSelect(select, chosen) {
+  for (const name of Object.keys(state.methods)) {
+    const o = document.createElement("option");
+    o.value = o.textContent = name;
+    select.appendChild(o);
+  }
+  select.value = chosen;
+}
+
+function paramFields(side) {
+  const box = $("params-" + side);
+  box.replaceChildren();
+  const m = state.methods[$("method-" + side).value];
+  for (const p of m.params) {
+    const label = document.createElement("label");
+    label.title = p.help + " (" + p.values_text + ")";
+    label.append(p.name + " ");
+    let field;
+    if (p.type === "choice") {
+      field = document.createElement("select");
+      for (const c of p.choices) {
+        const o = document.createElement("option");
+        o.value = o.textContent = c;
+        field.appendChild(o);
+      }
+    } else {
+      field = document.createElement("input");
+      field.type = "number";
+      field.min = p.min;
+      field.max = p.max;
+      field.step = 1;
+    }
+    field.value = p.default;
+    field.dataset.param = p.name;
+    field.addEventListener("input", () => { field.classList.remove("bad"); ask(false); });
+    label.appendChild(field);
+    box.appendChild(label);
+  }
+}
+
+function specOf(side) {
+  const name = $("method-" + side).value;
+  const fields = $("params-" + side).querySelectorAll("[data-param]");
+  if (!fields.length) return name;
+  return name + ":" + Array.from(fields, (f) => f.dataset.param + "=" + f.value.trim()).join(",");
+}
+
+// ---------------------------------------------------------------- requests
+
+function ask(low) {
+  if (!state.ws || state.ws.readyState !== WebSocket.OPEN || !state.scene) return;
+  const s = state.scene;
+  const f = low ? DRAG_FACTOR : 1;
+  const msg = {
+    id: state.nextId++, method: specOf("a"), azimuth: state.azimuth, elevation: state.elevation,
+    distance: state.distance, width: Math.max(1, Math.round(s.width / f)),
+    height: Math.max(1, Math.round(s.height / f)), view: state.view, format: state.format,
+  };
+  if (state.split) msg.split = specOf("b");
+  const scale = $("scale").value;
+  if (state.view !== "shaded" && scale !== "default") msg.scale = scale === "auto" ? "auto" : Number(scale);
+  state.sentAt = performance.now();
+  state.ws.send(JSON.stringify(msg));
+}
+
+function refineSoon() {
+  clearTimeout(state.refineTimer);
+  state.refineTimer = setTimeout(() => ask(false), REFINE_MS);
+}
+
+// ---------------------------------------------------------------- socket
+
+function connect() {
+  const ws = new WebSocket((location.protocol === "https:" ? "wss://" : "ws://") + location.host + "/ws");
+  ws.binaryType = "blob";
+  state.ws = ws;
+  ws.onopen = () => { $("stats").textContent = "waiting for the first frame…"; ask(false); };
+  ws.onclose = () => {
+    $("stats").textContent = "disconnected from the server; retrying…";
+    setTimeout(connect, 2000);
+  };
+  ws.onmessage = (ev) => {
+    if (typeof ev.data !== "string") { onImage(ev.data); return; }
+    const msg = JSON.parse(ev.data);
+    if (msg.type === "frame") state.pending = msg;
+    else if (msg.type === "ops") { state.ops[msg.method + "|" + msg.span_px] = msg; showStats(); }
+    else if (msg.type === "error") showError(msg);
+  };
+}
+
+function onImage(blob) {
+  const meta = state.pending;
+  state.pending = null;
+  if (!meta) return;
+  state.decoding = state.decoding.then(() => createImageBitmap(blob)).then((bitmap) => {
+    const old = state.images[meta.slot];
+    if (old) old.bitmap.close();
+    state.images[meta.slot] = {bitmap, meta};
+    if (meta.slot === "b" || meta.frames === 1) draw();
+  }).catch((e) => showError({error: "could not decode a frame: " + e}));
+}
+
+function showError(msg) {
+  const box = $("error");
+  box.textContent = msg.error;
+  box.hidden = false;
+  clearTimeout(showError.timer);
+  showError.timer = setTimeout(() => { box.hidden = true; }, 6000);
+  if (msg.param) {
+    const side = msg.param === "split" ? "b" : "a";
+    const m = /: (\w+) must be|parameter '(\w+)'/.exec(msg.error);
+    const name = m && (m[1] || m[2]);
+    const field = name && $("params-" + side).querySelector(`[data-param="${name}"]`);
+    if (field) field.classList.add("bad");
+  }
+}
+
+// ---------------------------------------------------------------- drawing
+
+function draw() {
+  const a = state.images.a;
+  if (!a) return;
+  const W = state.scene.width, H = state.scene.height;
+  if (canvas.width !== W || canvas.height !== H) { canvas.width = W; canvas.height = H; }
+  ctx.imageSmoothingEnabled = true;
+  const b = state.split ? state.images.b : null;
+  if (!b) {
+    ctx.drawImage(a.bitmap, 0, 0, W, H);
+  } else {
+    const x = Math.round(state.splitX * W);
+    for (const [img, x0, x1] of [[a, 0, x], [b, x, W]]) {
+      ctx.save();
+      ctx.beginPath();
+      ctx.rect(x0, 0, x1 - x0, H);
+      ctx.clip();
+      ctx.drawImage(img.bitmap, 0, 0, W, H);
+      ctx.restore();
+    }
+    ctx.fillStyle = "rgba(255,255,255,0.85)";
+    ctx.fillRect(x - 1, 0, 2, H);
+  }
+  $("label-a").textContent = a.meta.method;
+  $("label-b").hidden = !b;
+  if (b) $("label-b").textContent = b.meta.method;
+  showColorbar(a.meta);
+  const now = performance.now();
+  state.shownAt.push(now);
+  while (state.shownAt.length && state.shownAt[0] < now - 1000) state.shownAt.shift();
+  state.shown += 1;
+  document.body.dataset.frames = String(state.shown);
+  showStats();
+}
+
+function showColorbar(meta) {
+  const bar = $("colorbar");
+  bar.hidden = !meta.scale;
+  if (!meta.scale) return;
+  const src = "/api/colorbar/" + meta.view + ".png";
+  if ($("cb-img").getAttribute("src") !== src) $("cb-img").src = src;
+  $("cb-max").textContent = formatNumber(meta.scale.vmax) + " " + meta.scale.unit + (meta.scale.auto ? " (auto)" : "");
+  $("cb-ref").textContent = "against " + state.scene.reference + "; grey: not covered";
+}
+
+function formatNumber(x) { return Math.abs(x) >= 10 ? x.toFixed(0) : String(Number(x.toPrecision(3))); }
+
+function opsText(meta) {
+  const o = meta.ops || state.ops[meta.method + "|" + meta.ops_span_px];
+  if (!o) return "ops/px: counting…";
+  if (o.error) return "ops/px: " + o.error;
+  const parts = Object.entries(o.by_op).map(([op, v]) => formatNumber(v) + " " + op);
+  return `${formatNumber(o.per_px)} ops/px (${parts.join(", ")}; ${o.span_px}-px spans, ${o.vectors})`;
+}
+
+function statsLine(meta) {
+  const ref = meta.reference_ms != null && meta.method !== state.scene.reference
+    ? ` + ${state.scene.reference} ${meta.reference_ms.toFixed(1)} ms` : "";
+  const note = meta.note ? " · " + meta.note : "";
+  return `${meta.method}: ${meta.ms.toFixed(1)} ms${ref} · ${meta.width}×${meta.height} · ` +
+    `${meta.triangles} triangles (${meta.triangles_drawn} drawn) · ${meta.pixels_shaded} px shaded · ` +
+    `${opsText(meta)}${note}`;
+}
+
+function showStats() {
+  const a = state.images.a;
+  if (!a) return;
+  const lines = [statsLine(a.meta)];
+  if (state.split && state.images.b) lines.push(statsLine(state.images.b.meta));
+  lines.push(`${state.shownAt.length} frames/s shown`);
+  $("stats").textContent = lines.join("\n");
+}
+
+// ---------------------------------------------------------------- mouse
+
+function canvasX(ev) {
+  const r = canvas.getBoundingClientRect();
+  return (ev.clientX - r.left) / r.width;
+}
+
+function nearSplit(ev) {
+  if (!state.split) return false;
+  const r = canvas.getBoundingClientRect();
+  return Math.abs(canvasX(ev) - state.splitX) * r.width < 8;
+}
+
+canvas.addEventListener("pointerdown", (ev) => {
+  canvas.setPointerCapture(ev.pointerId);
+  state.drag = {x: ev.clientX, y: ev.clientY, split: nearSplit(ev)};
+  canvas.classList.add("dragging");
+});
+
+canvas.addEventListener("pointermove", (ev) => {
+  if (!state.drag) { canvas.classList.toggle("near-split", nearSplit(ev)); return; }
+  if (state.drag.split) {
+    state.splitX = Math.min(1, Math.max(0, canvasX(ev)));
+    draw();
+    return;
+  }
+  const dx = ev.clientX - state.drag.x, dy = ev.clientY - state.drag.y;
+  if (!dx && !dy) return;
+  state.drag.x = ev.clientX;
+  state.drag.y = ev.clientY;
+  state.azimuth = (((state.azimuth - dx * DRAG_DEG_PER_PX) % 360) + 360) % 360;
+  state.elevation = Math.min(89, Math.max(-89, state.elevation + dy * DRAG_DEG_PER_PX));
+  ask(true);
+  refineSoon();
+});
+
+function endDrag(ev) {
+  if (!state.drag) return;
+  const wasSplit = state.drag.split;
+  state.drag = null;
+  canvas.classList.remove("dragging");
+  if (!wasSplit) { clearTimeout(state.refineTimer); ask(false); }
+}
+canvas.addEventListener("pointerup", endDrag);
+canvas.addEventListener("pointercancel", endDrag);
+
+canvas.addEventListener("wheel", (ev) => {
+  ev.preventDefault();
+  const d0 = state.scene.distance;
+  state.distance = Math.min(ZOOM[1] * d0, Math.max(ZOOM[0] * d0,
+    state.distance * Math.exp(ev.deltaY * 0.0015)), 0.999 * state.scene.far);
+  ask(true);
+  refineSoon();
+}, {passive: false});
+
+function reset() {
+  state.azimuth = 0;
+  state.elevation = 0;
+  state.distance = state.scene.distance;
+  ask(false);
+}
+canvas.addEventListener("dblclick", reset);
+$("reset").addEventListener("click", reset);
+
+// ---------------------------------------------------------------- controls
+
+function fillScales() {
+  const sel = $("scale");
+  sel.replaceChildren();
+  const label = sel.closest("label");
+  label.hidden = state.view === "shaded";
+  if (state.view === "shaded") return;
+  const def = state.scene.default_scale[state.view];
+  for (const [value, text] of [["default", `${formatNumber(def)} ${UNIT[state.view]}`], ["auto", "auto"],
+    ...SCALES[state.view].filter((v) => v !== def).map((v) => [String(v), `${v} ${UNIT[state.view]}`])]) {
+    const o = document.createElement("option");
+    o.value = value;
+    o.textContent = text;
+    sel.appendChild(o);
+  }
+}
+
+function wireControls() {
+  $("method-a").addEventListener("change", () => { paramFields("a"); ask(false); });
+  $("method-b").addEventListener("change", () => { paramFields("b"); ask(false); });
+  for (const r of document.querySelectorAll('input[name="view"]')) {
+    r.addEventListener("change", () => { state.view = r.value; fillScales(); ask(false); });
+  }
+  $("scale").addEventListener("change", () => ask(false));
+  $("split").addEventListener("change", () => {
+    state.split = $("split").checked;
+    $("side-b").hidden = !state.split;
+    if (!state.split) state.images.b = null;
+    ask(false);
+  });
+  $("format").addEventListener("change", () => { state.format = $("format").value; ask(false); });
+}
+
+async function start() {
+  const [methods, scene] = await Promise.all([fetch("/api/methods").then((r) => r.json()),
+    fetch("/api/scene").then((r) => r.json())]);
+  for (const m of methods) state.methods[m.name] = m;
+  state.scene = scene;
+  state.distance = scene.distance;
+  $("scene-name").textContent = `${scene.mesh} · ${scene.triangles} triangles`;
+  fillMethodSelect($("method-a"), scene.reference);
+  fillMethodSelect($("method-b"), "binary" in state.methods ? "binary" : scene.reference);
+  paramFields("a");
+  paramFields("b");
+  for (const f of scene.formats) {
+    const o = document.createElement("option");
+    o.value = o.textContent = f;
+    $("format").appendChild(o);
+  }
+  fillScales();
+  wireControls();
+  canvas.width = scene.width;
+  canvas.height = scene.height;
+  connect();
+}
+
+start().catch((e) => showError({error: "could not start the viewer: " + e}));
