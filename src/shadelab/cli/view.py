@@ -44,6 +44,16 @@ def page_url(sock: socket.socket) -> tuple[str, bool]:
     return f"http://{shown}:{port}/", ip.is_loopback
 
 
+def _first_frame(source) -> None:
+    from ..viewer.request import parse_view
+
+    try:
+        source.render(parse_view({}))
+    except Exception as exc:  # noqa: BLE001 - the page's own first request reports it
+        typer.echo(f"shadelab view: the first frame failed: {str(exc).splitlines()[0] if str(exc) else exc!r}",
+                   err=True)
+
+
 @command()
 def view(
     scene: Optional[Path] = typer.Argument(None, help="Scene JSON file (default: the built-in teapot). Fixed "
@@ -60,9 +70,12 @@ def view(
 
     from ..viewer import FrameSource, create_app
     from ..viewer.app import LOOPBACK_HOSTS
-    from ..viewer.request import parse_view
 
-    source = FrameSource(load_cli_scene(scene, None, None), threads=threads)  # bad scenes and meshes stop here
+    from ..backends.software import thread_count
+
+    with thread_count(threads):  # a bad --threads stops here, not at the first frame
+        pass
+    source = FrameSource(load_cli_scene(scene, None, None), threads=threads)  # so do bad scenes and meshes
     sock = listen(host, port)
     url, loopback = page_url(sock)
     if not loopback:
@@ -74,7 +87,7 @@ def view(
     name = scene if scene is not None else "the default scene"
     typer.echo(f"shadelab view: {name} at {url} (Ctrl-C stops it)", err=False)
     # the first frame (kernels loaded or compiled) while the browser starts; requests wait for it
-    threading.Thread(target=source.render, args=(parse_view({}),), daemon=True).start()
+    threading.Thread(target=_first_frame, args=(source,), daemon=True).start()
     if not no_browser:
         webbrowser.open(url)
     app = create_app(source, allowed_hosts=(*LOOPBACK_HOSTS, host) if loopback else None)

@@ -56,7 +56,7 @@ class OpsCounter:
         key = (str(spec), span_estimate(stats))
         with self._lock:
             fut = self._futures.get(key)
-            if fut is None:
+            if fut is None or fut.cancelled():  # cancelled: the pool was shut down before it ran
                 fut = self._futures[key] = self._pool.submit(self._count, *key)
         return key[1], (fut.result() if fut.done() else None), fut
 

@@ -101,19 +101,22 @@ class ViewerSocket:
         self.send_lock = asyncio.Lock()
         self.waiting: set = set()  # ops counts this socket will send when they are ready
         self.tasks: set[asyncio.Task] = set()
+        self.closed = False
 
     async def run(self) -> None:
         if not origin_allowed(self.ws):
             await self.ws.close(code=1008)
             return
         await self.ws.accept()
-        renderer = asyncio.create_task(self._render_loop())
+        loops = [asyncio.create_task(self._receive_loop()), asyncio.create_task(self._render_loop())]
         try:
-            await self._receive_loop()
-        except WebSocketDisconnect:
-            pass
+            done, _ = await asyncio.wait(loops, return_when=asyncio.FIRST_COMPLETED)
+            for t in done:  # the receiving loop ends when the page goes; the rendering loop never should
+                if not t.cancelled() and t.exception() and not isinstance(t.exception(), WebSocketDisconnect):
+                    log.error("viewer: socket loop failed", exc_info=t.exception())
         finally:
-            for t in (renderer, *self.tasks):
+            self.closed = True
+            for t in (*loops, *self.tasks):
                 t.cancel()
 
     async def _send(self, *messages) -> None:
@@ -159,14 +162,25 @@ class ViewerSocket:
                 span, ops, fut = self.counter.lookup(spec, vf.stats)
                 await self._send(frame_message(req, vf, data, encode_ms, span, ops, replaced), data)
                 if ops is None and fut not in self.waiting:
-                    self.waiting.add(fut)
-                    task = asyncio.create_task(self._send_ops_when_ready(fut))
-                    self.tasks.add(task)
-                    task.add_done_callback(self.tasks.discard)
+                    self._send_ops_when_counted(fut)
 
-    async def _send_ops_when_ready(self, fut) -> None:
-        try:
-            result = await asyncio.wrap_future(fut)
-        finally:
-            self.waiting.discard(fut)
-        await self._send(to_jsonable({"type": "ops", **result}))
+    def _send_ops_when_counted(self, fut) -> None:
+        """Send the count in `fut` to this page when it is ready (the count is shared: never cancelled)."""
+        loop = asyncio.get_running_loop()
+
+        def counted(f):  # in the counting thread
+            try:
+                loop.call_soon_threadsafe(self._ops_ready, f)
+            except RuntimeError:  # the event loop has closed: the page is long gone
+                pass
+
+        self.waiting.add(fut)
+        fut.add_done_callback(counted)
+
+    def _ops_ready(self, fut) -> None:
+        self.waiting.discard(fut)
+        if self.closed or fut.cancelled():
+            return
+        task = asyncio.create_task(self._send(to_jsonable({"type": "ops", **fut.result()})))
+        self.tasks.add(task)
+        task.add_done_callback(self.tasks.discard)
