@@ -3,7 +3,6 @@ from __future__ import annotations
 
 import ipaddress
 import socket
-import threading
 from pathlib import Path
 from typing import Optional
 
@@ -87,10 +86,13 @@ def view(
     name = scene if scene is not None else "the default scene"
     typer.echo(f"shadelab view: {name} at {url} (Ctrl-C stops it)", err=False)
     # the first frame (kernels loaded or compiled) while the browser starts; requests wait for it
-    threading.Thread(target=_first_frame, args=(source,), daemon=True).start()
+    source.executor.submit(_first_frame, source)
     if not no_browser:
         webbrowser.open(url)
     app = create_app(source, allowed_hosts=(*LOOPBACK_HOSTS, host) if loopback else None)
     config = uvicorn.Config(app, log_level="warning", access_log=False, ws_per_message_deflate=False,
                             lifespan="on")
-    uvicorn.Server(config).run(sockets=[sock])
+    try:
+        uvicorn.Server(config).run(sockets=[sock])
+    finally:
+        source.close()

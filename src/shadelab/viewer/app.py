@@ -17,7 +17,6 @@ import contextlib
 from pathlib import Path
 
 from starlette.applications import Starlette
-from starlette.concurrency import run_in_threadpool
 from starlette.middleware import Middleware
 from starlette.middleware.trustedhost import TrustedHostMiddleware
 from starlette.requests import Request
@@ -32,7 +31,7 @@ from .encode import CMAPS, MIME, colorbar_png
 from .frames import REFERENCE, FrameSource
 from .opcounts import OpsCounter, scene_vectors
 from .request import DEFAULT_SCALE, FORMATS, MAX_SIDE, VIEWS, RequestError, parse_view
-from .socket import ViewerSocket, encoded_frames, error_message
+from .socket import ViewerSocket, error_message, render_encoded
 
 STATIC_DIR = Path(__file__).parent / "static"
 #: The page loads only its own files; frames arrive as blobs over its own socket.
@@ -80,7 +79,7 @@ def create_app(source: FrameSource, *, allowed_hosts=None, counter: OpsCounter |
                 raise RequestError("split", "one image per HTTP request: ask for each method, or use /ws")
             if req.id is not None:
                 raise RequestError("id", "only WebSocket requests carry an id")
-            ((vf, data, encode_ms),) = await run_in_threadpool(encoded_frames, source, req)
+            ((vf, data, encode_ms),) = await render_encoded(source, req)
         except ShadelabError as exc:
             return _error(exc)
         except MemoryError:

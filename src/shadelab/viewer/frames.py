@@ -5,12 +5,15 @@ and one or two methods; the error views render phong at the same camera as their
 `metrics.level_map` / `metrics.angle_map_deg` (the one comparison) like the report's heat maps. Frames are
 drawn with `out=` into one buffer per image size and role (the method's frame, phong's reference), so an
 orbit allocates nothing per frame; the two most recent sizes are kept (the page's drag and full sizes).
-Rendering is serialised by a lock: the numba kernels already use every core.
+Rendering is serialised by a lock (the numba kernels already use every core), and the server renders in
+one thread of its own (`executor`), so the kernels' OpenMP thread team is made once, not once per worker
+thread of the web framework.
 """
 from __future__ import annotations
 
 import threading
 from collections import OrderedDict
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
@@ -56,6 +59,12 @@ class FrameSource:
         self.distance = float(np.linalg.norm(np.subtract(cam.eye, cam.target)))
         self._buffers: OrderedDict[tuple[int, int], dict[str, Frame]] = OrderedDict()
         self._lock = threading.Lock()
+        #: the one thread the server renders (and encodes) in
+        self.executor = ThreadPoolExecutor(1, thread_name_prefix="shadelab-render")
+
+    def close(self) -> None:
+        self.executor.shutdown(wait=False, cancel_futures=True)
+        self.renderer.close()
 
     @property
     def far(self) -> float:

@@ -20,7 +20,6 @@ import logging
 import time
 from urllib.parse import urlsplit
 
-from starlette.concurrency import run_in_threadpool
 from starlette.websockets import WebSocket, WebSocketDisconnect
 
 from ..errors import ShadelabError
@@ -41,6 +40,11 @@ def encoded_frames(source: FrameSource, req: ViewRequest) -> list[tuple[ViewFram
         data = encode(vf.image, req.format)
         out.append((vf, data, (time.perf_counter() - t0) * 1e3))
     return out
+
+
+async def render_encoded(source: FrameSource, req: ViewRequest) -> list[tuple[ViewFrame, bytes, float]]:
+    """`encoded_frames` in the source's render thread, awaited."""
+    return await asyncio.get_running_loop().run_in_executor(source.executor, encoded_frames, source, req)
 
 
 def frame_message(req: ViewRequest, vf: ViewFrame, data: bytes, encode_ms: float, span: int,
@@ -148,7 +152,7 @@ class ViewerSocket:
         while True:
             req, replaced = await self.latest.take()
             try:
-                frames = await run_in_threadpool(encoded_frames, self.source, req)
+                frames = await render_encoded(self.source, req)
             except (ShadelabError, MemoryError) as exc:
                 await self._send(error_message(exc if not isinstance(exc, MemoryError) else
                                                MemoryError("out of memory: ask for a smaller image"), req.id))
