@@ -10,7 +10,7 @@ it up, then measures two ways of asking:
             the page does; the server draws only the newest (latest wins), so it never idles. This is the
             figure the viewer's speed target is about.
   lockstep: the next request only when the previous frame has arrived (round trip included).
-Per mode it prints frames received per second, the server's render and encode times (median), the
+Per mode it prints frames received per second, the server's render, encode and whole-request times (medians), the
 request-to-frame latency and how many requests the server skipped. The client does not decode images
 unless --decode (on 2 cores its decoding takes time from the server); it checks each image's signature.
 Timings on a shared machine are noisy: the load average at the start is printed with the results.
@@ -107,6 +107,7 @@ async def run_mode(client: Client, mode: str, seconds: float, rate: float, size:
 
     return {"mode": mode, "seconds": span, "requests": rid - first_id, "frames": len(got),
             "fps": len(got) / span, "render_ms_median": med("ms"), "encode_ms_median": med("encode_ms"),
+            "server_ms_median": med("server_ms"),
             "latency_ms_median": med("latency_ms"), "replaced": sum(f["replaced"] for f in got),
             "bytes_median": med("bytes"), "next_id": rid}
 
@@ -157,8 +158,9 @@ def main() -> None:
           f"{load[0]:.2f}")
     for r in res["modes"]:
         print(f"  {r['mode']:8s} {r['fps']:6.1f} frames/s ({r['frames']} in {r['seconds']:.1f} s, "
-              f"{r['requests']} requests, {r['replaced']} replaced); server render {r['render_ms_median']:.1f} ms, "
-              f"encode {r['encode_ms_median']:.1f} ms; request to frame {r['latency_ms_median']:.1f} ms (medians)")
+              f"{r['requests']} requests, {r['replaced']} replaced); server: render {r['render_ms_median']:.1f} ms, "
+              f"encode {r['encode_ms_median']:.1f} ms, in all {r['server_ms_median']:.1f} ms; request to frame "
+              f"{r['latency_ms_median']:.1f} ms (medians)")
     if args.json:
         with open(args.json, "w") as f:
             json.dump(res, f, indent=1)

@@ -25,7 +25,7 @@ from shadelab.spans.registry import methods_table
 from shadelab.viewer import FrameSource, create_app, parse_view
 from shadelab.viewer.app import LOOPBACK_HOSTS
 from shadelab.viewer.encode import CMAPS, lut, outside_rgb
-from shadelab.viewer.frames import KEEP_SIZES
+from shadelab.viewer.frames import KEEP_SIZES, rgb8_covered
 from shadelab.viewer.opcounts import span_estimate
 from shadelab.viewer.request import MAX_SIDE, RequestError
 
@@ -304,6 +304,15 @@ def test_buffers_are_reused_per_size(source):
     assert frame_array({"method": "gouraud"}) is a
     frame_array({"method": "gouraud", "width": 24, "height": 24})
     assert len(source._buffers) == KEEP_SIZES and (32, 32) not in source._buffers  # the oldest size goes
+
+
+@pytest.mark.parametrize("params", [{}, {"distance": 1.0}, {"elevation": 80, "azimuth": 200}])
+def test_shaded_image_is_the_frames_8_bit_image(source, params):
+    frame = source.renderer.render("phong", scene=source.scene_for(parse_view(params)))
+    assert np.array_equal(rgb8_covered(frame, source.scene.image.background), frame.rgb8())
+    frame.mask[...] = False  # nothing covered: all background
+    frame.color[...] = np.asarray(source.scene.image.background, np.float32)
+    assert np.array_equal(rgb8_covered(frame, source.scene.image.background), frame.rgb8())
 
 
 def test_span_estimate_is_a_power_of_two_near_the_typical_span(source):

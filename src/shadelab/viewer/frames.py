@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..frame import Frame, FrameStats
+from ..frame import Frame, FrameStats, to_rgb8
 from ..metrics import angle_map_deg, level_map
 from ..renderer import Renderer
 from ..scene.framing import orbit
@@ -32,17 +32,31 @@ AUTO_MIN_SCALE = {"error": 1.0, "angle": 0.01}
 KEEP_SIZES = 2
 
 
+def rgb8_covered(frame: Frame, background) -> np.ndarray:
+    """`frame.rgb8()`, with the 8-bit rule applied only inside the covered pixels' bounding box: the rest
+    of a frame is its background (a mesh seen whole covers a fraction of the image)."""
+    rows = np.flatnonzero(frame.mask.any(axis=1))
+    out = np.empty(frame.color.shape, np.uint8)
+    out[...] = to_rgb8(np.asarray(background, np.float32))
+    if rows.size:
+        cols = np.flatnonzero(frame.mask.any(axis=0))
+        box = (slice(rows[0], rows[-1] + 1), slice(cols[0], cols[-1] + 1))
+        out[box] = to_rgb8(frame.color[box])
+    return out
+
+
 @dataclass
 class ViewFrame:
     """One image of a view, ready to encode, and what the stats line shows about it."""
 
     slot: str               # "a" (the method) or "b" (the split method)
     method: str
-    image: np.ndarray       # (H, W, 3) uint8, a copy (the render buffers are reused)
+    image: np.ndarray | None  # (H, W, 3) uint8, a copy (the render buffers are reused)
     stats: FrameStats       # the method's frame
     reference_ms: float | None = None  # phong's reference frame, for the error views
     scale: dict | None = None          # {"vmax", "unit", "cmap"} for the error views
     note: str | None = None
+    server_ms: float | None = None     # the request's render, colouring and encoding, all its frames
 
     @property
     def render_ms(self) -> float:
@@ -120,7 +134,8 @@ class FrameSource:
         return self._buffers[key]
 
     def _view(self, slot: str, frame: Frame, ref: Frame | None, req: ViewRequest) -> ViewFrame:
-        out = ViewFrame(slot=slot, method=frame.method, image=frame.rgb8(), stats=frame.stats)
+        out = ViewFrame(slot=slot, method=frame.method, stats=frame.stats,
+                        image=rgb8_covered(frame, self.scene.image.background) if ref is None else None)
         if ref is None:
             return out
         out.reference_ms = ref.stats.seconds.total * 1e3

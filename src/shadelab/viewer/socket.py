@@ -34,11 +34,14 @@ log = logging.getLogger(__name__)
 
 def encoded_frames(source: FrameSource, req: ViewRequest) -> list[tuple[ViewFrame, bytes, float]]:
     """The request's frames rendered and encoded: (frame, image bytes, encode ms) each (blocking)."""
+    t_start = time.perf_counter()
     out = []
     for vf in source.render(req):
         t0 = time.perf_counter()
         data = encode(vf.image, req.format)
         out.append((vf, data, (time.perf_counter() - t0) * 1e3))
+    for vf, _, _ in out:
+        vf.server_ms = (time.perf_counter() - t_start) * 1e3
     return out
 
 
@@ -55,7 +58,8 @@ def frame_message(req: ViewRequest, vf: ViewFrame, data: bytes, encode_ms: float
     return to_jsonable({
         "type": "frame", "id": req.id, "slot": vf.slot, "method": vf.method, "view": req.view,
         "format": req.format, "width": s.width, "height": s.height, "ms": vf.render_ms,
-        "reference_ms": vf.reference_ms, "encode_ms": encode_ms, "bytes": len(data), "triangles": s.triangles,
+        "reference_ms": vf.reference_ms, "encode_ms": encode_ms,
+        "server_ms": vf.server_ms, "bytes": len(data), "triangles": s.triangles,
         "triangles_drawn": s.triangles_drawn, "pixels_shaded": s.pixels_shaded, "threads": s.threads,
         "ops": ops, "ops_span_px": span, "scale": vf.scale, "note": vf.note, "replaced": replaced, "frames": len(req.methods)})
 
