@@ -279,6 +279,26 @@ def test_latest_request_wins(client):
         assert replaced == 6 - len(ids)
 
 
+def test_internal_errors_are_reported_and_the_server_goes_on(client, source, monkeypatch, caplog):
+    real = source.render
+
+    def broken(req):
+        if req.width == 13:
+            raise ZeroDivisionError("boom")
+        return real(req)
+
+    monkeypatch.setattr(source, "render", broken)
+    r = client.get("/api/frame", params={"width": 13})
+    assert r.status_code == 500 and r.json()["error"] == "internal error: ZeroDivisionError: boom"
+    with client.websocket_connect("/ws") as ws:
+        ws.send_json({"id": 1, "width": 13})
+        assert _receive_error(ws) == {"type": "error", "error": "internal error: ZeroDivisionError: boom",
+                                      "param": None, "id": 1}
+        ws.send_json({"id": 2, "width": 12})
+        assert _receive_frame(ws)[0]["id"] == 2
+    assert any("boom" in str(rec.exc_info) for rec in caplog.records)  # logged with its traceback
+
+
 def test_socket_refuses_other_origins(client):
     with pytest.raises(WebSocketDisconnect) as exc:
         with client.websocket_connect("/ws", headers={"origin": "http://evil.example"}) as ws:
@@ -403,6 +423,21 @@ def test_command_refuses_path_traversal_on_the_wire(server):
         assert b"import" not in reply
 
 
+def test_command_pages_that_leave_mid_frame_do_no_harm(server):
+    from websockets.sync.client import connect
+
+    url, _, _ = server
+    ws_url = url.replace("http://", "ws://") + "ws"
+    for _ in range(3):  # the server is still drawing (or sending) when the page goes
+        with connect(ws_url, compression=None) as ws:
+            ws.send(json.dumps({"id": 1, "view": "error", "split": "gouraud", "width": 400, "height": 300}))
+    with connect(ws_url, compression=None, max_size=None) as ws:
+        ws.send(json.dumps({"id": 2, "method": "binary:k=2,tail=exact"}))
+        meta = json.loads(ws.recv(timeout=60))
+        assert meta["type"] == "frame" and meta["id"] == 2
+        assert _image(ws.recv(timeout=60)).shape == (120, 160, 3)
+
+
 def test_command_stops_cleanly_on_ctrl_c(tmp_path):
     proc = _view_cmd("--port", "0", "--no-browser", env={"BROWSER": "false"})
     _url_of(proc)
@@ -516,3 +551,10 @@ def test_page_in_chromium_orbits_and_switches_methods(server):
             assert not errors, errors
         finally:
             browser.close()
+
+
+def test_command_log_is_clean_when_it_stops(server):
+    """Last in this file: stops the module's server; nothing it did above logged an error."""
+    _, _, proc = server
+    code, err = _stop(proc)
+    assert code in (0, 130) and "Traceback" not in err and "ERROR" not in err, err

@@ -82,8 +82,8 @@ def create_app(source: FrameSource, *, allowed_hosts=None, counter: OpsCounter |
             ((vf, data, encode_ms),) = await render_encoded(source, req)
         except ShadelabError as exc:
             return _error(exc)
-        except MemoryError:
-            return _error(MemoryError("out of memory: ask for a smaller image"), 503)
+        except Exception as exc:  # noqa: BLE001 - out of memory, or a bug (logged): the server stays up
+            return _error(exc, 503 if isinstance(exc, MemoryError) else 500)
         headers = {"X-Frame-Ms": f"{vf.render_ms:.3f}", "X-Encode-Ms": f"{encode_ms:.3f}",
                    "X-Pixels-Shaded": str(vf.stats.pixels_shaded), "Cache-Control": "no-store"}
         if vf.reference_ms is not None:

@@ -61,13 +61,24 @@ def frame_message(req: ViewRequest, vf: ViewFrame, data: bytes, encode_ms: float
         "reference_ms": vf.reference_ms, "encode_ms": encode_ms,
         "server_ms": vf.server_ms, "bytes": len(data), "triangles": s.triangles,
         "triangles_drawn": s.triangles_drawn, "pixels_shaded": s.pixels_shaded, "threads": s.threads,
-        "ops": ops, "ops_span_px": span, "scale": vf.scale, "note": vf.note, "replaced": replaced, "frames": len(req.methods)})
+        "ops": ops, "ops_span_px": span, "scale": vf.scale, "note": vf.note, "replaced": replaced,
+        "frames": len(req.methods)})
 
 
 def error_message(exc: BaseException, rid=None) -> dict:
-    """{"type": "error", "error": one line, "param": the parameter at fault or None, "id": the request's}."""
-    text = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-    return {"type": "error", "error": text, "param": getattr(exc, "param", None), "id": rid}
+    """{"type": "error", "error": one line, "param": the parameter at fault or None, "id": the request's}.
+
+    Bad input (ShadelabError) says what it is; running out of memory and anything unexpected (logged
+    with its traceback) get a line of their own."""
+    if isinstance(exc, MemoryError):
+        text = "out of memory: ask for a smaller image"
+    elif not isinstance(exc, ShadelabError):
+        log.error("viewer: a frame failed", exc_info=exc)
+        text = f"internal error: {type(exc).__name__}: {exc}"
+    else:
+        text = str(exc)
+    return {"type": "error", "error": text.splitlines()[0] if text else type(exc).__name__,
+            "param": getattr(exc, "param", None), "id": rid}
 
 
 def origin_allowed(ws: WebSocket) -> bool:
@@ -128,15 +139,21 @@ class ViewerSocket:
                 t.cancel()
 
     async def _send(self, *messages) -> None:
+        """Send the messages back to back; once the page has gone, nothing (the loops then end)."""
         async with self.send_lock:
-            for m in messages:
-                if isinstance(m, bytes):
-                    await self.ws.send_bytes(m)
-                else:
-                    await self.ws.send_text(json.dumps(m))
+            try:
+                for m in messages:
+                    if self.closed:
+                        return
+                    if isinstance(m, bytes):
+                        await self.ws.send_bytes(m)
+                    else:
+                        await self.ws.send_text(json.dumps(m))
+            except (WebSocketDisconnect, RuntimeError, OSError):  # the page left while we sent
+                self.closed = True
 
     async def _receive_loop(self) -> None:
-        while True:
+        while not self.closed:
             msg = await self.ws.receive()
             if msg["type"] == "websocket.disconnect":
                 return
@@ -153,17 +170,12 @@ class ViewerSocket:
                 await self._send(error_message(exc, data.get("id") if isinstance(data, dict) else None))
 
     async def _render_loop(self) -> None:
-        while True:
+        while not self.closed:
             req, replaced = await self.latest.take()
             try:
                 frames = await render_encoded(self.source, req)
-            except (ShadelabError, MemoryError) as exc:
-                await self._send(error_message(exc if not isinstance(exc, MemoryError) else
-                                               MemoryError("out of memory: ask for a smaller image"), req.id))
-                continue
-            except Exception as exc:  # noqa: BLE001 - the server stays up; the page shows the error
-                log.exception("viewer: frame failed")
-                await self._send(error_message(RuntimeError(f"internal error: {exc}"), req.id))
+            except Exception as exc:  # noqa: BLE001 - bad input or a bug, the server stays up: the page says
+                await self._send(error_message(exc, req.id))
                 continue
             for vf, data, encode_ms in frames:
                 spec = req.methods[0 if vf.slot == "a" else 1]
