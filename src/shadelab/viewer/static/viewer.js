@@ -5,7 +5,7 @@
 const DRAG_DEG_PER_PX = 0.4;   // orbit speed
 const DRAG_FACTOR = 2;         // while dragging or zooming, frames are asked at 1/2 of each side
 const REFINE_MS = 180;         // full resolution once the mouse has been still this long
-const ZOOM = [0.15, 8];        // distance limits, as multiples of the scene's own
+const ZOOM = [0.3, 8];         // distance limits, as multiples of the scene's own
 const SCALES = {error: [1, 2, 4, 8, 16, 32, 64, 128, 255], angle: [0.1, 0.25, 0.5, 1, 2, 4, 8, 16, 45, 180]};
 const UNIT = {error: "levels", angle: "°"};
 
