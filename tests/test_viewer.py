@@ -132,8 +132,9 @@ def test_error_view_of_phong_is_black(client, source):
     gouraud, r = _frame(client, method="gouraud", view="error", scale="auto")
     # with an automatic scale the largest error takes the colour map's top colour
     assert np.any(np.all(gouraud == lut(CMAPS["error"])[255], axis=-1)) and float(r.headers["X-Scale-Max"]) > 1
-    no_normals, _ = _frame(client, method="gouraud", view="angle")
+    no_normals, r = _frame(client, method="gouraud", view="angle")
     assert np.all(no_normals == outside_rgb())  # Gouraud interpolates no normals: nothing to show
+    assert r.headers["X-Frame-Note"] == "gouraud interpolates no normals: no angle error to show"
 
 
 BAD_HTTP = [

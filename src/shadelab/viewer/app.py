@@ -5,7 +5,8 @@
     GET /api/methods        the method registry, as `shadelab methods --json` prints it
     GET /api/scene          the scene's own view (size, camera distance, far plane) and the request limits
     GET /api/colorbar/<view>.png   the colour map of an error view (error, angle), 256 x 1
-    GET /api/frame?...      one frame as an image, its render time in X-Frame-Ms (keys: viewer.request)
+    GET /api/frame?...      one frame as an image, its render time in X-Frame-Ms (keys: viewer.request);
+                            X-Scale-Max: the error views' colour-bar top, X-Frame-Note: why a view is empty
     WS  /ws                 view requests in, frames out (viewer.socket)
 
 Bad input gets HTTP 400 with {"error": "...", "param": "..."}; the scene is fixed when the app is made and
@@ -90,6 +91,8 @@ def create_app(source: FrameSource, *, allowed_hosts=None, counter: OpsCounter |
             headers["X-Reference-Ms"] = f"{vf.reference_ms:.3f}"
         if vf.scale is not None:
             headers["X-Scale-Max"] = f"{vf.scale['vmax']:g}"
+        if vf.note:
+            headers["X-Frame-Note"] = vf.note
         return Response(data, media_type=MIME[req.format], headers=headers)
 
     async def socket(ws: WebSocket):
