@@ -10,6 +10,8 @@ it up, then measures two ways of asking:
             the page does; the server draws only the newest (latest wins), so it never idles. This is the
             figure the viewer's speed target is about.
   lockstep: the next request only when the previous frame has arrived (round trip included).
+  render:   for scale, the same orbit drawn by `shadelab.Renderer` alone in this process (into one frame
+            with out=, no encoding, no socket), right before the two modes.
 Per mode it prints frames received per second, the server's render, encode and whole-request times (medians), the
 request-to-frame latency and how many requests the server skipped. The client does not decode images
 unless --decode (on 2 cores its decoding takes time from the server); it checks each image's signature.
@@ -112,6 +114,23 @@ async def run_mode(client: Client, mode: str, seconds: float, rate: float, size:
             "bytes_median": med("bytes"), "next_id": rid}
 
 
+def bare_render(scene_path: str | None, size: int, frames: int = 30) -> dict:
+    """Frames per second of the renderer alone on the same orbit (median frame time)."""
+    import shadelab
+    from shadelab.scene.framing import orbit
+
+    scene = (shadelab.load_scene(scene_path) if scene_path else shadelab.default_scene()).with_image_size(size, size)
+    cam = scene.camera
+    with shadelab.Renderer(scene) as r:
+        frame = r.render("phong")
+        times = []
+        for i in range(frames):
+            sc = scene.with_camera(eye=orbit(cam.eye, cam.target, float(i), 0.0, up=cam.up))
+            times.append(r.render("phong", scene=sc, out=frame).stats.seconds.total)
+    med = statistics.median(times)
+    return {"mode": "render", "frames": frames, "frame_ms_median": med * 1e3, "fps": 1.0 / med}
+
+
 async def bench(url: str, args) -> dict:
     from websockets.asyncio.client import connect
 
@@ -144,6 +163,7 @@ def main() -> None:
     ap.add_argument("--json", help="write the results as JSON to this file")
     args = ap.parse_args()
     load = os.getloadavg()
+    bare = bare_render(args.scene, args.size) if args.url is None else None
     proc = None
     url = args.url
     if url is None:
@@ -154,8 +174,12 @@ def main() -> None:
         if proc is not None:
             proc.terminate()
             proc.wait(timeout=10)
+    res["render_alone"] = bare
     print(f"viewer_fps: {args.size}x{args.size} {args.format}, {res['cpus']} cpus, load average at start "
           f"{load[0]:.2f}")
+    if bare:
+        print(f"  render   {bare['fps']:6.1f} frames/s (the renderer alone: {bare['frame_ms_median']:.1f} ms per "
+              f"frame, median of {bare['frames']})")
     for r in res["modes"]:
         print(f"  {r['mode']:8s} {r['fps']:6.1f} frames/s ({r['frames']} in {r['seconds']:.1f} s, "
               f"{r['requests']} requests, {r['replaced']} replaced); server: render {r['render_ms_median']:.1f} ms, "
