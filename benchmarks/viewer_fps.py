@@ -2,6 +2,7 @@
 
     python benchmarks/viewer_fps.py                      # default scene, 512x512, png, 5 s per mode
     python benchmarks/viewer_fps.py examples/bunny.json --size 512 --format jpeg --seconds 10 --json out.json
+    python benchmarks/viewer_fps.py --threads 1                     # the server renders on one thread
     python benchmarks/viewer_fps.py --url ws://127.0.0.1:8765/ws   # a server that is already running
 
 It starts the real command (`python -m shadelab view --port 0 --no-browser`) unless --url is given, warms
@@ -32,8 +33,10 @@ import time
 SIGNATURES = {"png": b"\x89PNG", "jpeg": b"\xff\xd8", "webp": b"RIFF"}
 
 
-def start_server(scene: str | None) -> tuple[subprocess.Popen, str]:
+def start_server(scene: str | None, threads: int | None) -> tuple[subprocess.Popen, str]:
     cmd = [sys.executable, "-m", "shadelab", "view", "--port", "0", "--no-browser"] + ([scene] if scene else [])
+    if threads is not None:
+        cmd += ["--threads", str(threads)]
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     line = proc.stdout.readline()
     m = re.search(r"http://(\S+?)/", line)
@@ -114,14 +117,14 @@ async def run_mode(client: Client, mode: str, seconds: float, rate: float, size:
             "bytes_median": med("bytes"), "next_id": rid}
 
 
-def bare_render(scene_path: str | None, size: int, frames: int = 30) -> dict:
+def bare_render(scene_path: str | None, size: int, threads: int | None, frames: int = 30) -> dict:
     """Frames per second of the renderer alone on the same orbit (median frame time)."""
     import shadelab
     from shadelab.scene.framing import orbit
 
     scene = (shadelab.load_scene(scene_path) if scene_path else shadelab.default_scene()).with_image_size(size, size)
     cam = scene.camera
-    with shadelab.Renderer(scene) as r:
+    with shadelab.Renderer(scene, threads=threads) as r:
         frame = r.render("phong")
         times = []
         for i in range(frames):
@@ -148,6 +151,7 @@ async def bench(url: str, args) -> dict:
             results.append(r)
         reader.cancel()
     return {"url": url, "size": args.size, "format": args.format, "rate": args.rate, "decode": args.decode,
+            "threads": args.threads,
             "cpus": os.cpu_count(), "load_average_at_start": os.getloadavg(), "modes": results}
 
 
@@ -159,15 +163,16 @@ def main() -> None:
     ap.add_argument("--format", choices=tuple(SIGNATURES), default="png")
     ap.add_argument("--seconds", type=float, default=5.0, help="seconds per mode (default 5)")
     ap.add_argument("--rate", type=float, default=120.0, help="requests per second in stream mode (default 120)")
+    ap.add_argument("--threads", type=int, help="render threads of the server (default: all cores)")
     ap.add_argument("--decode", action="store_true", help="decode every image in the client (Pillow)")
     ap.add_argument("--json", help="write the results as JSON to this file")
     args = ap.parse_args()
     load = os.getloadavg()
-    bare = bare_render(args.scene, args.size) if args.url is None else None
+    bare = bare_render(args.scene, args.size, args.threads) if args.url is None else None
     proc = None
     url = args.url
     if url is None:
-        proc, url = start_server(args.scene)
+        proc, url = start_server(args.scene, args.threads)
     try:
         res = asyncio.run(bench(url, args))
     finally:
@@ -175,8 +180,8 @@ def main() -> None:
             proc.terminate()
             proc.wait(timeout=10)
     res["render_alone"] = bare
-    print(f"viewer_fps: {args.size}x{args.size} {args.format}, {res['cpus']} cpus, load average at start "
-          f"{load[0]:.2f}")
+    print(f"viewer_fps: {args.size}x{args.size} {args.format}, {res['cpus']} cpus, threads "
+          f"{args.threads or 'all'}, load average at start {load[0]:.2f}")
     if bare:
         print(f"  render   {bare['fps']:6.1f} frames/s (the renderer alone: {bare['frame_ms_median']:.1f} ms per "
               f"frame, median of {bare['frames']})")
