@@ -151,7 +151,7 @@ async def bench(url: str, args) -> dict:
             results.append(r)
         reader.cancel()
     return {"url": url, "size": args.size, "format": args.format, "rate": args.rate, "decode": args.decode,
-            "threads": args.threads,
+            "threads": args.threads or "server default",
             "cpus": os.cpu_count(), "load_average_at_start": os.getloadavg(), "modes": results}
 
 
@@ -163,12 +163,16 @@ def main() -> None:
     ap.add_argument("--format", choices=tuple(SIGNATURES), default="png")
     ap.add_argument("--seconds", type=float, default=5.0, help="seconds per mode (default 5)")
     ap.add_argument("--rate", type=float, default=120.0, help="requests per second in stream mode (default 120)")
-    ap.add_argument("--threads", type=int, help="render threads of the server (default: all cores)")
+    ap.add_argument("--threads", type=int, help="render threads of the server (default: its own, all cores but "
+                                                "one)")
     ap.add_argument("--decode", action="store_true", help="decode every image in the client (Pillow)")
     ap.add_argument("--json", help="write the results as JSON to this file")
     args = ap.parse_args()
+    from shadelab.cli.view import default_threads
+
     load = os.getloadavg()
-    bare = bare_render(args.scene, args.size, args.threads) if args.url is None else None
+    threads = args.threads or default_threads()
+    bare = bare_render(args.scene, args.size, threads) if args.url is None else None
     proc = None
     url = args.url
     if url is None:
@@ -180,8 +184,8 @@ def main() -> None:
             proc.terminate()
             proc.wait(timeout=10)
     res["render_alone"] = bare
-    print(f"viewer_fps: {args.size}x{args.size} {args.format}, {res['cpus']} cpus, threads "
-          f"{args.threads or 'all'}, load average at start {load[0]:.2f}")
+    print(f"viewer_fps: {args.size}x{args.size} {args.format}, {res['cpus']} cpus, {threads} render thread(s), "
+          f"load average at start {load[0]:.2f}")
     if bare:
         print(f"  render   {bare['fps']:6.1f} frames/s (the renderer alone: {bare['frame_ms_median']:.1f} ms per "
               f"frame, median of {bare['frames']})")

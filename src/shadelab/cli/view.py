@@ -43,6 +43,17 @@ def page_url(sock: socket.socket) -> tuple[str, bool]:
     return f"http://{shown}:{port}/", ip.is_loopback
 
 
+def default_threads() -> int:
+    """All cores but one. The viewer encodes, serves and (usually) runs the browser on the same machine, and
+    the renderer's parallel kernels slow down several times over when one of their threads has to wait
+    for a busy core (on the 2-core VM, 2 threads took 92 ms a frame against 12 ms for one while a single
+    other process ran: `benchmarks/viewer_fps.py --threads 1` and `--threads 2`)."""
+    import os
+
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+    return max(1, cores - 1)
+
+
 def _first_frame(source) -> None:
     from ..viewer.request import parse_view
 
@@ -60,7 +71,9 @@ def view(
     host: str = typer.Option("127.0.0.1", "--host", help="Address to listen on (default: this machine only)."),
     port: int = typer.Option(8765, "--port", help="Port to listen on (0: any free port)."),
     no_browser: bool = typer.Option(False, "--no-browser", help="Do not open the page in a browser."),
-    threads: Optional[int] = typer.Option(None, "--threads", help="Render threads (default: all cores)."),
+    threads: Optional[int] = typer.Option(None, "--threads", help="Render threads (default: all cores but one: "
+                                                                  "the encoder, the server and the browser "
+                                                                  "need one)."),
 ):
     """Compare methods live in the browser: orbit the scene's mesh, switch methods, error views, split."""
     import webbrowser
@@ -72,6 +85,8 @@ def view(
 
     from ..backends.software import thread_count
 
+    if threads is None:
+        threads = default_threads()
     with thread_count(threads):  # a bad --threads stops here, not at the first frame
         pass
     source = FrameSource(load_cli_scene(scene, None, None), threads=threads)  # so do bad scenes and meshes
