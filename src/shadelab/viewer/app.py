@@ -28,11 +28,11 @@ from starlette.websockets import WebSocket
 
 from ..errors import ShadelabError
 from ..spans.registry import methods_table
-from .encode import CMAPS, MIME, EncodeThread, colorbar_png, encode_all
+from .encode import CMAPS, MIME, colorbar_png
 from .frames import REFERENCE, FrameSource
 from .opcounts import OpsCounter, scene_vectors
 from .request import DEFAULT_SCALE, FORMATS, MAX_SIDE, VIEWS, RequestError, parse_view
-from .socket import ViewerSocket, error_message, in_thread
+from .socket import ViewerSocket, error_message, render_encoded
 
 STATIC_DIR = Path(__file__).parent / "static"
 #: The page loads only its own files; frames arrive as blobs over its own socket.
@@ -52,7 +52,6 @@ def _error(exc: BaseException, status: int = 400) -> JSONResponse:
 def create_app(source: FrameSource, *, allowed_hosts=None, counter: OpsCounter | None = None) -> Starlette:
     """The viewer app for `source`'s scene. `allowed_hosts`: Host header names to answer (None: any)."""
     counter = counter or OpsCounter(scene_vectors(source.scene))
-    encoder = EncodeThread()
 
     async def page(request: Request):
         return FileResponse(STATIC_DIR / "index.html", headers=PAGE_HEADERS)
@@ -81,8 +80,7 @@ def create_app(source: FrameSource, *, allowed_hosts=None, counter: OpsCounter |
                 raise RequestError("split", "one image per HTTP request: ask for each method, or use /ws")
             if req.id is not None:
                 raise RequestError("id", "only WebSocket requests carry an id")
-            (vf,) = await in_thread(source.executor, source.render, req)
-            ((data, encode_ms),) = await in_thread(encoder.executor, encode_all, [vf.image], req.format)
+            ((vf, data, encode_ms),) = await render_encoded(source, req)
         except ShadelabError as exc:
             return _error(exc)
         except Exception as exc:  # noqa: BLE001 - out of memory, or a bug (logged): the server stays up
@@ -98,7 +96,7 @@ def create_app(source: FrameSource, *, allowed_hosts=None, counter: OpsCounter |
         return Response(data, media_type=MIME[req.format], headers=headers)
 
     async def socket(ws: WebSocket):
-        await ViewerSocket(ws, source, counter, encoder).run()
+        await ViewerSocket(ws, source, counter).run()
 
     routes = [
         Route("/", page),
@@ -116,7 +114,6 @@ def create_app(source: FrameSource, *, allowed_hosts=None, counter: OpsCounter |
     async def lifespan(app):
         yield
         counter.close()
-        encoder.close()
 
     app = Starlette(routes=routes, middleware=middleware, lifespan=lifespan)
     app.state.source = source

@@ -8,8 +8,6 @@ from __future__ import annotations
 
 import functools
 import io
-import time
-from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
@@ -60,27 +58,6 @@ def encode(rgb8: np.ndarray, fmt: str) -> bytes:
     buf = io.BytesIO()
     Image.fromarray(rgb8).save(buf, format=name, **opts)
     return buf.getvalue()
-
-
-def encode_all(images, fmt: str) -> list[tuple[bytes, float]]:
-    """Each image encoded: (bytes, milliseconds it took)."""
-    out = []
-    for img in images:
-        t0 = time.perf_counter()
-        data = encode(img, fmt)
-        out.append((data, (time.perf_counter() - t0) * 1e3))
-    return out
-
-
-class EncodeThread:
-    """The one thread the server encodes in, so that a frame is encoded (and sent) while the next renders:
-    Pillow's encoders release the GIL, and on two cores the stages overlap."""
-
-    def __init__(self):
-        self.executor = ThreadPoolExecutor(1, thread_name_prefix="shadelab-encode")
-
-    def close(self) -> None:
-        self.executor.shutdown(wait=False, cancel_futures=True)
 
 
 @functools.cache

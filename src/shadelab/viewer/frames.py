@@ -6,13 +6,12 @@ and one or two methods; the error views render phong at the same camera as their
 drawn with `out=` into one buffer per image size and role (the method's frame, phong's reference), so an
 orbit allocates nothing per frame; the two most recent sizes are kept (the page's drag and full sizes).
 Rendering is serialised by a lock (the numba kernels already use every core), and the server renders in
-one thread of its own (`executor`), so the kernels' thread team is made once, not once per worker thread
-of the web framework; images are encoded in another (`encode.EncodeThread`) while the next frame renders.
+one thread of its own (`executor`), so the kernels' OpenMP thread team is made once, not once per worker
+thread of the web framework.
 """
 from __future__ import annotations
 
 import threading
-import time
 from collections import OrderedDict
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
@@ -57,7 +56,7 @@ class ViewFrame:
     reference_ms: float | None = None  # phong's reference frame, for the error views
     scale: dict | None = None          # {"vmax", "unit", "cmap"} for the error views
     note: str | None = None
-    view_ms: float | None = None       # the request's rendering and colouring, all its frames
+    server_ms: float | None = None     # the request's render, colouring and encoding, all its frames
 
     @property
     def render_ms(self) -> float:
@@ -108,7 +107,6 @@ class FrameSource:
 
     def render(self, req: ViewRequest) -> list[ViewFrame]:
         """The request's frames: one per method (two in split mode), in the request's view."""
-        t0 = time.perf_counter()
         sc = self.scene_for(req)
         with self._lock:
             buffers = self._buffers_for(sc.image.width, sc.image.height)
@@ -123,8 +121,6 @@ class FrameSource:
                 else:
                     frame = buffers["frame"] = self.renderer.render(spec, scene=sc, out=buffers.get("frame"))
                 frames.append(self._view(slot, frame, ref, req))
-        for vf in frames:
-            vf.view_ms = (time.perf_counter() - t0) * 1e3
         return frames
 
     def _buffers_for(self, w: int, h: int) -> dict[str, Frame]:

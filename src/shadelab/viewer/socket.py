@@ -17,13 +17,14 @@ from __future__ import annotations
 import asyncio
 import json
 import logging
+import time
 from urllib.parse import urlsplit
 
 from starlette.websockets import WebSocket, WebSocketDisconnect
 
 from ..errors import ShadelabError
 from ..jsonutil import to_jsonable
-from .encode import EncodeThread, encode_all
+from .encode import encode
 from .frames import FrameSource, ViewFrame
 from .opcounts import OpsCounter
 from .request import RequestError, ViewRequest, parse_view
@@ -31,21 +32,34 @@ from .request import RequestError, ViewRequest, parse_view
 log = logging.getLogger(__name__)
 
 
-async def in_thread(executor, fn, *args):
-    """`fn(*args)` in `executor`'s thread, awaited."""
-    return await asyncio.get_running_loop().run_in_executor(executor, fn, *args)
+def encoded_frames(source: FrameSource, req: ViewRequest) -> list[tuple[ViewFrame, bytes, float]]:
+    """The request's frames rendered and encoded: (frame, image bytes, encode ms) each (blocking)."""
+    t_start = time.perf_counter()
+    out = []
+    for vf in source.render(req):
+        t0 = time.perf_counter()
+        data = encode(vf.image, req.format)
+        out.append((vf, data, (time.perf_counter() - t0) * 1e3))
+    for vf, _, _ in out:
+        vf.server_ms = (time.perf_counter() - t_start) * 1e3
+    return out
 
 
-def frame_message(req: ViewRequest, vf: ViewFrame, data: bytes, encode_ms: float, server_ms: float, span: int,
+async def render_encoded(source: FrameSource, req: ViewRequest) -> list[tuple[ViewFrame, bytes, float]]:
+    """`encoded_frames` in the source's render thread, awaited."""
+    return await asyncio.get_running_loop().run_in_executor(source.executor, encoded_frames, source, req)
+
+
+def frame_message(req: ViewRequest, vf: ViewFrame, data: bytes, encode_ms: float, span: int,
                   ops: dict | None, replaced: int = 0) -> dict:
     """The stats message that goes with a frame's image (`ops` None: its count of `span`-pixel spans is
-    not ready yet; `server_ms`: the request's rendering, colouring and encoding, all its frames)."""
+    not ready yet)."""
     s = vf.stats
     return to_jsonable({
         "type": "frame", "id": req.id, "slot": vf.slot, "method": vf.method, "view": req.view,
         "format": req.format, "width": s.width, "height": s.height, "ms": vf.render_ms,
         "reference_ms": vf.reference_ms, "encode_ms": encode_ms,
-        "view_ms": vf.view_ms, "server_ms": server_ms, "bytes": len(data), "triangles": s.triangles,
+        "server_ms": vf.server_ms, "bytes": len(data), "triangles": s.triangles,
         "triangles_drawn": s.triangles_drawn, "pixels_shaded": s.pixels_shaded, "threads": s.threads,
         "ops": ops, "ops_span_px": span, "scale": vf.scale, "note": vf.note, "replaced": replaced,
         "frames": len(req.methods)})
@@ -100,8 +114,8 @@ class ViewerSocket:
     """One page's socket: a receiving loop that checks requests into the mailbox, a rendering loop that
     draws the newest, and the sends of both serialised (a frame's stats and image go out together)."""
 
-    def __init__(self, ws: WebSocket, source: FrameSource, counter: OpsCounter, encoder: EncodeThread):
-        self.ws, self.source, self.counter, self.encoder = ws, source, counter, encoder
+    def __init__(self, ws: WebSocket, source: FrameSource, counter: OpsCounter):
+        self.ws, self.source, self.counter = ws, source, counter
         self.latest = _Latest()
         self.send_lock = asyncio.Lock()
         self.waiting: set = set()  # ops counts this socket will send when they are ready
@@ -156,40 +170,19 @@ class ViewerSocket:
                 await self._send(error_message(exc, data.get("id") if isinstance(data, dict) else None))
 
     async def _render_loop(self) -> None:
-        """Render the newest request; while its frames are encoded and sent, take and render the next (one
-        request in flight, so frames go out in order and do not pile up behind a slow page)."""
-        sending = None
         while not self.closed:
             req, replaced = await self.latest.take()
             try:
-                frames = await in_thread(self.source.executor, self.source.render, req)
-                encoded = asyncio.ensure_future(in_thread(self.encoder.executor, encode_all,
-                                                          [vf.image for vf in frames], req.format))
+                frames = await render_encoded(self.source, req)
             except Exception as exc:  # noqa: BLE001 - bad input or a bug, the server stays up: the page says
-                frames, encoded, error = None, None, error_message(exc, req.id)
-            if sending is not None:
-                await sending
-            if frames is None:
-                await self._send(error)
-                sending = None
+                await self._send(error_message(exc, req.id))
                 continue
-            sending = asyncio.create_task(self._send_frames(req, replaced, frames, encoded))
-            self.tasks.add(sending)
-            sending.add_done_callback(self.tasks.discard)
-
-    async def _send_frames(self, req: ViewRequest, replaced: int, frames: list[ViewFrame], encoded) -> None:
-        try:
-            results = await encoded
-        except Exception as exc:  # noqa: BLE001
-            await self._send(error_message(exc, req.id))
-            return
-        server_ms = frames[0].view_ms + sum(ms for _, ms in results)
-        for vf, (data, encode_ms) in zip(frames, results):
-            spec = req.methods[0 if vf.slot == "a" else 1]
-            span, ops, fut = self.counter.lookup(spec, vf.stats)
-            await self._send(frame_message(req, vf, data, encode_ms, server_ms, span, ops, replaced), data)
-            if ops is None and fut not in self.waiting:
-                self._send_ops_when_counted(fut)
+            for vf, data, encode_ms in frames:
+                spec = req.methods[0 if vf.slot == "a" else 1]
+                span, ops, fut = self.counter.lookup(spec, vf.stats)
+                await self._send(frame_message(req, vf, data, encode_ms, span, ops, replaced), data)
+                if ops is None and fut not in self.waiting:
+                    self._send_ops_when_counted(fut)
 
     def _send_ops_when_counted(self, fut) -> None:
         """Send the count in `fut` to this page when it is ready (the count is shared: never cancelled)."""
