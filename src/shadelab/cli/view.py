@@ -46,8 +46,9 @@ def page_url(sock: socket.socket) -> tuple[str, bool]:
 def default_threads() -> int:
     """All cores but one. The viewer encodes, serves and (usually) runs the browser on the same machine, and
     the renderer's parallel kernels slow down several times over when one of their threads has to wait
-    for a busy core (on the 2-core VM, 2 threads took 92 ms a frame against 12 ms for one while a single
-    other process ran: `benchmarks/viewer_fps.py --threads 1` and `--threads 2`)."""
+    for a busy core (on the 2-core development VM, with one other process running, the default scene took
+    95 ms a frame on 2 threads against 10 ms on one: the "render" line of `benchmarks/viewer_fps.py
+    --threads 2` and `--threads 1`)."""
     import os
 
     cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
