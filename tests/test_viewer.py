@@ -461,7 +461,7 @@ def test_command_warns_when_listening_beyond_this_machine(tmp_path):
 
 @pytest.mark.parametrize("args,needle", [
     (["--port", "70000"], "--port: must be in 0..65535, got 70000"),
-    (["--host", "no-such-host.invalid"], "--host no-such-host.invalid:"),
+    (["--host", "192.0.2.1"], "--host 192.0.2.1: not an address of this machine"),  # TEST-NET-1
     (["missing-scene.json"], "missing-scene.json"),
     (["--threads", "0"], "threads"),
 ])

@@ -1,6 +1,7 @@
 """`shadelab view`: serve the live viewer for one scene on a local port and open it in the browser."""
 from __future__ import annotations
 
+import errno
 import ipaddress
 import socket
 from pathlib import Path
@@ -30,6 +31,8 @@ def listen(host: str, port: int) -> socket.socket:
         sock.listen(128)
     except OSError as exc:
         sock.close()
+        if exc.errno == errno.EADDRNOTAVAIL:
+            fail(f"--host {host}: not an address of this machine ({exc.strerror})")
         fail(f"--port {port}: cannot listen on {host} port {port}: {exc.strerror or exc}")
     return sock
 
