@@ -425,6 +425,7 @@ def test_command_refuses_path_traversal_on_the_wire(server):
 
 
 def test_command_pages_that_leave_mid_frame_do_no_harm(server):
+    from websockets.exceptions import ConnectionClosed
     from websockets.sync.client import connect
 
     url, _, _ = server
@@ -432,6 +433,11 @@ def test_command_pages_that_leave_mid_frame_do_no_harm(server):
     for _ in range(3):  # the server is still drawing (or sending) when the page goes
         with connect(ws_url, compression=None) as ws:
             ws.send(json.dumps({"id": 1, "view": "error", "split": "gouraud", "width": 400, "height": 300}))
+    with connect(ws_url, compression=None) as ws:  # a message over the 64 KiB limit closes the socket
+        ws.send(json.dumps({"id": "x" * 70_000}))
+        with pytest.raises(ConnectionClosed) as e:
+            ws.recv(timeout=30)
+        assert e.value.rcvd.code == 1009  # message too big
     with connect(ws_url, compression=None, max_size=None) as ws:
         ws.send(json.dumps({"id": 2, "method": "binary:k=2,tail=exact"}))
         meta = json.loads(ws.recv(timeout=60))

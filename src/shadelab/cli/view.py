@@ -109,8 +109,10 @@ def view(
     if not no_browser:
         webbrowser.open(url)
     app = create_app(source, allowed_hosts=(*LOOPBACK_HOSTS, host) if loopback else None)
+    # frames are already compressed (deflating them again costs a PNG's time); a view request is a few
+    # hundred bytes, so a message of more than 64 KiB is refused by the server before it is read
     config = uvicorn.Config(app, log_level="warning", access_log=False, ws_per_message_deflate=False,
-                            lifespan="on")
+                            ws_max_size=65536, lifespan="on")
     try:
         uvicorn.Server(config).run(sockets=[sock])
     finally:
