@@ -123,3 +123,68 @@ def test_a_new_method_plugs_in_through_the_registry():
     finally:
         unregister("toy-toward")
     assert "toy-toward" not in METHODS
+
+
+# --------------------------------------------------------------------------- the documented example
+
+
+def _doc_example() -> str:
+    """The worked example of docs/span-interface.md, as a module of its own (absolute imports)."""
+    from pathlib import Path
+
+    text = (Path(__file__).resolve().parents[1] / "docs" / "span-interface.md").read_text(encoding="utf-8")
+    block = text.split("# src/shadelab/spans/midpoint.py\n", 1)[1].split("```", 1)[0]
+    return block.replace("from .._jit", "from shadelab._jit").replace("from .", "from shadelab.spans.")
+
+
+_DOC_CHILD = textwrap.dedent("""
+    import json, sys
+    from shadelab import _jit
+    from shadelab.ops import counting
+    from shadelab.ops.forms import closed_form
+    import importlib.util
+    spec = importlib.util.spec_from_file_location("midpoint_doc", sys.argv[1])
+    spec.loader.exec_module(importlib.util.module_from_spec(spec))
+    counting._STACK = _jit.STAGE_STACK
+    counting.install_counting_numpy()
+    bad = []
+    for X in (1, 2, 3, 8, 31):
+        got = counting.count_job({"spec": "midpoint", "span": X})
+        want = closed_form("midpoint", X)
+        for stage in ("interpolate", "normalize"):
+            g = {k: v for k, v in got[stage].items() if v}
+            w = {k: v for k, v in want[stage].items() if v}
+            if g != w:
+                bad.append([X, stage, g, w])
+    json.dump(bad, sys.stdout)
+""")
+
+
+def test_the_documented_example_method_renders_and_counts_as_its_form_says(tmp_path):
+    """docs/span-interface.md's `midpoint` method, run as written: it renders (one unit normal per span:
+    along a row inside one triangle the normal does not change) and its closed form equals its counts."""
+    import importlib.util
+
+    path = tmp_path / "midpoint_doc.py"
+    path.write_text(_doc_example(), encoding="utf-8")
+    spec = importlib.util.spec_from_file_location("midpoint_doc", path)
+    spec.loader.exec_module(importlib.util.module_from_spec(spec))
+    try:
+        sc = shadelab.default_scene().with_image_size(160, 120)
+        share = {}
+        for name in ("midpoint", "phong"):
+            f = shadelab.render(sc, name)
+            n = f.normal[f.mask]
+            assert f.mask.sum() > 2000 and np.abs(np.linalg.norm(n, axis=-1) - 1).max() < 1e-5
+            both = f.mask[:, 1:] & f.mask[:, :-1]
+            share[name] = ((f.normal[:, 1:] == f.normal[:, :-1]).all(-1) & both).sum() / both.sum()
+        # pixels next to each other in one span share a normal (measured 0.31 of the pairs on the dense
+        # default teapot, whose spans are short), phong's never do (0.0)
+        assert share["midpoint"] > 0.25 and share["phong"] < 0.01, share
+    finally:
+        unregister("midpoint")
+    env = dict(os.environ, NUMBA_DISABLE_JIT="1", SHADELAB_COUNTING="1")
+    r = subprocess.run([sys.executable, "-c", _DOC_CHILD, str(path)], capture_output=True, text=True, env=env,
+                       timeout=600)
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert json.loads(r.stdout) == []

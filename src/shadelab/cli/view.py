@@ -9,7 +9,6 @@ from typing import Optional
 
 import typer
 
-from .. import _jit
 from .app import command, fail
 from .render import load_cli_scene
 
@@ -99,7 +98,9 @@ def view(
     if not loopback:
         typer.echo(f"shadelab view: warning: listening on {host}: anyone who can reach this machine on that "
                    f"network can use the viewer (it serves only its page and frames of this scene)", err=True)
-    if not _jit.kernels_cached():
+    from ..compiling import compiled
+
+    if not compiled("phong"):  # the method the page opens with
         typer.echo("first run of this shadelab version: the first frame of each method compiles its kernels "
                    "(up to a minute on 2 cores; cached afterwards)", err=True)
     name = scene if scene is not None else "the default scene"

@@ -109,11 +109,14 @@ def run_sweep(meshes, methods, *, sizes="256", views: int = 12, reference: str =
     counts = {"finished": 0, "failed": 0, "task_seconds": 0.0, "seconds": 0.0}
     start_seconds, n_workers, written = 0.0, 0, 0
     if tasks:
-        from .. import _jit
+        from ..compiling import compiled
+        from ..spans.registry import parse_method
 
-        if note is not None and not _jit.kernels_cached():  # the workers share this process's cache
-            note("first run of this shadelab version: the workers compile the kernels first (1-2 minutes per "
-                 "method on one core; cached afterwards)")
+        cold = [n for n in dict.fromkeys(parse_method(s).name for s in [*specs, ref]) if not compiled(n)]
+        if note is not None and cold:  # the workers share this process's cache
+            note(f"the workers compile the kernels for {', '.join(cold)} first (first use with this version of "
+                 f"shadelab; 1-2 minutes per method on one core; cached afterwards; `shadelab compile` does it "
+                 f"ahead of time)")
         own = cluster is None
         if own:
             cluster = connect(scheduler) if scheduler else local_cluster(workers)
