@@ -256,7 +256,13 @@ def test_sweep_values_equal_shadelab_compare_run_directly(swept):
             ref = shadelab.render(scene, "phong", mesh=mesh)
             frame = shadelab.render(scene, r["method"], mesh=mesh)
             want = shadelab.compare(frame, ref)
-            assert {k: r[k] for k in ACCURACY} == want
+            # the worker compiled its kernels itself: numba's code for the same source differs at the ulp
+            # level with the compile history (docs/design.md), measured 5e-6 relative in angle_mean_deg
+            got = {k: r[k] for k in ACCURACY}
+            exact = ("pixels", "coverage_mismatch", "level_max")
+            assert {k: got[k] for k in exact} == {k: want[k] for k in exact}
+            assert {k: v for k, v in got.items() if k not in exact} == pytest.approx(
+                {k: v for k, v in want.items() if k not in exact}, rel=1e-4, abs=1e-6)
             assert r["pixels_shaded"] == frame.stats.pixels_shaded
 
 
