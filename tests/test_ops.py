@@ -3,7 +3,8 @@
 Grid: X = 1..300 for phong-scalar, phong, slerp, equal-angle (k=0) and binary (k = 1..6, the paper's
 variant); binary tail=exact and divisor=shared on X = 1..300 for k = 1..3 and on the reduced set
 X = 1..130 plus {255, 256, 257, 300} for k = 4..6 (every remainder mod 2^k is still covered); both together
-and equal-angle:k=3 on the reduced set — to keep the file under 90 s on 2 cores. All counts come from one batched counting run.
+and equal-angle:k=3 on the reduced set; binary layout=soa with every rule for k = 1..4 on X = 1..70 plus
+{127, 128, 129, 255, 256, 257} — to keep the file under 90 s on 2 cores. All counts come from one batched counting run.
 """
 from __future__ import annotations
 
@@ -19,6 +20,7 @@ from shadelab.spans.registry import METHODS
 NORM = ("interpolate", "normalize")
 FULL = list(range(1, 301))
 SMALL = list(range(1, 131)) + [255, 256, 257, 300]
+SOA = list(range(1, 71)) + [127, 128, 129, 255, 256, 257]
 
 
 def _grid():
@@ -31,6 +33,9 @@ def _grid():
         for var in ("tail=exact", "divisor=shared"):
             g += [(f"binary:k={k},{var}", X) for X in (FULL if k <= 3 else SMALL)]
         g += [(f"binary:k={k},tail=exact,divisor=shared", X) for X in SMALL]
+    for k in range(1, 5):  # layout=soa: every rule, on spans up to 2 full chunks of small k
+        for var in ("", ",tail=exact", ",divisor=shared", ",tail=exact,divisor=shared"):
+            g += [(f"binary:k={k}{var},layout=soa", X) for X in SOA]
     return g
 
 
@@ -55,7 +60,7 @@ def test_counts_equal_closed_forms(counted):
 
 def test_nlv_and_shade_closed_forms():
     jobs = [(m, X, v) for m in ("phong-scalar", "phong", "binary:k=2", "binary:k=3,tail=exact", "slerp",
-                                "equal-angle:k=2") for X in (1, 2, 5, 17, 40) for v in ("N", "NLV")]
+                                "equal-angle:k=2", "binary:k=2,layout=soa") for X in (1, 2, 5, 17, 40) for v in ("N", "NLV")]
     for (m, X, v), r in zip(jobs, count_many(jobs)):
         f = closed_form(m, X, v)
         for s in ("interpolate", "normalize", "shade", "total"):
@@ -73,7 +78,8 @@ def test_count_ops_api_and_errors():
 
 
 @pytest.mark.parametrize("spec", ["phong-scalar", "phong", "binary:k=2", "binary:k=3,tail=exact",
-                                  "binary:k=2,divisor=shared", "slerp", "equal-angle", "equal-angle:k=2"])
+                                  "binary:k=2,divisor=shared", "slerp", "equal-angle", "equal-angle:k=2",
+                                  "binary:k=2,layout=soa", "binary:k=3,tail=exact,divisor=shared,layout=soa"])
 def test_counting_mode_matches_compiled(spec):
     from shadelab.ops.counting import run_pipeline
     from shadelab.workload import span_vectors

@@ -33,7 +33,7 @@ from conftest import chromium, mesh_path
 
 SIZE = 48
 METHODS = "gouraud,binary:k=2"
-SPECS = ["gouraud", "binary:k=2,tail=extend,divisor=per-point"]
+SPECS = ["gouraud", "binary:k=2,tail=extend,divisor=per-point,layout=scalar"]
 BROKEN = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 7\n"  # a face past the last vertex
 
 
@@ -115,7 +115,7 @@ def test_parse_sizes_checks_each_size():
 
 def test_make_tasks_runs_only_the_missing_methods():
     specs, ref = plan.parse_specs("gouraud;binary:k=2,tail=exact;gouraud", "phong")
-    assert specs == ["gouraud", "binary:k=2,tail=exact,divisor=per-point"] and ref == "phong"
+    assert specs == ["gouraud", "binary:k=2,tail=exact,divisor=per-point,layout=scalar"] and ref == "phong"
     meshes = [Path("/m/a.obj"), Path("/m/b.obj")]
     tasks, skipped = plan.make_tasks(meshes, [32, 64], 3, specs, ref)
     assert (len(tasks), skipped) == (12, 0)

@@ -206,7 +206,8 @@ def test_socket_sends_frames_with_stats(client, source):
     with client.websocket_connect("/ws") as ws:
         ws.send_json({"id": 1, "method": "binary:k=2", "azimuth": 20})
         meta, img = _receive_frame(ws)
-        assert meta["id"] == 1 and meta["slot"] == "a" and meta["method"] == "binary:k=2,tail=extend,divisor=per-point"
+        assert meta["id"] == 1 and meta["slot"] == "a"
+        assert meta["method"] == "binary:k=2,tail=extend,divisor=per-point,layout=scalar"
         assert img.shape == (SIZE, SIZE, 3) and meta["bytes"] > 0 and meta["ms"] > 0
         assert meta["triangles"] == source.renderer.mesh.faces.shape[0]
         assert 0 < meta["pixels_shaded"] < SIZE * SIZE and meta["ops_span_px"] >= 1

@@ -31,6 +31,8 @@ import numpy as np
 
 from .._jit import ONE, TWO, ZERO, kernel
 from .counts import NORMALIZE3, SCALE3, STEP3, add, ops, zero
+from .batch import load_span
+from .binary_soa import soa_batch
 from .registry import Inputs, Kind, Method, Param, register
 from .scalar import lerp_at, normalize3, span_vector, step3, store3
 
@@ -253,6 +255,26 @@ def fill_binary(n, a0, da, c, out, row, x0, tmp, params):
         L0 += size
 
 
+@kernel(inline="always")
+def binary_batch(b, nvec, out, scratch, params):
+    """layout=scalar: span by span, `fill_binary` per vector (what `spans.batch.generic_batch` does for
+    methods without a loop of their own); layout=soa: `binary_soa.soa_batch`, vectorised across segments."""
+    if params[3] == 1:
+        soa_batch(b, nvec, out, scratch.tmp, params, STABLE_D1SQ, DEGEN_D1SQ)
+        return
+    count, ns, xs, rows, A0, DA = b
+    tmp, a0, da = scratch
+    if nvec == 1:
+        for s in range(count):
+            load_span(A0, DA, s, a0, da)
+            fill_binary(ns[s], a0, da, 0, out, rows[s], xs[s], tmp, params)
+    else:
+        for s in range(count):
+            load_span(A0, DA, s, a0, da)
+            for j in range(nvec):
+                fill_binary(ns[s], a0, da, 3 * j, out, rows[s], xs[s], tmp, params)
+
+
 # ------------------------------------------------------------------------------------- closed forms
 
 
@@ -275,9 +297,51 @@ def _bisect_counts(m, kk, shared):
     return add(c, ops(add=4 * P - 1, div=3 * P, sqrt=P))
 
 
+def _segment_sizes(X, k, exact):
+    """The depths kk of a span's segments, in order (the walk of `fill_binary` and `segment_size`)."""
+    S, last, L0, out = 1 << k, X - 1, 0, []
+    while L0 < last:
+        if L0 + S > last and exact:
+            kk = (last - L0).bit_length() - 1
+        else:
+            kk = k
+        out.append(kk)
+        L0 += 1 << kk
+    return out
+
+
+def soa_counts(X, k, exact, shared):
+    """layout=soa: every endpoint normalised and tested for zero; every segment bisected to depth k
+    whatever its size (binary_soa's docstring)."""
+    sizes = _segment_sizes(X, k, exact)
+    ip, nm = zero(), zero()
+    for _ in range(len(sizes) + 1):
+        add(nm, NORMALIZE3)
+        add(nm, ops(cmp=3))  # x == 0, y == 0, z == 0
+    if X == 1:
+        return ip, nm
+    add(ip, SCALE3)
+    for kk in sizes:
+        add(ip, STEP3)
+        if kk != k:
+            add(ip, SCALE3)
+        # level 1: A.B, 2 + 2 cos, A + B, |A + B|^2, d_1, M; the stability test and the fallback flag
+        # (antiparallel, either end zero: 3 tests), tested again when the points are copied (kk > 0)
+        add(nm, ops(add=9, mul=6 + 3 * shared, cmp=4 + (kk > 0), sqrt=1, div=1 if shared else 3))
+        for j in range(2, k + 1):
+            pts = 1 << (j - 1)
+            if shared:
+                add(nm, ops(add=1 + 3 * pts, sqrt=1, div=1, mul=3 * pts))
+            else:
+                add(nm, ops(add=4 * pts, sqrt=pts, div=3 * pts))
+    return ip, nm
+
+
 def counts(X, p):
     """Segment ends by DDA (3 add) and normalize3; each segment's bisection; the exact tail's segments."""
     k, exact, shared = int(p["k"]), p["tail"] == "exact", p["divisor"] == "shared"
+    if p.get("layout") == "soa":
+        return soa_counts(X, k, exact, shared)
     S = 1 << k
     ip, nm = zero(), dict(NORMALIZE3)
     if X == 1:
@@ -310,8 +374,12 @@ DIVISOR = Param("divisor", "per-point", "choice",
                 "per-point: every interior point computes d = sqrt(2 + d_parent) and 3 divisions (the paper's "
                 "count); shared: d_j and 1/d_j once per level per segment, 3 multiplications per point",
                 choices=("per-point", "shared"))
+LAYOUT = Param("layout", "scalar", "choice",
+               "scalar: span by span in registers (pruned at the span's end); soa: every segment of a batch "
+               "at once, level by level in vector loops (spans/binary_soa.py)",
+               choices=("scalar", "soa"))
 
 METHOD = register(Method("binary", Kind.UNIT, Inputs.VECTORS,
                          "the paper: DDA to 2^k-pixel segment ends, normalise those, bisect the interior by (1)",
-                         params=(K, TAIL, DIVISOR), span=fill_binary, counts=counts,
-                         scratch=(1 << K.hi) + 2))
+                         params=(K, TAIL, DIVISOR, LAYOUT), batch=binary_batch, counts=counts,
+                         scratch=4 << K.hi))  # soa: a point table of >= 2 segments of 2^k points, x 2
