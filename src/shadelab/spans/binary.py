@@ -213,7 +213,7 @@ def _plan_segment(L0, last, S, k, tail, dx, dy, dz, Dx, Dy, Dz):
     return k, S, Dx, Dy, Dz
 
 
-@kernel(stage="normalize", inline="always")
+@kernel(stage="normalize")
 def fill_binary(n, a0, da, c, out, row, x0, tmp, params):
     """The vector whose components start at c of one span, by combined linear + binary interpolation; see
     the module docstring."""
@@ -255,24 +255,97 @@ def fill_binary(n, a0, da, c, out, row, x0, tmp, params):
         L0 += size
 
 
-@kernel(inline="always")
-def binary_batch(b, nvec, out, scratch, params):
-    """layout=scalar: span by span, `fill_binary` per vector (what `spans.batch.generic_batch` does for
-    methods without a loop of their own); layout=soa: `binary_soa.soa_batch`, vectorised across segments."""
-    if params[3] == 1:
-        soa_batch(b, nvec, out, scratch.tmp, params, STABLE_D1SQ, DEGEN_D1SQ)
-        return
-    count, ns, xs, rows, A0, DA = b
-    tmp, a0, da = scratch
-    if nvec == 1:
+@kernel(stage="normalize", inline="always")
+def fill_binary_small(n, a0, da, c, out, row, x0, params):
+    """`fill_binary` for k <= 2 (the paper's setting) without its general path and its fallbacks: the same
+    points by the same formulas. Returns True, having written part of the span, where a segment needs a
+    fallback (zero or nearly antiparallel ends): the caller fills that span again with `fill_binary`."""
+    k = params[0]
+    tail = params[1]
+    shared = params[2] == 1
+    S = 1 << k
+    rx, ry, rz, dx, dy, dz = span_vector(a0, da, c)
+    ax, ay, az = normalize3(rx, ry, rz)
+    store3(out, c, row, x0, ax, ay, az)
+    if n == 1:
+        return False
+    Dx, Dy, Dz = scale3(dx, dy, dz, np.float32(S))
+    x, y, z = rx, ry, rz
+    last = n - 1
+    L0 = 0
+    while L0 < last:
+        kk, size, ex, ey, ez = _plan_segment(L0, last, S, k, tail, dx, dy, dz, Dx, Dy, Dz)
+        x, y, z = step3(x, y, z, ex, ey, ez)
+        bx, by, bz = normalize3(x, y, z)
+        mlast = last - L0
+        if mlast >= size:
+            mlast = size
+            store3(out, c, row, x0 + L0 + size, bx, by, bz)
+        if kk > 0:
+            cs = ax * bx + ay * by + az * bz
+            d0 = cs + cs
+            d1sq = TWO + d0
+            zero_end = (ax == ZERO and ay == ZERO and az == ZERO) or (bx == ZERO and by == ZERO and bz == ZERO)
+            if d1sq < STABLE_D1SQ or zero_end:
+                return True
+            _bisect_small(out, c, row, x0 + L0, kk, mlast, ax, ay, az, bx, by, bz, d1sq, shared)
+        ax, ay, az = bx, by, bz
+        L0 += size
+    return False
+
+
+@kernel(stage="normalize")
+def _small_batch(count, ns, xs, rows, A0, DA, nvec, out, a0, da, params, redo):
+    """k <= 2: the span loop around `fill_binary_small`, in a function of its own with no call in it; the
+    spans that need a fallback are listed in `redo` (as float32: span indices < 2^24). Returns how many."""
+    m = 0
+    if nvec == 1:  # no vector loop of one trip (as spans.batch.generic_batch)
         for s in range(count):
             load_span(A0, DA, s, a0, da)
-            fill_binary(ns[s], a0, da, 0, out, rows[s], xs[s], tmp, params)
-    else:
-        for s in range(count):
+            if fill_binary_small(ns[s], a0, da, 0, out, rows[s], xs[s], params):
+                redo[m] = np.float32(s)
+                m += 1
+        return m
+    for s in range(count):
+        load_span(A0, DA, s, a0, da)
+        bad = False
+        for j in range(nvec):
+            bad |= fill_binary_small(ns[s], a0, da, 3 * j, out, rows[s], xs[s], params)
+        if bad:
+            redo[m] = np.float32(s)
+            m += 1
+    return m
+
+
+@kernel(stage="normalize")
+def _general_batch(count, ns, xs, rows, A0, DA, nvec, out, tmp, a0, da, params):
+    for s in range(count):
+        load_span(A0, DA, s, a0, da)
+        for j in range(nvec):
+            fill_binary(ns[s], a0, da, 3 * j, out, rows[s], xs[s], tmp, params)
+
+
+@kernel(inline="always")
+def binary_batch(b, nvec, out, scratch, params):
+    """layout=scalar: span by span and vector by vector; k <= 2 by `fill_binary_small` in a loop of its
+    own, the rare spans with a zero or antiparallel segment filled again afterwards by `fill_binary`.
+    Found by elimination on the 6-pixel spans of 100-px triangles (docs/design.md): code for a rare case
+    in the span loop, even never run, costs every span (6.5 ns/px without it; 8.6 with the general
+    path's call, 10.0 with the fallback inlined). layout=soa: `binary_soa.soa_batch`."""
+    count, ns, xs, rows, A0, DA = b
+    tmp, a0, da = scratch
+    if params[3] == 1:
+        soa_batch(b, nvec, out, tmp, params, STABLE_D1SQ, DEGEN_D1SQ)
+    elif params[0] <= 2:
+        redo = tmp[tmp.shape[0] - 1, 0]  # the last plane: fill_binary's per-point divisors use plane c only
+        m = _small_batch(count, ns, xs, rows, A0, DA, nvec, out, a0, da, params, redo)
+        for i in range(m):
+            s = int(redo[i])
             load_span(A0, DA, s, a0, da)
             for j in range(nvec):
                 fill_binary(ns[s], a0, da, 3 * j, out, rows[s], xs[s], tmp, params)
+    else:
+        _general_batch(count, ns, xs, rows, A0, DA, nvec, out, tmp, a0, da, params)
 
 
 # ------------------------------------------------------------------------------------- closed forms
