@@ -18,7 +18,7 @@ from conftest import gl_status, need
 
 MACHINE_KEYS = {"cpu_model", "cores", "numba_version", "numpy_version", "threading_layer", "date"}
 CASE_KEYS = {"median", "min", "max", "ratio", "ratios", "samples", "unit", "label", "group", "first_call_s"}
-METHODS = ["phong-scalar", "phong", "binary:k=2,tail=exact"]
+METHODS = ["phong-scalar", "phong", "binary:k=2,tail=exact", "binary:k=2,layout=soa", "binary:k=3,layout=soa"]
 
 
 def run_cli(*args):
@@ -61,6 +61,23 @@ def test_normalization_cases(cli_report):
     assert all(c["unit"] == "ns/px" and c["valid"] for c in cases)
     base = [c for c in cases if c["label"] == "phong-scalar"]
     assert all(c["ratio"] == pytest.approx(1.0) for c in base)
+
+
+def test_the_best_binary_of_each_layout_is_reported(cli_report):
+    from shadelab.bench.report import best_binary
+
+    rep, _png, out = cli_report
+    cases = rep["suites"]["normalization"]["cases"]
+    best = best_binary(cases)
+    groups = {c["group"] for c in cases}
+    assert len(best) == 4 * len(groups)  # phong-scalar, phong, the best scalar binary, the best soa binary
+    for g in groups:
+        rows = [r for r in best if r["group"] == g]
+        assert [r["label"] for r in rows[:2]] == ["phong-scalar", "phong"]
+        soa = [c for c in cases if c["group"] == g and c["label"].endswith("layout=soa")]
+        assert rows[3] is min(soa, key=lambda c: c["median"])
+        assert rows[2]["label"].endswith("layout=scalar")
+    assert "the paper's method at its best" in out
 
 
 def test_ratios_recomputed_from_rounds(cli_report):

@@ -11,7 +11,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 from PIL import Image
-from typer.testing import CliRunner
 
 from shadelab.errors import MethodSpecError, ShadelabError
 from shadelab.report import compare_methods, safe_name

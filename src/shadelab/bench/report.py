@@ -46,6 +46,25 @@ def _scene(r: dict) -> tuple:
     return (f"{r['scene']} {r['size']}",)
 
 
+def best_binary(cases: list[dict]) -> list[dict]:
+    """Per normalization group (batch, vectors, lighting): phong-scalar, phong and the fastest binary of each
+    layout measured (scalar: span by span in registers; soa: vectorised across segments), in that order."""
+    groups: dict = {}
+    for r in cases:
+        groups.setdefault(r["group"], []).append(r)
+    out = []
+    for rows in groups.values():
+        base = [r for r in rows if r["label"] in ("phong-scalar", "phong")]
+        best = {}
+        for r in rows:
+            if str(r.get("method", "")).startswith("binary:") and r.get("valid", True):
+                lay = (r.get("params") or {}).get("layout", "scalar")
+                if lay not in best or r["median"] < best[lay]["median"]:
+                    best[lay] = r
+        out += sorted(base, key=lambda r: r["label"] != "phong-scalar") + [best[k] for k in sorted(best)]
+    return out
+
+
 def tables(report: dict) -> list:
     out = []
     head = _head(report)
@@ -61,6 +80,15 @@ def tables(report: dict) -> list:
             lambda r: (method_label(r["label"]) + ("" if r.get("valid", True)
                                                    else f" (!: |v|-1 = {r['unit_error']:.2g})"),
                        num(r["median"]), _range(r), _ratio(r, "phong-scalar"), _ratio(r, "phong"))))
+        best = best_binary(S["normalization"]["cases"])
+        if any(str(r.get("method", "")).startswith("binary:") for r in best):
+            out.append(_grouped(
+                "normalization, the paper's method at its best: the fastest binary of each layout measured "
+                "(scalar: span by span; soa: vectorised across segments) against phong-scalar and phong", None,
+                ("batch, vectors", "method"), ("ns/px", "vs phong-scalar", "vs phong"), best,
+                lambda r: (f"{r['batch']} {r['vectors']}" + (" +shade" if r["shade"] else ""),),
+                lambda r: (method_label(r["label"]), num(r["median"]), _ratio(r, "phong-scalar"),
+                           _ratio(r, "phong"))))
     if "frame" in S:
         f = S["frame"]
         out.append(_grouped(

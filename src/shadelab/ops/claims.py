@@ -67,6 +67,11 @@ def _cost(d: dict, c: dict) -> float:
     return float(sum(d.get(op, 0) * c[op] for op in OPS4))
 
 
+#: The k = 2 rules the time claims try in each layout (the fastest counts).
+BINARY_K2_RULES = ("tail=extend,divisor=per-point", "tail=exact,divisor=per-point", "tail=extend,divisor=shared",
+                   "tail=exact,divisor=shared")
+
+
 def paper_claims(measure: bool = True) -> list[dict]:
     out = []
     K = range(1, 7)
@@ -158,6 +163,8 @@ def paper_claims(measure: bool = True) -> list[dict]:
     r_long = _solve_ratio(lim_b, lim_p)
     meas = None
     costs = None
+    claim8 = ("for an average triangle of 100 pixels, at k = 2, normalisation time drops by 8 % "
+              "(measured on this machine)")
     if measure:
         from ..bench.spanbatch import short_lengths
         from .measure import paired_ratio, time_methods
@@ -165,30 +172,40 @@ def paper_claims(measure: bool = True) -> list[dict]:
 
         oc = measure_opcosts(n=2_000_000, repeats=3)["float32"]
         costs = {"throughput": oc["throughput_ns"], "latency": oc["latency_ns"]}
-        specs = ["phong-scalar", "binary:k=2", "binary:k=2,tail=exact", "phong"]
+        scalar = [f"binary:k=2,{v}" for v in BINARY_K2_RULES]
+        vector = [f"{b},layout=soa" for b in scalar]
+        specs = ["phong-scalar", "phong", *scalar, *vector]
         tm = time_methods(specs, short_lengths(32768), nvec=1, shade=False)
         meas = {s: tm[s]["ns_per_px"] for s in specs}
-        ratio = paired_ratio(tm, "phong-scalar", "binary:k=2")
-        ratio_e = paired_ratio(tm, "phong-scalar", "binary:k=2,tail=exact")
-        ratio_f = paired_ratio(tm, "phong-scalar", "phong")
+        best_s = min(scalar, key=meas.get)
+        best_v = min(vector, key=meas.get)
         pred = {kind: (_cost(tb, c) / _cost(tp, c) - 1) * 100 for kind, c in costs.items()}
-        out.append({"claim": "for an average triangle of 100 pixels, at k = 2, normalisation time drops by 8 % "
-                             "(measured on this machine)",
-                    "paper": "−8 %",
-                    "measured": f"{(ratio - 1) * 100:+.0f} % (binary:k=2 {meas['binary:k=2']:.2f} vs "
-                                f"phong-scalar {meas['phong-scalar']:.2f} ns/px; tail=exact {(ratio_e - 1) * 100:+.0f} %, "
-                                f"fast phong {(ratio_f - 1) * 100:+.0f} %); predicted from counts × op costs: "
-                                f"{pred['throughput']:+.1f} % (throughput), {pred['latency']:+.1f} % (latency)",
-                    "verdict": "holds" if (ratio - 1) * 100 <= -8 + 2 else "does not hold",
-                    "note": "compiled (fastmath, float32) fill_span + normalize_range over the seeded spans of "
-                            "~100-px triangles, median of paired interleaved rounds; " + counts_txt
-                            + "; the extended last segment adds div and sqrt, and short spans pay per-segment "
-                              "overhead and branchy loops that op counts do not price"})
+        note = ("compiled (fastmath, float32) span fill + normalisation over the seeded spans of ~100-px "
+                "triangles, N only, no lighting, median of paired interleaved rounds, all in one run; "
+                "k = 2 with both tail and both divisor rules in each layout, the fastest taken; ")
+        for side, base, best, pool in (
+                ("scalar against scalar", "phong-scalar", best_s, scalar),
+                ("vectorised against vectorised", "phong", best_v, vector)):
+            ratio = paired_ratio(tm, base, best)
+            others = ", ".join(f"{_short(s)} {meas[s]:.2f}" for s in pool if s != best)
+            out.append({"claim": f"{claim8}: {side}",
+                        "paper": "−8 %",
+                        "measured": f"{(ratio - 1) * 100:+.0f} % ({_short(best)} {meas[best]:.2f} vs {base} "
+                                    f"{meas[base]:.2f} ns/px; the other rules: {others})"
+                                    + (f"; predicted from counts × op costs: {pred['throughput']:+.1f} % "
+                                       f"(throughput), {pred['latency']:+.1f} % (latency)" if base == "phong-scalar"
+                                       else ""),
+                        "verdict": "holds" if (ratio - 1) * 100 <= -8 + 2 else "does not hold",
+                        "note": note + (counts_txt + "; the extended last segment adds div and sqrt, and short "
+                                        "spans pay per-segment work that op counts do not price"
+                                        if base == "phong-scalar" else
+                                        "binary:layout=soa computes every segment of a batch level by level in "
+                                        "vector loops (spans/binary_soa.py); phong is a multiply-add per "
+                                        "component and a vectorised rsqrt per pixel")})
     else:
-        out.append({"claim": "for an average triangle of 100 pixels, at k = 2, normalisation time drops by 8 % "
-                             "(measured on this machine)",
-                    "paper": "−8 %", "measured": "not measured (--no-measure)", "verdict": "not measured",
-                    "note": counts_txt})
+        for side in ("scalar against scalar", "vectorised against vectorised"):
+            out.append({"claim": f"{claim8}: {side}", "paper": "−8 %", "measured": "not measured (--no-measure)",
+                        "verdict": "not measured", "note": counts_txt})
     r_exact = _solve_ratio(te, tp)
     cpu = (f"; this CPU: div/mul = {costs['throughput']['div'] / costs['throughput']['mul']:.1f}, sqrt/mul = "
            f"{costs['throughput']['sqrt'] / costs['throughput']['mul']:.1f} by throughput, "
@@ -221,16 +238,27 @@ def paper_claims(measure: bool = True) -> list[dict]:
 
     # 6. "meant for high-performance graphics"
     if meas:
+        best = min([best_s, best_v], key=meas.get)
         out.append({"claim": "the approach is meant for high-performance graphics",
                     "paper": "faster than Phong",
-                    "measured": f"binary:k=2 {meas['binary:k=2']:.2f} ns/px vs fast phong {meas['phong']:.2f} "
-                                f"and phong-scalar {meas['phong-scalar']:.2f} ns/px (100-px triangles)",
-                    "verdict": "holds" if meas["binary:k=2"] < min(meas["phong"], meas["phong-scalar"]) else
+                    "measured": f"the fastest binary ({_short(best)}) {meas[best]:.2f} ns/px vs phong "
+                                f"{meas['phong']:.2f} and phong-scalar {meas['phong-scalar']:.2f} ns/px "
+                                f"(100-px triangles, N, the run above)",
+                    "verdict": "holds" if meas[best] < min(meas["phong"], meas["phong-scalar"]) else
                     "does not hold",
-                    "note": "on a current CPU multiplications are FMA-fused and nearly free; the method's "
-                            "sqrt→div dependency per point, data-dependent loops and extra endpoints cost more "
-                            "than the multiplications it removes, and it cannot be vectorised like phong"})
+                    "note": "on a current CPU multiplications are FMA-fused and nearly free: what the method "
+                            "removes costs less than what it adds (a normalised endpoint per segment, the "
+                            "sqrt → div chain per level, per-segment bookkeeping), in registers span by span "
+                            "and vectorised across segments alike; `shadelab bench --suite normalization` has "
+                            "long spans, N+L+V and lighting too"})
     else:
         out.append({"claim": "the approach is meant for high-performance graphics", "paper": "faster than Phong",
                     "measured": "not measured (--no-measure)", "verdict": "not measured", "note": counts_txt})
     return out
+
+
+def _short(spec: str) -> str:
+    """`binary:k=2,tail=exact,divisor=per-point,layout=soa` -> `binary:k=2,tail=exact,layout=soa`."""
+    from ..tables import method_label
+
+    return method_label(spec).replace(", ", ",")
