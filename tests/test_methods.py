@@ -149,7 +149,7 @@ def test_registry_entries():
         assert info.kind == Kind.UNIT and info.inputs == Inputs.VECTORS
         assert info.summary and info.id >= 0
     s = parse_method("binary")
-    assert s.params == {"k": 2, "tail": "extend", "divisor": "per-point"}
+    assert s.params == {"k": 2, "tail": "extend", "divisor": "per-point", "layout": "scalar"}
     assert list(s.iparams) == [2, 0, 0, 0]
     s = parse_method("binary:k=5,tail=exact,divisor=shared")
     assert list(s.iparams) == [5, 1, 1, 0] and str(s) == "binary:k=5,tail=exact,divisor=shared"

@@ -35,15 +35,10 @@ from .batch import load_span
 from .binary_soa import soa_batch
 from .registry import Inputs, Kind, Method, Param, register
 from .scalar import lerp_at, normalize3, span_vector, step3, store3
+from .segments import plan_segment, scale3
 
 STABLE_D1SQ = np.float32(0.0625)  # d_1 < 0.25
 DEGEN_D1SQ = np.float32(1e-6)     # |A + B| < 1e-3
-
-
-@kernel(stage="interpolate", inline="always")
-def scale3(x, y, z, s):
-    """The DDA increment over a segment, S dN: 3 multiplications (once per span, or per tail segment)."""
-    return x * s, y * s, z * s
 
 
 @kernel(stage="interpolate", inline="always")
@@ -199,67 +194,34 @@ def bisect_segment(out, c, row, x0, L0, kk, mlast, ax, ay, az, bx, by, bz, d1sq,
 
 
 @kernel(stage="normalize", inline="always")
-def _plan_segment(L0, last, S, k, tail, dx, dy, dz, Dx, Dy, Dz):
-    """Depth, size and DDA step of the segment starting at L0: S = 2^k pixels, or with the exact tail the
-    largest power of two that fits in what is left of the span."""
-    if L0 + S > last and tail != 0:
-        size = 1
-        kk = 0
-        while size + size <= last - L0:
-            size += size
-            kk += 1
-        ex, ey, ez = scale3(dx, dy, dz, np.float32(size))
-        return kk, size, ex, ey, ez
-    return k, S, Dx, Dy, Dz
-
-
-@kernel(stage="normalize")
-def fill_binary(n, a0, da, c, out, row, x0, tmp, params):
-    """The vector whose components start at c of one span, by combined linear + binary interpolation; see
-    the module docstring."""
-    k = params[0]
-    tail = params[1]
-    divisor = params[2]
-    S = 1 << k
-    fS = np.float32(S)
-    shared = divisor == 1
-    rx, ry, rz, dx, dy, dz = span_vector(a0, da, c)
-    ax, ay, az = normalize3(rx, ry, rz)
-    store3(out, c, row, x0, ax, ay, az)
-    if n == 1:
-        return
-    Dx, Dy, Dz = scale3(dx, dy, dz, fS)
-    x, y, z = rx, ry, rz
-    last = n - 1
-    L0 = 0
-    while L0 < last:
-        kk, size, ex, ey, ez = _plan_segment(L0, last, S, k, tail, dx, dy, dz, Dx, Dy, Dz)
-        x, y, z = step3(x, y, z, ex, ey, ez)
-        bx, by, bz = normalize3(x, y, z)
-        mlast = last - L0
-        if mlast >= size:
-            mlast = size
-            store3(out, c, row, x0 + L0 + size, bx, by, bz)
-        if kk > 0:
-            cs = ax * bx + ay * by + az * bz
-            d0 = cs + cs
-            d1sq = TWO + d0
-            zero_end = (ax == ZERO and ay == ZERO and az == ZERO) or (bx == ZERO and by == ZERO and bz == ZERO)
-            fallback = d1sq < STABLE_D1SQ or zero_end
-            if kk <= 2 and not fallback:
-                _bisect_small(out, c, row, x0 + L0, kk, mlast, ax, ay, az, bx, by, bz, d1sq, shared)
-            else:
-                bisect_segment(out, c, row, x0, L0, kk, mlast, ax, ay, az, bx, by, bz, d1sq, zero_end,
-                               fallback, tmp, shared, rx, ry, rz, dx, dy, dz)
-        ax, ay, az = bx, by, bz
-        L0 += size
+def _next_end(L0, last, S, k, tail, x, y, z, dx, dy, dz, Dx, Dy, Dz):
+    """The next segment from span pixel L0: its depth and size, its last in-span offset mlast (= size
+    when its end lies in the span), its raw end by the DDA step and that end normalised. No array goes
+    in: an inlined function that takes one and branches keeps its reference count per call (measured
+    here: 6.3 -> 9.3 ns/px)."""
+    kk, size, ex, ey, ez = plan_segment(L0, last, S, k, tail, dx, dy, dz, Dx, Dy, Dz)
+    x, y, z = step3(x, y, z, ex, ey, ez)
+    bx, by, bz = normalize3(x, y, z)
+    mlast = last - L0
+    if mlast > size:
+        mlast = size
+    return kk, size, mlast, x, y, z, bx, by, bz
 
 
 @kernel(stage="normalize", inline="always")
-def fill_binary_small(n, a0, da, c, out, row, x0, params):
-    """`fill_binary` for k <= 2 (the paper's setting) without its general path and its fallbacks: the same
-    points by the same formulas. Returns True, having written part of the span, where a segment needs a
-    fallback (zero or nearly antiparallel ends): the caller fills that span again with `fill_binary`."""
+def _segment_d1sq(ax, ay, az, bx, by, bz):
+    """2 + 2 cos theta of a segment's unit ends, and whether either end is the zero vector."""
+    cs = ax * bx + ay * by + az * bz
+    d0 = cs + cs
+    zero_end = (ax == ZERO and ay == ZERO and az == ZERO) or (bx == ZERO and by == ZERO and bz == ZERO)
+    return TWO + d0, zero_end
+
+
+@kernel(stage="normalize", inline="always")
+def _fill(n, a0, da, c, out, row, x0, tmp, params, general):
+    """The vector whose components start at c of one span (module docstring). `general` (a constant in
+    each caller, so the other branch compiles away): every k and the fallbacks, or k <= 2 only, returning
+    True where a segment needs a fallback (having written part of the span)."""
     k = params[0]
     tail = params[1]
     shared = params[2] == 1
@@ -274,46 +236,60 @@ def fill_binary_small(n, a0, da, c, out, row, x0, params):
     last = n - 1
     L0 = 0
     while L0 < last:
-        kk, size, ex, ey, ez = _plan_segment(L0, last, S, k, tail, dx, dy, dz, Dx, Dy, Dz)
-        x, y, z = step3(x, y, z, ex, ey, ez)
-        bx, by, bz = normalize3(x, y, z)
-        mlast = last - L0
-        if mlast >= size:
-            mlast = size
+        kk, size, mlast, x, y, z, bx, by, bz = _next_end(L0, last, S, k, tail, x, y, z, dx, dy, dz, Dx, Dy, Dz)
+        if mlast == size:
             store3(out, c, row, x0 + L0 + size, bx, by, bz)
         if kk > 0:
-            cs = ax * bx + ay * by + az * bz
-            d0 = cs + cs
-            d1sq = TWO + d0
-            zero_end = (ax == ZERO and ay == ZERO and az == ZERO) or (bx == ZERO and by == ZERO and bz == ZERO)
-            if d1sq < STABLE_D1SQ or zero_end:
+            d1sq, zero_end = _segment_d1sq(ax, ay, az, bx, by, bz)
+            fallback = d1sq < STABLE_D1SQ or zero_end
+            if kk <= 2 and not fallback:
+                _bisect_small(out, c, row, x0 + L0, kk, mlast, ax, ay, az, bx, by, bz, d1sq, shared)
+            elif general:
+                bisect_segment(out, c, row, x0, L0, kk, mlast, ax, ay, az, bx, by, bz, d1sq, zero_end,
+                               fallback, tmp, shared, rx, ry, rz, dx, dy, dz)
+            else:
                 return True
-            _bisect_small(out, c, row, x0 + L0, kk, mlast, ax, ay, az, bx, by, bz, d1sq, shared)
         ax, ay, az = bx, by, bz
         L0 += size
     return False
 
 
 @kernel(stage="normalize")
+def fill_binary(n, a0, da, c, out, row, x0, tmp, params):
+    """The vector whose components start at c of one span, by combined linear + binary interpolation, any
+    k, with the fallbacks; see the module docstring."""
+    _fill(n, a0, da, c, out, row, x0, tmp, params, True)
+
+
+@kernel(stage="normalize", inline="always")
+def fill_binary_small(n, a0, da, c, out, row, x0, params):
+    """`fill_binary` for k <= 2 (the paper's setting) without its general path and its fallbacks: the same
+    points by the same formulas. Returns True, having written part of the span, where a segment needs a
+    fallback (zero or nearly antiparallel ends): the caller fills that span again with `fill_binary`."""
+    return _fill(n, a0, da, c, out, row, x0, a0, params, False)
+
+
+@kernel(stage="normalize")
 def _small_batch(count, ns, xs, rows, A0, DA, nvec, out, a0, da, params, redo):
     """k <= 2: the span loop around `fill_binary_small`, in a function of its own with no call in it; the
-    spans that need a fallback are listed in `redo` (as float32: span indices < 2^24). Returns how many."""
+    spans that need a fallback are listed in `redo` (as float32: span indices < 2^24). Returns how many.
+    The list is written without a branch: a store under an `if` in the loop cost 0.7 ns/px (7.45 against
+    6.76 on 6-pixel spans)."""
     m = 0
     if nvec == 1:  # no vector loop of one trip (as spans.batch.generic_batch)
         for s in range(count):
             load_span(A0, DA, s, a0, da)
-            if fill_binary_small(ns[s], a0, da, 0, out, rows[s], xs[s], params):
-                redo[m] = np.float32(s)
-                m += 1
+            bad = fill_binary_small(ns[s], a0, da, 0, out, rows[s], xs[s], params)
+            redo[m] = np.float32(s)  # branch-free: kept only where bad
+            m += 1 if bad else 0
         return m
     for s in range(count):
         load_span(A0, DA, s, a0, da)
         bad = False
         for j in range(nvec):
             bad |= fill_binary_small(ns[s], a0, da, 3 * j, out, rows[s], xs[s], params)
-        if bad:
-            redo[m] = np.float32(s)
-            m += 1
+        redo[m] = np.float32(s)
+        m += 1 if bad else 0
     return m
 
 

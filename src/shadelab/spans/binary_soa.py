@@ -27,24 +27,7 @@ import numpy as np
 
 from .._jit import ONE, TWO, ZERO, kernel
 from .scalar import lerp_at, normalize3, step3
-
-
-@kernel(stage="interpolate", inline="always")
-def _scale3(x, y, z, s):
-    return x * s, y * s, z * s
-
-
-@kernel(inline="always")
-def segment_size(L0, last, S, k, tail):
-    """Depth and size of the segment that starts at span pixel L0 (integers only: no counted work)."""
-    if L0 + S > last and tail != 0:
-        size = 1
-        kk = 0
-        while size + size <= last - L0:
-            size += size
-            kk += 1
-        return kk, size
-    return k, S
+from .segments import plan_segment, scale3, segment_size
 
 
 @kernel(stage="normalize")
@@ -74,14 +57,10 @@ def _endpoints(count, ns, A0, DA, c, k, tail, s, L0, x, y, z, R, Px, Py, Pz):
         e += 1
         last = n - 1
         if L0 < last and e < R:
-            Dx, Dy, Dz = _scale3(dx, dy, dz, fS)
+            Dx, Dy, Dz = scale3(dx, dy, dz, fS)
             while L0 < last and e < R:
-                kk, size = segment_size(L0, last, S, k, tail)
-                if size == S:
-                    x, y, z = step3(x, y, z, Dx, Dy, Dz)
-                else:
-                    ex, ey, ez = _scale3(dx, dy, dz, np.float32(size))
-                    x, y, z = step3(x, y, z, ex, ey, ez)
+                kk, size, ex, ey, ez = plan_segment(L0, last, S, k, tail, dx, dy, dz, Dx, Dy, Dz)
+                x, y, z = step3(x, y, z, ex, ey, ez)
                 Px[e], Py[e], Pz[e] = x, y, z
                 e += 1
                 L0 += size

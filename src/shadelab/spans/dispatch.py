@@ -58,29 +58,25 @@ def _fill_spans(method, params, b, nvec, out, scratch):
     return batch_loop(_literal_id(method))
 
 
-def method_kind(method) -> int:
-    """The method's Kind (what it writes into the G-buffer), as an int."""
-    return int(BY_ID[int(method)].kind)
+def _registry_constant(attr: str, doc: str):
+    """A function `(method) -> int` giving the registered method's `attr`, and its overload: a
+    compile-time constant in the kernels (inlined)."""
+
+    def fn(method) -> int:
+        return int(getattr(BY_ID[int(method)], attr))
+
+    def _overload(method):
+        value = int(getattr(BY_ID[_literal_id(method)], attr))
+
+        def impl(method):
+            return value
+        return impl
+
+    fn.__name__ = fn.__qualname__ = f"method_{attr}"
+    fn.__doc__ = doc
+    overload(fn, jit_options=_JIT, inline="always")(_overload)
+    return fn
 
 
-@overload(method_kind, jit_options=_JIT, inline="always")
-def _method_kind(method):
-    kind = int(BY_ID[_literal_id(method)].kind)
-
-    def impl(method):
-        return kind
-    return impl
-
-
-def method_inputs(method) -> int:
-    """The method's Inputs (what the rasterizer hands it per span), as an int."""
-    return int(BY_ID[int(method)].inputs)
-
-
-@overload(method_inputs, jit_options=_JIT, inline="always")
-def _method_inputs(method):
-    inputs = int(BY_ID[_literal_id(method)].inputs)
-
-    def impl(method):
-        return inputs
-    return impl
+method_kind = _registry_constant("kind", "The method's Kind (what it writes into the G-buffer), as an int.")
+method_inputs = _registry_constant("inputs", "The method's Inputs (what the rasterizer hands it per span), as an int.")
