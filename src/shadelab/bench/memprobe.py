@@ -33,7 +33,8 @@ def main(argv: list[str]) -> int:
     frame = render(scene, method, threads=threads, mesh=mesh)
     peak = peak_rss_bytes()
     mb, fb = mesh_bytes(mesh), frame_bytes(frame)
-    print(json.dumps({"mesh": str(path), "size": f"{w}x{h}", "method": method, "threads": threads,
+    # the mesh by its folder and file name: the report is committed, and no machine's path belongs in it
+    print(json.dumps({"mesh": f"{path.parent.name}/{path.name}", "size": f"{w}x{h}", "method": method, "threads": threads,
                       "baseline_rss_bytes": base, "after_load_rss_bytes": after_load, "peak_rss_bytes": peak,
                       "mesh_array_bytes": mb, "frame_buffer_bytes": fb,
                       "ratio": peak / (mb + fb), "ratio_above_baseline": (peak - base) / (mb + fb)}))
