@@ -58,7 +58,8 @@ def run_benchmarks(suites=("normalization",), quick: bool = False, rounds: int |
     if {"frame", "threads"} & set(suites):
         from ..spans.registry import DEFAULT_METHODS
 
-        default = ["phong", "phong-scalar", "binary:k=2"] if quick else list(DEFAULT_METHODS)
+        # and the paper's method vectorised across segments, beside its scalar form
+        default = ["phong", "phong-scalar", "binary:k=2"] if quick else [*DEFAULT_METHODS, "binary:k=2,layout=soa"]
         frame_methods = S.parse_methods(methods, default)
     scenes, skipped = [], []
     if {"frame", "threads", "peer"} & set(suites):
