@@ -22,20 +22,24 @@ def normalization(suite):
         key = (c["batch"], c["vectors"] + (" +shade" if c["shade"] else ""))
         rows[key][c["method"]] = c
     out = ["| batch | vectors | phong-scalar ns/px | phong ns/px (× scalar) | binary k=2 paper: extend, per-point "
-           "(× scalar) | binary k=2 exact (× scalar) | best binary (× scalar) | equal-angle k=0 (× scalar) "
-           "| slerp (× scalar) |",
-           "|---|---|---|---|---|---|---|---|---|"]
+           "(× scalar) | binary k=2 exact (× scalar) | best binary, scalar layout (× scalar) | best binary, "
+           "soa layout (× scalar) | equal-angle k=0 (× scalar) | slerp (× scalar) |",
+           "|---|---|---|---|---|---|---|---|---|---|"]
     for (batch, vec), m in rows.items():
         def cell(spec):
             c = m.get(spec)
             return f"{c['median']:.2f} ({_x(c, 'phong-scalar')})" if c else "-"
-        binaries = [c for s, c in m.items() if s.startswith("binary")]
-        best = min(binaries, key=lambda c: c["median"]) if binaries else None
-        best_cell = f"{best['median']:.2f} ({_x(best, 'phong-scalar')}) `{best['method']}`" if best else "-"
+
+        def best(layout):
+            cs = [c for s, c in m.items() if s.startswith("binary") and s.endswith(f"layout={layout}")]
+            if not cs:
+                return "-"
+            b = min(cs, key=lambda c: c["median"])
+            return f"{b['median']:.2f} ({_x(b, 'phong-scalar')}) `{b['method']}`"
         out.append(f"| {batch} | {vec} | {cell('phong-scalar')} | {cell('phong')} | "
-                   f"{cell('binary:k=2,tail=extend,divisor=per-point')} | "
-                   f"{cell('binary:k=2,tail=exact,divisor=per-point')} | {best_cell} | "
-                   f"{cell('equal-angle:k=0')} | {cell('slerp')} |")
+                   f"{cell('binary:k=2,tail=extend,divisor=per-point,layout=scalar')} | "
+                   f"{cell('binary:k=2,tail=exact,divisor=per-point,layout=scalar')} | {best('scalar')} | "
+                   f"{best('soa')} | {cell('equal-angle:k=0')} | {cell('slerp')} |")
     return "\n".join(out)
 
 

@@ -152,7 +152,9 @@ def test_registry_entries():
     assert s.params == {"k": 2, "tail": "extend", "divisor": "per-point", "layout": "scalar"}
     assert list(s.iparams) == [2, 0, 0, 0]
     s = parse_method("binary:k=5,tail=exact,divisor=shared")
-    assert list(s.iparams) == [5, 1, 1, 0] and str(s) == "binary:k=5,tail=exact,divisor=shared"
+    assert list(s.iparams) == [5, 1, 1, 0] and str(s) == "binary:k=5,tail=exact,divisor=shared,layout=scalar"
+    s = parse_method("binary:layout=soa,k=3")
+    assert list(s.iparams) == [3, 0, 0, 1] and str(s) == "binary:k=3,tail=extend,divisor=per-point,layout=soa"
     assert list(parse_method("equal-angle").iparams) == [0, 0, 0, 0]
     assert list(parse_method("equal-angle:k=3").iparams) == [3, 0, 0, 0]
     for bad in ("binary:k=0", "binary:k=11", "binary:tail=clip", "binary:divisor=none", "equal-angle:k=11",
