@@ -64,6 +64,19 @@ def frame(suite):
     return "\n".join(out)
 
 
+def stages(suite):
+    """The frame's stages by elimination: a view in which nothing is visible (vertex stage, clears,
+    writes), flat (the raster work without per-pixel lighting) and phong, on every frame scene."""
+    out = ["| scene | empty view ms | flat ms | phong ms | phong − empty view ms |", "|---|---|---|---|---|"]
+    by = defaultdict(dict)
+    for c in suite.get("stages", []):
+        by[c["group"]][c["label"]] = c
+    for g, m in by.items():
+        e, f, p = (m[k]["median"] if k in m else float("nan") for k in ("empty view", "flat", "phong"))
+        out.append(f"| {g} | {e:.2f} | {f:.2f} | {p:.2f} | {p - e:.2f} |")
+    return "\n".join(out)
+
+
 def threads(suite):
     by = defaultdict(dict)
     for c in suite["cases"]:
@@ -99,10 +112,12 @@ def main(path):
     print(f"Run: {m['date']}, {m['cpu_model']} ({m.get('llvm_cpu')}), {m['cores']} cores, numba "
           f"{m['numba_version']} ({m['threading_layer']} threading), numpy {m['numpy_version']}, "
           f"load average at start {m['loadavg'][0]:.2f}; {d['config'].get('rounds')} rounds.\n")
-    for name, fn in (("normalization", normalization), ("frame", frame), ("threads", threads), ("peer", peer)):
-        if name in d["suites"]:
+    for name, fn in (("normalization", normalization), ("frame", frame), ("frame stages", stages),
+                     ("threads", threads), ("peer", peer)):
+        suite = d["suites"].get(name.split()[0])
+        if suite is not None:
             print(f"### {name}\n")
-            print(fn(d["suites"][name]))
+            print(fn(suite))
             print()
 
 
