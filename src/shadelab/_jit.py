@@ -16,14 +16,8 @@ import hashlib
 import os
 from pathlib import Path
 
-# numba's OpenMP threading layer lets idle threads spin for a while (GNU OpenMP's default): on a loaded
-# machine the spinning threads steal the cores the next frame needs (measured on 2 cores under load: median
-# 7.8 ms, worst 80 ms per teapot frame, against 5.6 and 6.9 ms passive). Set before numba starts its threads;
-# an explicit setting in the environment wins.
-os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
-
-import numba  # noqa: E402
-import numpy as np  # noqa: E402
+import numba
+import numpy as np
 
 FASTMATH = frozenset({"nsz", "arcp", "contract", "afn", "reassoc"})
 #: what every kernel (and every overload the kernels call) is compiled with
