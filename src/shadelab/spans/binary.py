@@ -34,16 +34,11 @@ from .counts import NORMALIZE3, SCALE3, STEP3, add, ops, zero
 from .batch import load_span
 from .binary_soa import soa_batch
 from .registry import Inputs, Kind, Method, Param, register
-from .scalar import lerp_at, normalize3, span_vector, step3, store3
+from .scalar import normalize3, phong_points, span_vector, step3, store3
 from .segments import plan_segment, scale3
 
 STABLE_D1SQ = np.float32(0.0625)  # d_1 < 0.25
 DEGEN_D1SQ = np.float32(1e-6)     # |A + B| < 1e-3
-
-
-@kernel(stage="interpolate", inline="always")
-def _raw_at(rx, ry, rz, dx, dy, dz, i):
-    return lerp_at(rx, dx, i), lerp_at(ry, dy, i), lerp_at(rz, dz, i)
 
 
 @kernel(stage="normalize", inline="always")
@@ -94,10 +89,7 @@ def _fallback(out, c, row, xs, L0, S, mlast, ax, ay, az, bx, by, bz, zero_end, r
     d1sq = sx * sx + sy * sy + sz * sz
     if d1sq < DEGEN_D1SQ or zero_end:
         top = S - 1 if mlast >= S else mlast
-        for m in range(1, top + 1):
-            px, py, pz = _raw_at(rx, ry, rz, dx, dy, dz, L0 + m)
-            ux, uy, uz = normalize3(px, py, pz)
-            store3(out, c, row, xs + m, ux, uy, uz)
+        phong_points(out, c, row, xs, L0, 1, top + 1, rx, ry, rz, dx, dy, dz)
         return True, d1sq
     return False, d1sq
 

@@ -26,7 +26,7 @@ import numba
 import numpy as np
 
 from .._jit import ONE, TWO, ZERO, kernel
-from .scalar import lerp_at, normalize3, step3
+from .scalar import normalize3, phong_points, step3
 from .segments import plan_segment, scale3, segment_size
 
 
@@ -187,9 +187,7 @@ def _fallback_points(out, row, xa, L0, top, e, Px, Py, Pz, A0, DA, s, c):
     out[c, row, xa], out[c + 1, row, xa], out[c + 2, row, xa] = Px[e], Py[e], Pz[e]
     rx, ry, rz = A0[s, c], A0[s, c + 1], A0[s, c + 2]
     dx, dy, dz = DA[s, c], DA[s, c + 1], DA[s, c + 2]
-    for r in range(1, top + 1):
-        out[c, row, xa + r], out[c + 1, row, xa + r], out[c + 2, row, xa + r] = normalize3(
-            lerp_at(rx, dx, L0 + r), lerp_at(ry, dy, L0 + r), lerp_at(rz, dz, L0 + r))
+    phong_points(out, c, row, xa, L0, 1, top + 1, rx, ry, rz, dx, dy, dz)
 
 
 @kernel(stage="normalize")
@@ -204,7 +202,6 @@ def _scatter(count, ns, xs, rows, A0, DA, c, out, k, tail, s, L0, E, R, Px, Py, 
         x0 = xs[s]
         row = rows[s]
         last = n - 1
-        # the span's full segments (every one but the tail) without planning each
         # the span's full segments (all but the tail) in one go, then the flagged ones again by Phong
         nfull = (last - L0) // S
         if nfull > E - 1 - e:

@@ -26,15 +26,10 @@ import numpy as np
 from .._jit import HALF, ZERO, kernel
 from .counts import LERP3, NORMALIZE3, add, ops, zero
 from .registry import Inputs, Kind, Method, Param, register
-from .scalar import lerp_at, normalize3, span_vector, store3
+from .scalar import normalize3, phong_points, raw_at, span_vector, store3
 
 FOUR = np.float32(4.0)
 ANTI_ANGLE = np.float32(np.pi - 1e-3)
-
-
-@kernel(stage="interpolate", inline="always")
-def _raw_at(rx, ry, rz, dx, dy, dz, i):
-    return lerp_at(rx, dx, i), lerp_at(ry, dy, i), lerp_at(rz, dz, i)
 
 
 @kernel(stage="normalize", inline="always")
@@ -47,10 +42,7 @@ def equal_angle_segment(out, c, row, x0, L0, m, ax, ay, az, bx, by, bz, rx, ry, 
     th = np.arctan2(np.sqrt(cx * cx + cy * cy + cz * cz), ax * bx + ay * by + az * bz)
     zero_end = (ax == ZERO and ay == ZERO and az == ZERO) or (bx == ZERO and by == ZERO and bz == ZERO)
     if th > ANTI_ANGLE or zero_end:
-        for i in range(1, m):
-            px, py, pz = _raw_at(rx, ry, rz, dx, dy, dz, L0 + i)
-            ux, uy, uz = normalize3(px, py, pz)
-            store3(out, c, row, xs + i, ux, uy, uz)
+        phong_points(out, c, row, xs, L0, 1, m, rx, ry, rz, dx, dy, dz)
         return
     ex, ey, ez = bx - ax, by - ay, bz - az
     p = ex * ax + ey * ay + ez * az
@@ -87,7 +79,7 @@ def fill_equal_angle(n, a0, da, c, out, row, x0, tmp, params):
         if m > S:
             m = S
         L1 = L0 + m
-        px, py, pz = _raw_at(rx, ry, rz, dx, dy, dz, L1)
+        px, py, pz = raw_at(rx, ry, rz, dx, dy, dz, L1)
         bx, by, bz = normalize3(px, py, pz)
         store3(out, c, row, x0 + L1, bx, by, bz)
         if m > 1:

@@ -44,3 +44,20 @@ def store3(out, c, row, x, vx, vy, vz):
 def span_vector(a0, da, c):
     """Start value and per-pixel increment of the span's vector whose components begin at c."""
     return a0[c], a0[c + 1], a0[c + 2], da[c], da[c + 1], da[c + 2]
+
+
+@kernel(stage="interpolate", inline="always")
+def raw_at(rx, ry, rz, dx, dy, dz, i):
+    """The raw (interpolated, unnormalised) vector at pixel i of a span: a + i d per component."""
+    return lerp_at(rx, dx, i), lerp_at(ry, dy, i), lerp_at(rz, dz, i)
+
+
+@kernel(stage="normalize", inline="always")
+def phong_points(out, c, row, xs, L0, i0, i1, rx, ry, rz, dx, dy, dz):
+    """Pixels xs + i, i0 <= i < i1, of a segment that starts at span pixel L0, by Phong: normalize(a0 +
+    (L0 + i) da), zero where the raw vector is. The fallback of the angular methods (binary, equal-angle)
+    for a segment whose ends are zero or antiparallel; only ever run in that rare branch."""
+    for i in range(i0, i1):
+        px, py, pz = raw_at(rx, ry, rz, dx, dy, dz, L0 + i)
+        ux, uy, uz = normalize3(px, py, pz)
+        store3(out, c, row, xs + i, ux, uy, uz)
