@@ -17,10 +17,16 @@ def _x(case, ref):
 
 
 def normalization(suite):
+    from shadelab.bench.report import best_binary  # the same pick as the bench's own "at its best" table
+
     rows = defaultdict(dict)
+    groups = {}
     for c in suite["cases"]:
         key = (c["batch"], c["vectors"] + (" +shade" if c["shade"] else ""))
         rows[key][c["method"]] = c
+        groups[key] = c["group"]
+    fastest = {(r["group"], r["params"]["layout"]): r for r in best_binary(suite["cases"])
+               if r["method"].startswith("binary:")}
     out = ["| batch | vectors | phong-scalar ns/px | phong ns/px (× scalar) | binary k=2 paper: extend, per-point "
            "(× scalar) | binary k=2 exact (× scalar) | best binary, scalar layout (× scalar) | best binary, "
            "soa layout (× scalar) | equal-angle k=0 (× scalar) | slerp (× scalar) |",
@@ -30,12 +36,9 @@ def normalization(suite):
             c = m.get(spec)
             return f"{c['median']:.2f} ({_x(c, 'phong-scalar')})" if c else "-"
 
-        def best(layout):
-            cs = [c for s, c in m.items() if s.startswith("binary") and s.endswith(f"layout={layout}")]
-            if not cs:
-                return "-"
-            b = min(cs, key=lambda c: c["median"])
-            return f"{b['median']:.2f} ({_x(b, 'phong-scalar')}) `{b['method']}`"
+        def best(layout, group=groups[(batch, vec)]):
+            b = fastest.get((group, layout))
+            return f"{b['median']:.2f} ({_x(b, 'phong-scalar')}) `{b['method']}`" if b else "-"
         out.append(f"| {batch} | {vec} | {cell('phong-scalar')} | {cell('phong')} | "
                    f"{cell('binary:k=2,tail=extend,divisor=per-point,layout=scalar')} | "
                    f"{cell('binary:k=2,tail=exact,divisor=per-point,layout=scalar')} | {best('scalar')} | "

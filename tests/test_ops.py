@@ -142,6 +142,12 @@ def test_cli_paper_json():
         assert c["verdict"] in ("holds", "does not hold", "holds under stated op costs")
     by = {c["claim"][:20]: c for c in claims}
     assert any("3(2^k − 2)" in c["claim"] and c["verdict"] == "holds" for c in claims), by
+    # the time claim twice, each side against its own kind, every k = 2 rule of the layout tried
+    sides = {c["claim"].rpartition(": ")[2]: c for c in claims if c["claim"].startswith("for an average triangle")}
+    assert set(sides) == {"scalar against scalar", "vectorised against vectorised"}, list(sides)
+    scalar, vector = sides["scalar against scalar"]["measured"], sides["vectorised against vectorised"]["measured"]
+    assert "vs phong-scalar" in scalar and "layout=soa" not in scalar and scalar.count("binary:k=2") == 4
+    assert "vs phong " in vector and vector.count("layout=soa") == 4
 
 
 def test_colour_methods_count_their_span_work_only():

@@ -67,9 +67,12 @@ def _cost(d: dict, c: dict) -> float:
     return float(sum(d.get(op, 0) * c[op] for op in OPS4))
 
 
-#: The k = 2 rules the time claims try in each layout (the fastest counts).
-BINARY_K2_RULES = ("tail=extend,divisor=per-point", "tail=exact,divisor=per-point", "tail=extend,divisor=shared",
-                   "tail=exact,divisor=shared")
+def binary_k2_rules() -> list[str]:
+    """The k = 2 rules the time claims try in each layout (the fastest counts): every choice of binary's
+    tail and divisor parameters, as the registry declares them."""
+    from ..spans.binary import DIVISOR, TAIL
+
+    return [f"tail={t},divisor={d}" for d in DIVISOR.choices for t in TAIL.choices]
 
 
 def paper_claims(measure: bool = True) -> list[dict]:
@@ -172,7 +175,7 @@ def paper_claims(measure: bool = True) -> list[dict]:
 
         oc = measure_opcosts(n=2_000_000, repeats=3)["float32"]
         costs = {"throughput": oc["throughput_ns"], "latency": oc["latency_ns"]}
-        scalar = [f"binary:k=2,{v}" for v in BINARY_K2_RULES]
+        scalar = [f"binary:k=2,{v}" for v in binary_k2_rules()]
         vector = [f"{b},layout=soa" for b in scalar]
         specs = ["phong-scalar", "phong", *scalar, *vector]
         tm = time_methods(specs, short_lengths(32768), nvec=1, shade=False)
