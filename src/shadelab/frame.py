@@ -97,6 +97,29 @@ def _check_parent(p: Path, what: str) -> None:
         raise ShadelabError(f"{what} {p}: {parent} is a file, not a folder")
 
 
+#: What a frame can hold. A caller asks for the part it uses (`render(..., outputs=...)`): the image alone
+#: (render, animate, the viewer's shaded view) spares the normal buffer's 12 bytes per pixel.
+OUTPUTS = frozenset({"color", "normal", "depth"})
+
+
+def check_outputs(outputs) -> frozenset:
+    """The outputs asked for (None: all of OUTPUTS); ShadelabError naming an unknown one, or a set without
+    "color"."""
+    if outputs is None:
+        return OUTPUTS
+    if isinstance(outputs, str):
+        outputs = [o.strip() for o in outputs.split(",") if o.strip()]
+    try:
+        got = frozenset(outputs)
+    except TypeError:
+        raise ShadelabError(f"outputs: give a set of {', '.join(sorted(OUTPUTS))}, got {outputs!r}") from None
+    bad = sorted(str(o) for o in got - OUTPUTS)
+    if bad or "color" not in got:
+        why = f"unknown {', '.join(bad)}" if bad else "color is always drawn"
+        raise ShadelabError(f"outputs: {why}; give some of {', '.join(sorted(OUTPUTS))} including color")
+    return got
+
+
 @dataclass
 class StageSeconds:
     """Wall-clock seconds of one frame's stages (0.0 for a stage a backend does not have)."""
@@ -109,13 +132,44 @@ class StageSeconds:
 
 
 @dataclass
+class ThreadSeconds:
+    """Thread time of a frame's stages, summed over the threads that ran them (software backend).
+
+    Measured inside the band kernel with the CPU's time-stamp counter at each stage boundary
+    (`shadelab.clock`), so a stage's time is where it ran, not found by elimination. `setup` is the wall
+    time of the vertex stage, clipping, triangle setup and binning (their own kernels, before the bands).
+    The span method's own work is `method` (fill + normalize + light); `raster` is what every method pays
+    alike inside the bands (visibility: row spans and the depth test; span_setup: the runs each triangle
+    wins and their attributes; write: the row's outputs)."""
+
+    setup: float = 0.0
+    visibility: float = 0.0
+    span_setup: float = 0.0
+    fill: float = 0.0
+    normalize: float = 0.0
+    light: float = 0.0
+    write: float = 0.0
+
+    @property
+    def method(self) -> float:
+        return self.fill + self.normalize + self.light
+
+    @property
+    def raster(self) -> float:
+        return self.visibility + self.span_setup + self.write
+
+
+@dataclass
 class FrameStats:
     """What a backend measured while making a frame; the same fields and meanings for every backend.
 
     triangles:       triangles submitted (the mesh's faces after triangulation and degenerate removal);
     triangles_drawn: of those, how many own at least one pixel of the image (won the depth test there);
     pixels_shaded:   covered pixels, i.e. `Frame.mask.sum()` (each is lit once, whatever the overdraw);
-    threads:         threads the backend rasterized with (None: the driver's default, e.g. llvmpipe's).
+    threads:         threads the backend rasterized with (None: the driver's default, e.g. llvmpipe's);
+    thread_seconds:  each stage's thread time (`ThreadSeconds`; None where a backend cannot measure it);
+    method_ns_per_px: the span method's own thread time (fill, normalisation, lighting) per shaded pixel,
+                     the figure to compare methods by (the frame's wall time mostly measures the raster).
     """
 
     backend: str
@@ -130,9 +184,30 @@ class FrameStats:
     normals_recomputed: int = 0
     device: str = ""
     seconds: StageSeconds = field(default_factory=StageSeconds)
+    thread_seconds: ThreadSeconds | None = None
+
+    @property
+    def method_ns_per_px(self) -> float | None:
+        ts = self.thread_seconds
+        if ts is None or not self.pixels_shaded:
+            return None
+        return ts.method * 1e9 / self.pixels_shaded
+
+    @property
+    def raster_ns_per_px(self) -> float | None:
+        """Thread time of the work every method pays alike inside the bands, per shaded pixel."""
+        ts = self.thread_seconds
+        if ts is None or not self.pixels_shaded:
+            return None
+        return ts.raster * 1e9 / self.pixels_shaded
 
     def to_dict(self) -> dict:
-        return asdict(self)
+        d = asdict(self)
+        if self.thread_seconds is not None:
+            d["thread_seconds"].update(method=self.thread_seconds.method, raster=self.thread_seconds.raster)
+        d["method_ns_per_px"] = self.method_ns_per_px
+        d["raster_ns_per_px"] = self.raster_ns_per_px
+        return d
 
 
 @dataclass
@@ -156,6 +231,7 @@ class Frame:
     #: per row, the pixels [x0, x1) that may differ from the background, and that background
     _extents: np.ndarray | None = field(default=None, repr=False, compare=False)
     _background: tuple | None = field(default=None, repr=False, compare=False)
+    _normals: bool = field(default=True, repr=False, compare=False)  # the last draw wrote `normal`
 
     @property
     def width(self) -> int:

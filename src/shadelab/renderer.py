@@ -14,7 +14,7 @@ from __future__ import annotations
 import time
 
 from .errors import MethodSpecError, ShadelabError
-from .frame import Frame
+from .frame import Frame, check_outputs
 
 
 def as_scene(scene):
@@ -62,11 +62,15 @@ class Renderer:
         """The span methods this renderer's backend draws."""
         return self.backend.methods
 
-    def render(self, method="phong", *, scene=None, out: Frame | None = None) -> Frame:
+    def render(self, method="phong", *, scene=None, out: Frame | None = None, outputs=None) -> Frame:
         """One frame of `method` (a spec string or MethodSpec) for `scene` (default: the renderer's).
 
         `out`: a Frame this renderer returned before, of the scene's size, whose arrays are overwritten
-        and which is returned (no new buffers: the fastest way to render many frames)."""
+        and which is returned (no new buffers: the fastest way to render many frames).
+        `outputs`: what the caller uses, some of "color", "normal", "depth" (default: all); without
+        "normal" the frame's normal buffer is not written (zeros in a new frame), which saves 12 bytes of
+        memory traffic per pixel: the image alone is what `shadelab render`, `animate` and the viewer's
+        shaded view ask for."""
         from .spans.registry import parse_method
 
         spec = parse_method(method)
@@ -77,7 +81,7 @@ class Renderer:
         if sc.mesh != self.scene.mesh:
             raise ShadelabError("scene: a Renderer draws one mesh; this scene names another "
                                 "(make a new Renderer for it)")
-        frame = self.backend.render(sc, spec, self.drawn, self.threads, out=out)
+        frame = self.backend.render(sc, spec, self.drawn, self.threads, out=out, outputs=check_outputs(outputs))
         if self.load_seconds:
             frame.stats.seconds.load = self.load_seconds
             frame.stats.seconds.total += self.load_seconds
@@ -95,12 +99,13 @@ class Renderer:
 
 
 def render(scene=None, method="phong", threads: int | None = None, mesh=None, *, backend: str = "software",
-           out: Frame | None = None) -> Frame:
+           out: Frame | None = None, outputs=None) -> Frame:
     """Render `scene` (a Scene, a dict, a path to a scene file, or None for the default scene).
 
     `method` is a spec string such as "binary:k=2,tail=exact"; `threads` defaults to all cores (the
     image does not depend on it); `mesh` may pass an already loaded Mesh to skip loading; `backend`
-    "software" (every method) or "opengl" (phong, gouraud); `out` a Frame to draw into (same size).
+    "software" (every method) or "opengl" (phong, gouraud); `out` a Frame to draw into (same size);
+    `outputs` what to write (see `Renderer.render`; default all).
     """
     with Renderer(scene, mesh=mesh, threads=threads, backend=backend) as r:
-        return r.render(method, out=out)
+        return r.render(method, out=out, outputs=outputs)

@@ -81,7 +81,7 @@ def stage_scratch(C: int, width: int, na: int, longest: int) -> StageScratch:
     pad = max(m.scratch for m in METHODS.values())
     return StageScratch(spb.Scratch(np.zeros((C, 1, longest + pad + 2), np.float32), np.zeros(na, np.float32),
                                     np.zeros(na, np.float32)),
-                        np.zeros((3, width), np.float32), np.zeros((4, width), np.float32))
+                        np.zeros((3, width), np.float32), np.zeros((4, width), np.float32), False)
 
 
 class SpanBatch:

@@ -250,7 +250,7 @@ def run_pipeline(spec, n, vectors="N", a0=None, da=None, stages=("interpolate", 
     g = conv(None, (C, 1, n + OVERSHOOT))  # methods may write OVERSHOOT pixels past the span
     spare = max(m.scratch for m in METHODS.values())
     scratch = StageScratch(Scratch(conv(None, (C, 1, n + spare + 2)), conv(None, (pad,)), conv(None, (pad,))),
-                           conv(None, (3, n)), conv(None, (4, n)))
+                           conv(None, (3, n)), conv(None, (4, n)), False)
     lit = "shade" in stages and not colour
     shade_row(MethodTag(ms.info.id), ms.iparams, batch, no_runs(one), g, 0, 0, n if lit else 0,
               _counted_lighting(light, conv), scratch)

@@ -17,6 +17,7 @@ def rasterize_ids(xy, width: int, height: int, z=None, band_h: int = 8) -> np.nd
     only there (the renderer's clipping guarantees it for scenes; here it is checked)."""
     from .._jit import MethodTag
     from ..backends.software.band import BandParams, Bins, ScreenGeometry, Targets, band_order, render_bands
+    from ..clock import STAGES
     from ..shading.lighting import lighting_for, standard_scene
     from ..spans.registry import METHODS
     from .bins import bin_triangles
@@ -43,11 +44,12 @@ def rasterize_ids(xy, width: int, height: int, z=None, band_h: int = 8) -> np.nd
     geo = geo._replace(face_color=ids)
     ext = np.empty((height, 2), np.int64)
     ext[:, 0], ext[:, 1] = 0, width
+    nb = bins.offsets.shape[0] - 1
     out = Targets(np.empty((height, width, 3), np.float32), np.empty((height, width, 3), np.float32),
                   np.empty((height, width), np.float32), np.empty((height, width), bool), ext,
-                  np.zeros(T, np.uint8))
-    nb = bins.offsets.shape[0] - 1
+                  np.zeros(T, np.uint8), np.zeros((nb, len(STAGES)), np.int64))
     render_bands(MethodTag(METHODS["flat"].id), METHODS["flat"].encode({}), geo, setup, bins,
                  lighting_for(standard_scene("N")),
-                 BandParams(width, height, band_h, np.zeros(3, np.float32), 0, band_order(nb, 1)), out)
+                 BandParams(width, height, band_h, np.zeros(3, np.float32), 0, band_order(nb, 1), False, False),
+                 out)
     return np.where(out.mask, np.rint(out.color[..., 0].astype(np.float64) * (1 << 24)).astype(np.int64) - 1, -1)

@@ -37,13 +37,15 @@ def count_rows(box, items, i0, i1, y0, y1, off, r0):
 
 
 @kernel(inline="always")
-def band_spans(X, Y, Z, tris, box, inv_areas, items, i0, i1, y0, width, e, off, r0, dz, rlo, rhi, rz0, ext):
-    """Step 1 of the module doc: records rlo/rhi/rz0 at off[li].. for each band item li, dz[li], and the
+def band_spans(X, Y, Z, tris, box, inv_areas, items, i0, i1, y0, width, E, off, r0, dz, rlo, rhi, rz0, ext):
+    """Step 1 of the module doc: records rlo/rhi/rz0 at off[li].. for each band item li, dz[li], its edge
+    functions E[li] (kept for the span pass, which needs them again for the visible spans), and the
     covered extent [ext[r, 0], ext[r, 1]) of each band row r (updated). `box` and `inv_areas` are the
     arrays of `raster.triangles.TriangleSetup`."""
     for li in range(i1 - i0):
         t = items[i0 + li]
         a, b, c = tris[t, 0], tris[t, 1], tris[t, 2]
+        e = E[li]
         triangle_edges(X, Y, a, b, c, e)
         inv_area = inv_areas[t]
         px0, px1 = box[t, 0], box[t, 1]

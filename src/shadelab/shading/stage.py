@@ -11,6 +11,10 @@ renders are the same code:
 3. for a method of kind RAW the vectors of pixels xa..xb-1 are normalised (vectorised rsqrt);
 4. unless the method writes colour, those pixels are lit into `scratch.acc`.
 
+With `scratch.timed`, each step reads the cycle counter (`shadelab.clock`) and `shade_row` returns the
+ticks of fill, normalise and light: the method's own time inside a frame. (Returned, not written into a
+bundle's array: numba 0.68 lost such writes in the band kernel, measured.)
+
 Methods may write up to OVERSHOOT pixels past a span's end (whole 8-lane chunks): the visible spans are
 filled in x order and the runs copied after, so those pixels are written again or are not covered; the
 hidden spans lie OVERSHOOT apart.
@@ -25,6 +29,7 @@ from typing import NamedTuple
 import numpy as np
 
 from .._jit import kernel
+from ..clock import ticks
 from ..spans.batch import Scratch
 from ..spans.dispatch import fill_spans, method_kind
 from ..spans.registry import Kind
@@ -48,6 +53,7 @@ class StageScratch(NamedTuple):
     spans: Scratch       # the method's own scratch (tmp, a0, da)
     acc: np.ndarray      # (3, W) float32: lit colour of the row range
     work: np.ndarray     # (4, W) float32: the lighting's scratch
+    timed: bool          # read the cycle counter around each step (`shadelab.clock`)
 
 
 @kernel(inline="always")
@@ -72,17 +78,25 @@ def fill_row(method, params, spans, runs, nvec, nout, g, row, scratch):
 def shade_row(method, params, spans, runs, g, row, xa, xb, light, scratch):
     """Steps 1-4 of the module doc for one row: the spans of `spans` (a SpanBatch) and the runs of `runs`
     into row `row` of G-buffer `g`, then pixels xa..xb-1 normalised (RAW) and lit into scratch.acc
-    (not COLOR)."""
+    (not COLOR). Returns the ticks of (fill, normalise, light), zeros unless scratch.timed."""
     kind = method_kind(method)
     nvec = light.nvec
     nout = 3 if kind == COLOR else 3 * nvec
+    timed = scratch.timed
+    t0 = ticks() if timed else 0
     fill_row(method, params, spans, runs, nvec, nout, g, row, scratch)
-    if xb <= xa:
-        return
-    if kind == RAW:
-        normalize_range(g, nvec, row, xa, xb)
-    if kind != COLOR:
-        shade_range(g, row, xa, xb, light, scratch.acc, scratch.work)
+    t1 = ticks() if timed else 0
+    t2 = t1
+    t3 = t1
+    if xb > xa:
+        if kind == RAW:
+            normalize_range(g, nvec, row, xa, xb)
+            t2 = ticks() if timed else 0
+        t3 = t2
+        if kind != COLOR:
+            shade_range(g, row, xa, xb, light, scratch.acc, scratch.work)
+            t3 = ticks() if timed else 0
+    return t1 - t0, t2 - t1, t3 - t2
 
 
 @kernel(inline="always")

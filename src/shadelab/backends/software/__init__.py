@@ -14,7 +14,8 @@ import numpy as np
 
 from ..._jit import MethodTag
 from ...errors import ShadelabError
-from ...frame import Frame, FrameStats, StageSeconds
+from ... import clock
+from ...frame import Frame, FrameStats, StageSeconds, ThreadSeconds, check_outputs
 from ...geometry.setup import screen_geometry, world_vertices
 from ...geometry.vertex import face_points
 from ...mesh.order import draw_mesh
@@ -50,18 +51,21 @@ def scratch_pad() -> int:
     return max(m.scratch for m in METHODS.values())
 
 
-def _geometry(scene, dm, inputs) -> ScreenGeometry:
-    """Window-space triangles of the draw mesh `dm`, with Gouraud's vertex colours or flat's face colours
-    lit here when the method's inputs are colours."""
+def _geometry(scene, dm, inputs, light, width: int, height: int):
+    """(ScreenGeometry, TriangleSetup): the draw mesh `dm`'s window-space triangles, with Gouraud's vertex
+    colours lit here when the method's inputs are colours, and flat's face colours for the faces of the
+    triangles that survive triangle setup (a pixel centre in their box; the rest cannot be drawn)."""
     wv = world_vertices(scene, dm)
-    light = lighting_for(scene)
     vert_color = light_points(scene, light, wv.P, wv.N) if inputs == Inputs.COLOR else None
+    geo = ScreenGeometry(*screen_geometry(scene, wv, point_light_positions(scene), vert_color),
+                         np.zeros((wv.faces.shape[0], 3), np.float32))
+    tsetup = setup_triangles(geo.X, geo.Y, geo.tris, width, height)
     if inputs == Inputs.FACE:
-        centroid, fn = face_points(wv.P, wv.faces)
-        face_color = light_points(scene, light, centroid, fn)
-    else:
-        face_color = np.zeros((wv.faces.shape[0], 3), np.float32)
-    return ScreenGeometry(*screen_geometry(scene, wv, point_light_positions(scene), vert_color), face_color)
+        live = np.unique(geo.tri_face[tsetup.box[:, 0] <= tsetup.box[:, 1]])
+        if live.size:
+            centroid, fn = face_points(wv.P, wv.faces[live])
+            geo.face_color[live] = light_points(scene, light, centroid, fn)
+    return geo, tsetup
 
 
 def _device() -> str:
@@ -70,7 +74,7 @@ def _device() -> str:
     return f"numba {numba.__version__} on {ll.get_host_cpu_name()}"
 
 
-def _frame_buffers(out: Frame | None, W: int, H: int, background: tuple):
+def _frame_buffers(out: Frame | None, W: int, H: int, background: tuple, normals: bool = True):
     """(color, normal, depth, mask, extents) to draw into: `out`'s arrays, or new ones. `extents` says,
     per row, which pixels may differ from the background: the last frame's covered extent when `out` was
     drawn by this backend with the same background, else the whole row."""
@@ -78,14 +82,17 @@ def _frame_buffers(out: Frame | None, W: int, H: int, background: tuple):
         if out.width != W or out.height != H:
             raise ShadelabError(f"out: the frame is {out.width}x{out.height}, the scene draws {W}x{H}")
         ext = out._extents
-        if ext is None or out._background != background:
+        # the whole rows again when the background changed, or when normals are asked for and the last
+        # draw left the normal buffer unwritten (it may hold an older frame's normals anywhere)
+        if ext is None or out._background != background or (normals and not out._normals):
             ext = np.empty((H, 2), np.int64)
             ext[:, 0], ext[:, 1] = 0, W
         return out.color, out.normal, out.depth, out.mask, ext
     ext = np.empty((H, 2), np.int64)
     ext[:, 0], ext[:, 1] = 0, W
-    return (np.empty((H, W, 3), np.float32), np.empty((H, W, 3), np.float32), np.empty((H, W), np.float32),
-            np.empty((H, W), bool), ext)
+    # without normals the normal buffer is zeros that are never written (calloc'd pages: no memory traffic)
+    nrm = np.empty((H, W, 3), np.float32) if normals else np.zeros((H, W, 3), np.float32)
+    return (np.empty((H, W, 3), np.float32), nrm, np.empty((H, W), np.float32), np.empty((H, W), bool), ext)
 
 
 class SoftwareBackend:
@@ -93,40 +100,55 @@ class SoftwareBackend:
 
     name = "software"
 
-    def __init__(self, threads: int | None = None):
+    def __init__(self, threads: int | None = None, timed: bool | None = None):
         self.threads = threads
+        self.timed = clock.AVAILABLE if timed is None else bool(timed) and clock.AVAILABLE
 
     @property
     def methods(self) -> tuple[str, ...]:
         return tuple(METHODS)
 
-    def render(self, scene, spec, mesh, threads: int | None = None, out: Frame | None = None) -> Frame:
+    def render(self, scene, spec, mesh, threads: int | None = None, out: Frame | None = None,
+               outputs=None) -> Frame:
         t_start = time.perf_counter()
+        normals = "normal" in check_outputs(outputs)
         spec = parse_method(spec)
         info = spec.info
         W, H = scene.image.width, scene.image.height
         threads = self.threads if threads is None else threads
         with thread_count(threads) as nthreads:  # the setup kernels are parallel too: one count for all
             t0 = time.perf_counter()
-            geo = _geometry(scene, draw_mesh(mesh), info.inputs)
-            tsetup = setup_triangles(geo.X, geo.Y, geo.tris, W, H)
+            light = lighting_for(scene)
+            geo, tsetup = _geometry(scene, draw_mesh(mesh), info.inputs, light, W, H)
             bins = Bins(*bin_triangles(tsetup.box, H, BAND_H))
             bg = tuple(float(v) for v in np.asarray(scene.image.background, np.float32))
-            color, normal, depth, mask, ext = _frame_buffers(out, W, H, bg)
+            color, normal, depth, mask, ext = _frame_buffers(out, W, H, bg, normals)
             drawn = np.zeros(mesh.faces.shape[0], np.uint8)
             nb = bins.offsets.shape[0] - 1
-            bp = BandParams(W, H, BAND_H, np.asarray(bg, np.float32), scratch_pad(), band_order(nb, nthreads))
+            bp = BandParams(W, H, BAND_H, np.asarray(bg, np.float32), scratch_pad(), band_order(nb, nthreads),
+                            self.timed, normals)
+            clocks = np.zeros((nb, len(clock.STAGES)), np.int64)
             t_setup = time.perf_counter() - t0
             t0 = time.perf_counter()
-            render_bands(MethodTag(info.id), spec.iparams, geo, tsetup, bins, lighting_for(scene), bp,
-                         Targets(color, normal, depth, mask, ext, drawn))
+            # bands are handed out one at a time (a thread that finishes early takes the next), so a core
+            # another process holds slows the frame by its share of the bands, not by a fixed half of them.
+            # The chunk size is set around this call only: render_bands' one parallel loop is the band loop
+            # (set around the whole render, every per-pixel prange of the setup scheduled per iteration:
+            # 2x slower). `with numba.parallel_chunksize` inside the kernel cannot be cached.
+            old_chunk = numba.set_parallel_chunksize(1)
+            try:
+                render_bands(MethodTag(info.id), spec.iparams, geo, tsetup, bins, light, bp,
+                             Targets(color, normal, depth, mask, ext, drawn, clocks))
+            finally:
+                numba.set_parallel_chunksize(old_chunk)
             t_raster = time.perf_counter() - t0
         stats = FrameStats(
             backend=self.name, method=str(spec), width=W, height=H, triangles=int(mesh.faces.shape[0]),
             triangles_drawn=int(np.count_nonzero(drawn)), pixels_shaded=int(np.count_nonzero(mask)),
             threads=nthreads, degenerate_skipped=int(mesh.stats.get("degenerate_skipped", 0)),
             normals_recomputed=int(mesh.stats.get("normals_recomputed", 0)), device=_device(),
-            seconds=StageSeconds(setup=t_setup, raster_shade=t_raster, total=time.perf_counter() - t_start))
+            seconds=StageSeconds(setup=t_setup, raster_shade=t_raster, total=time.perf_counter() - t_start),
+            thread_seconds=ThreadSeconds(setup=t_setup, **clock.stage_seconds(clocks)) if self.timed else None)
         if info.name not in _COMPILED:  # this method's kernels are compiled and cached: say so, once
             from ...compiling import mark_compiled
 
@@ -134,7 +156,7 @@ class SoftwareBackend:
             _COMPILED.add(info.name)
         if out is None:
             out = Frame(color=color, depth=depth, mask=mask, normal=normal)
-        out.method, out.stats, out._extents, out._background = str(spec), stats, ext, bg
+        out.method, out.stats, out._extents, out._background, out._normals = str(spec), stats, ext, bg, normals
         return out
 
     def close(self) -> None:

@@ -24,8 +24,9 @@ import numba
 import numpy as np
 
 from ..._jit import kernel
+from ...clock import ticks
 from ...raster.depth import band_spans, count_rows, depth_test, reset_rows
-from ...raster.edges import bary_at, triangle_edges
+from ...raster.edges import bary_at
 from ...shading.stage import OVERSHOOT, Runs, StageScratch, shade_row
 from ...spans.batch import Scratch, SpanBatch
 from ...spans.dispatch import method_inputs, method_kind
@@ -61,6 +62,8 @@ class BandParams(NamedTuple):
     background: np.ndarray  # (3,) float32
     scratch_pad: int        # pixels a method may use past a span in its scratch (the registry's largest)
     order: np.ndarray       # (nb,) int64: bands in the order the parallel loop takes them (load balance)
+    timed: bool             # read the cycle counter at the stage boundaries (`shadelab.clock`)
+    normals: bool           # write the normal buffer (only when the caller asked for normals)
 
 
 class Targets(NamedTuple):
@@ -71,6 +74,7 @@ class Targets(NamedTuple):
     extents: np.ndarray  # (H, 2) int64: in, the pixels [x0, x1) of each row the buffers may differ from
                          # the background (the whole row for new buffers); out, this frame's covered extent
     drawn: np.ndarray    # (F,) uint8: set to 1 for every face that owns a pixel
+    clocks: np.ndarray   # (nb, len(clock.STAGES)) int64: each band's thread time per stage, in counter ticks
 
 
 def band_order(nb: int, nthreads: int) -> np.ndarray:
@@ -102,43 +106,54 @@ def _row_buffer(g, columns):
 
 
 @kernel(inline="always")
-def _write_background(crow, nrow, mrow, x0, x1, bg):
+def _write_background(crow, nrow, mrow, x0, x1, bg, normals):
     for x in range(x0, x1):
         u = numba.uint64(x)
         crow[u, 0] = bg[0]
         crow[u, 1] = bg[1]
         crow[u, 2] = bg[2]
-        nrow[u, 0] = F0
-        nrow[u, 1] = F0
-        nrow[u, 2] = F0
         mrow[u] = False
+    if normals:
+        for x in range(x0, x1):
+            u = numba.uint64(x)
+            nrow[u, 0] = F0
+            nrow[u, 1] = F0
+            nrow[u, 2] = F0
 
 
 @kernel(inline="always")
-def _write_row(kind, crow, nrow, mrow, orow, g, acc, xa, xb, wa, wb, bg):
-    """A row's colour, normal and mask over [wa, wb): lit or written colour where a triangle won the pixel
-    (own >= 0, within the covered extent [xa, xb)), the background elsewhere."""
+def _write_row(kind, crow, nrow, mrow, orow, g, acc, xa, xb, wa, wb, bg, normals):
+    """A row's colour, mask and (with `normals`) normal over [wa, wb): lit or written colour where a
+    triangle won the pixel (own >= 0, within the covered extent [xa, xb)), the background elsewhere."""
     if xa >= xb:
-        _write_background(crow, nrow, mrow, wa, wb, bg)
+        _write_background(crow, nrow, mrow, wa, wb, bg, normals)
         return
-    _write_background(crow, nrow, mrow, wa, xa, bg)
-    _write_background(crow, nrow, mrow, xb, wb, bg)
+    _write_background(crow, nrow, mrow, wa, xa, bg, normals)
+    _write_background(crow, nrow, mrow, xb, wb, bg, normals)
+    if normals and kind != COLOR:
+        for x in range(xa, xb):
+            u = numba.uint64(x)
+            cov = orow[u] >= 0
+            nrow[u, 0] = g[0, 0, u] if cov else F0
+            nrow[u, 1] = g[1, 0, u] if cov else F0
+            nrow[u, 2] = g[2, 0, u] if cov else F0
+    elif normals:
+        for x in range(xa, xb):
+            u = numba.uint64(x)
+            nrow[u, 0] = F0
+            nrow[u, 1] = F0
+            nrow[u, 2] = F0
     for x in range(xa, xb):
         u = numba.uint64(x)
         i = numba.uint64(x - xa)
         cov = orow[u] >= 0
         if kind == COLOR:
             c0, c1, c2 = g[0, 0, u], g[1, 0, u], g[2, 0, u]
-            n0, n1, n2 = F0, F0, F0
         else:
             c0, c1, c2 = acc[0, i], acc[1, i], acc[2, i]
-            n0, n1, n2 = g[0, 0, u], g[1, 0, u], g[2, 0, u]
         crow[u, 0] = min(max(c0, F0), F1) if cov else bg[0]
         crow[u, 1] = min(max(c1, F0), F1) if cov else bg[1]
         crow[u, 2] = min(max(c2, F0), F1) if cov else bg[2]
-        nrow[u, 0] = n0 if cov else F0
-        nrow[u, 1] = n1 if cov else F0
-        nrow[u, 2] = n2 if cov else F0
         mrow[u] = cov
 
 
@@ -147,13 +162,20 @@ def render_bands(method, params, geo, setup, bins, light, bp, out):
     """Render every band into `out` (Targets); see the module doc. The parallel loop only calls
     `render_band`: numba's parfor analysis of a body with the method's batch loop inlined into it failed
     (IndexError in its array analysis), and a small body compiles faster."""
+    clocks = out.clocks
     for bi in numba.prange(bins.offsets.shape[0] - 1):
-        render_band(method, params, bp.order[bi], geo, setup, bins, light, bp, out)
+        band = bp.order[bi]
+        t = render_band(method, params, band, geo, setup, bins, light, bp, out)
+        # the band's stage times come back as a value (stored by render_band itself, numba 0.68 dropped
+        # the stores: its LLVM IR had the array as readnone)
+        for k in range(6):
+            clocks[band, k] = t[k]
 
 
 @kernel
 def render_band(method, params, band, geo, setup, bins, light, bp, out):
-    """One band of rows: depth pass, span pass, shading stage, outputs (see the module doc)."""
+    """One band of rows: depth pass, span pass, shading stage, outputs (see the module doc). Returns the
+    band's thread time per stage in counter ticks (`shadelab.clock.STAGES` order; zeros unless bp.timed)."""
     kind = method_kind(method)
     inputs = method_inputs(method)
     width, band_h = bp.width, bp.band_h
@@ -164,7 +186,10 @@ def render_band(method, params, band, geo, setup, bins, light, bp, out):
     na = max(nin, 4)
     # every bundle's arrays as locals first: a field read in a loop costs a reference count per access
     # (and numba 0.68 loses writes made through `bundle.field[i] = v` inside a prange body)
-    color, normal, depth, mask, extents, drawn = out
+    color, normal, depth, mask, extents, drawn, _ = out
+    timed = bp.timed
+    normals = bp.normals
+    t_start = ticks() if timed else 0
     X, Y, Z, attr, tris, tri_face, face_color = geo
     box, inv_areas = setup
     offsets, items = bins
@@ -179,7 +204,7 @@ def render_band(method, params, band, geo, setup, bins, light, bp, out):
     for r in range(nr):
         ext[r, 0] = width
         ext[r, 1] = 0
-    e = np.empty((3, 4), np.int64)
+    E = np.empty((max(ni, 1), 3, 4), np.int64)  # each band item's edge functions, set up once
     off = np.empty(ni + 1, np.int64)
     r0 = np.empty(ni, np.int64)
     nrec = count_rows(box, items, i0, i1, y0, y1, off, r0)
@@ -187,7 +212,7 @@ def render_band(method, params, band, geo, setup, bins, light, bp, out):
     rhi = np.empty(nrec, np.int64)
     rz0 = np.empty(nrec, np.float64)
     dz = np.empty(ni, np.float64)
-    band_spans(X, Y, Z, tris, box, inv_areas, items, i0, i1, y0, width, e, off, r0, dz, rlo, rhi, rz0, ext)
+    band_spans(X, Y, Z, tris, box, inv_areas, items, i0, i1, y0, width, E, off, r0, dz, rlo, rhi, rz0, ext)
     busy = False
     for r in range(nr):
         p0, p1 = extents[y0 + r, 0], extents[y0 + r, 1]
@@ -200,7 +225,8 @@ def render_band(method, params, band, geo, setup, bins, light, bp, out):
             wr[r, 0], wr[r, 1] = min(p0, x0), max(p1, x1)
         busy = busy or wr[r, 0] < wr[r, 1]
     if not busy:
-        return
+        tk = ticks() if timed else 0
+        return tk - t_start, 0, 0, 0, 0, 0
     own = np.empty((band_h, width), np.int32)
     reset_rows(own, depth, y0, y1, ext, wr)
     depth_test(ni, y0, off, r0, dz, rlo, rhi, rz0, depth, own)
@@ -214,7 +240,7 @@ def render_band(method, params, band, geo, setup, bins, light, bp, out):
     scratch = StageScratch(
         Scratch(np.empty((nout, 1, width + bp.scratch_pad + 2), np.float32), np.zeros(na, np.float32),
                 np.zeros(na, np.float32)),
-        np.empty((3, width), np.float32), np.empty((4, width), np.float32))
+        np.empty((3, width), np.float32), np.empty((4, width), np.float32), timed)
     sa0 = np.empty((width, na), np.float32)  # the row's spans: inputs, lengths, first columns
     sda = np.empty((width, na), np.float32)
     sn = np.empty(width, np.int64)
@@ -223,6 +249,10 @@ def render_band(method, params, band, geo, setup, bins, light, bp, out):
     run0 = np.empty(width, np.int64)  # the visible run of each partly hidden span, and its shift
     run1 = np.empty(width, np.int64)
     shift = np.empty(width, np.int64)
+    # thread time per stage (shadelab.clock), summed in locals and stored once at the band's end
+    tk = ticks() if timed else 0
+    c_vis = tk - t_start
+    c_spans = c_fill = c_norm = c_light = c_write = np.int64(0)
     for r in range(nr):
         j = y0 + r
         xa, xb = ext[r, 0], ext[r, 1]
@@ -233,7 +263,9 @@ def render_band(method, params, band, geo, setup, bins, light, bp, out):
         px = xa
         while px < xb:
             li = orow[px]
-            if li < 0:
+            if li < 0:  # a gap inside the extent gets zeros, so the shading reads no stale values
+                for k in range(nout):
+                    g_band[k, 0, px] = F0
                 px += 1
                 continue
             q = px
@@ -251,7 +283,7 @@ def render_band(method, params, band, geo, setup, bins, light, bp, out):
                     sda[ns, k] = 0.0
             else:
                 a, b, c = tris[t, 0], tris[t, 1], tris[t, 2]
-                triangle_edges(X, Y, a, b, c, e)
+                e = E[li]
                 inv_area = inv_areas[t]
                 w0, d0 = bary_at(e, 0, lo, j, inv_area)
                 w1, d1 = bary_at(e, 1, lo, j, inv_area)
@@ -270,14 +302,27 @@ def render_band(method, params, band, geo, setup, bins, light, bp, out):
             ns += 1
             px = q + 1
         g = _row_buffer(g_band, gs + pcur + OVERSHOOT)
-        # a gap inside the extent gets zeros, so the shading reads no stale values
-        for x in range(xa, xb):
-            if orow[x] < 0:
-                for k in range(nout):
-                    g[k, 0, x] = F0
-        shade_row(method, params, SpanBatch(ns, sn, sx, rows0, sa0, sda), Runs(npart, run0, run1, shift),
-                  g, 0, xa, xb, light, scratch)
+        if g.shape[2] != g_band.shape[2]:  # a row buffer of its own: its gaps are zeroed again
+            for x in range(xa, xb):
+                if orow[x] < 0:
+                    for k in range(nout):
+                        g[k, 0, x] = F0
+        if timed:
+            t1 = ticks()
+            c_spans += t1 - tk
+        tf, tn, tl = shade_row(method, params, SpanBatch(ns, sn, sx, rows0, sa0, sda),
+                               Runs(npart, run0, run1, shift), g, 0, xa, xb, light, scratch)
+        c_fill += tf
+        c_norm += tn
+        c_light += tl
+        if timed:
+            tk = ticks()
         _write_row(kind, color[j], normal[j], mask[j], orow, g, scratch.acc, xa, xb, wr[r, 0], wr[r, 1],
-                   background)
+                   background, normals)
         extents[j, 0] = xa if xa < xb else 0
         extents[j, 1] = xb if xa < xb else 0
+        if timed:
+            t1 = ticks()
+            c_write += t1 - tk
+            tk = t1
+    return c_vis, c_spans, c_fill, c_norm, c_light, c_write
