@@ -68,15 +68,17 @@ def frame(suite):
 
 
 def stages(suite):
-    """The frame's stages by elimination: a view in which nothing is visible (vertex stage, clears,
-    writes), flat (the raster work without per-pixel lighting) and phong, on every frame scene."""
-    out = ["| scene | empty view ms | flat ms | phong ms | phong − empty view ms |", "|---|---|---|---|---|"]
-    by = defaultdict(dict)
+    """The frame's stages measured where they run (the band kernel's cycle counter, thread ms per frame; setup
+    is the wall time of the vertex stage, triangle setup and binning), per scene and method."""
+    keys = ("setup", "visibility", "span_setup", "fill", "normalize", "light", "write")
+    out = ["| scene | method | " + " | ".join(keys) + " | method ns/px | raster ns/px |",
+           "|---|---|" + "---|" * (len(keys) + 2)]
     for c in suite.get("stages", []):
-        by[c["group"]][c["label"]] = c
-    for g, m in by.items():
-        e, f, p = (m[k]["median"] if k in m else float("nan") for k in ("empty view", "flat", "phong"))
-        out.append(f"| {g} | {e:.2f} | {f:.2f} | {p:.2f} | {p - e:.2f} |")
+        ex = c.get("extras", {})
+        cells = " | ".join(f"{ex.get(f'thread_{k}_ms', {}).get('median', float('nan')):.2f}" for k in keys)
+        out.append(f"| {c['group']} | {c['label']} | {cells} | "
+                   f"{ex.get('method_ns_per_px', {}).get('median', float('nan')):.2f} | "
+                   f"{ex.get('raster_ns_per_px', {}).get('median', float('nan')):.2f} |")
     return "\n".join(out)
 
 
@@ -94,18 +96,21 @@ def threads(suite):
 
 
 def peer(suite):
+    """Each shadelab frame against the OpenGL frames with the same outputs (the image alone: GL colour-only
+    into RGBA8 and RGBA32F; image + normals: GL colour + normal RGBA32F), speed-ups paired per round."""
     agree = {a["scene"]: a for a in suite.get("agreement", [])}
-    by = defaultdict(dict)
-    for c in suite["cases"]:
-        by[(c["scene"], c["size"])][c["backend"]] = c
     out = [f"GL_RENDERER: {suite.get('gl_renderer')}; threads: {suite.get('threads')}", "",
-           "| scene | OpenGL ms | shadelab phong ms | shadelab fps / GL fps | PSNR dB | max diff |",
-           "|---|---|---|---|---|---|"]
-    for (scene, size), m in by.items():
-        gl, sl = m.get("opengl"), m.get("shadelab")
-        a = agree.get(scene, {})
-        out.append(f"| {scene} {size} | {gl['median']:.1f} | {sl['median']:.1f} | {sl['ratio']:.2f}× | "
-                   f"{a.get('psnr_db', float('nan')):.1f} | {a.get('max_diff', '-')} |")
+           "| scene | outputs | OpenGL frame | OpenGL ms | shadelab ms | shadelab speed-up | PSNR dB |",
+           "|---|---|---|---|---|---|---|"]
+    for c in suite["cases"]:
+        if c.get("backend") != "shadelab":
+            continue
+        part = c["label"].split(":")[0]
+        a = agree.get(c["scene"], {})
+        for gl_label, r in c["ratios"].items():
+            gl = next(d for d in suite["cases"] if d["group"] == c["group"] and d["label"] == gl_label)
+            out.append(f"| {c['scene']} {c['size']} | {part} | {gl.get('targets', gl_label)} | {gl['median']:.1f} | "
+                       f"{c['median']:.1f} | {r['median']:.2f}× | {a.get('psnr_db', float('nan')):.1f} |")
     return "\n".join(out)
 
 

@@ -99,11 +99,28 @@ def test_frame_fields_and_plot(cli_report):
     for c in rep["suites"]["frame"]["cases"]:
         assert c["fps"] == pytest.approx(1e3 / c["median"])
         assert {"setup_ms", "raster_shade_ms"} <= set(c["extras"])
+        # the method's own time inside the frame, measured in the band kernel
+        assert c["extras"]["method_ns_per_px"]["median"] > 0
+        assert c["extras"]["thread_fill_ms"]["median"] > 0
+    stages = rep["suites"]["frame"]["stages"]
+    assert {c["label"] for c in stages} == {"flat", "gouraud", "phong", "phong-scalar"}
+    for c in stages:  # measured where they run: colour methods have no normalisation or lighting
+        ex = c["extras"]
+        assert ex["thread_visibility_ms"]["median"] > 0 and ex["thread_write_ms"]["median"] > 0
+        colour = c["label"] in ("flat", "gouraud")
+        assert (ex["thread_light_ms"]["median"] == 0) == colour, c["label"]
     assert {c["threads"] for c in rep["suites"]["threads"]["cases"]} >= {1}
     peer = rep["suites"]["peer"]
     ok, why = gl_status()
-    if ok:  # the OpenGL peer ran: one llvmpipe and one shadelab case per scene, agreeing closely
-        assert {c["label"] for c in peer["cases"]} == {"opengl:phong", "shadelab:phong"}
+    if ok:  # the OpenGL peer ran: each shadelab frame against the GL frames with the same outputs
+        assert {c["label"] for c in peer["cases"]} == {
+            "image: opengl rgba8", "image: opengl rgba32f", "image: shadelab",
+            "image+normals: opengl", "image+normals: shadelab"}
+        for c in peer["cases"]:
+            if c["backend"] == "shadelab":  # compared with every GL frame of its group, and only those
+                gl = {d["label"] for d in peer["cases"] if d["group"] == c["group"] and d["backend"] == "opengl"}
+                assert gl and set(c["ratios"]) == gl
+                assert ("normal" in c["outputs"]) == c["label"].startswith("image+normals")
         assert all(a["level_max"] <= 1 for a in peer["agreement"])
     else:
         need("gl", False, why)
@@ -118,7 +135,7 @@ def test_every_table_fits_80_columns_with_names_whole(cli_report):
     assert max(len(line) for line in out.splitlines()) <= 80 and "…" not in out
     names = {"normalization:", "frame:", "threads:", "phong-scalar", "binary:k=2,", "tail=exact"}
     if gl_status()[0]:
-        names |= {"peer:", "opengl:phong", "shadelab:phong"}
+        names |= {"peer:", "rgba8", "rgba32f", "shadelab"}
     assert names <= set(out.split()), out
 
 

@@ -76,11 +76,11 @@ def run_benchmarks(suites=("normalization",), quick: bool = False, rounds: int |
     if norm_methods:
         total += len(S.batch_specs(quick)) * 4 * len(norm_methods) * (rounds + 1)
     if "frame" in suites:
-        total += len(scenes) * (len(frame_methods) + len(S.STAGE_CASES)) * (rounds + 1)
+        total += len(scenes) * (len(frame_methods) + len(S.STAGE_METHODS)) * (rounds + 1)
     if "threads" in suites:
         total += len(scenes) * len(frame_methods) * len(counts) * (rounds + 1)
     if "peer" in suites and gl_ok:
-        total += len(scenes) * 2 * (rounds + 1)
+        total += len(scenes) * (len(S.PEER_CONFIGS) + 2) * (rounds + 1)
     if set_total:
         set_total(total)
 

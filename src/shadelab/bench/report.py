@@ -65,6 +65,11 @@ def best_binary(cases: list[dict]) -> list[dict]:
     return out
 
 
+def _extra(r: dict, key: str):
+    """The median over the rounds of a per-round extra (None when the case did not record it)."""
+    return (r.get("extras", {}).get(key) or {}).get("median")
+
+
 def tables(report: dict) -> list:
     out = []
     head = _head(report)
@@ -97,11 +102,21 @@ def tables(report: dict) -> list:
             _scene, lambda r: (method_label(r["label"]), num(r["median"]), _range(r), _ratio(r, "phong-scalar"),
                                _ratio(r, "phong"))))
         out.append(_grouped(
-            f"frame: stages (median ms) and throughput, {f['threads']} threads", None, ("scene", "method"),
-            ("setup ms", "raster +shade ms", "fps", "MPix/s", "Mtri/s"), f["cases"], _scene,
-            lambda r: (method_label(r["label"]), num(r.get("extras", {}).get("setup_ms", {}).get("median")),
-                       num(r.get("extras", {}).get("raster_shade_ms", {}).get("median")), num(r["fps"]),
+            f"frame: the method's own time inside the frame (fill + normalise + light, thread ns per shaded "
+            f"pixel, measured in the band kernel) and throughput, {f['threads']} threads", None,
+            ("scene", "method"), ("method ns/px", "raster ns/px", "fps", "MPix/s", "Mtri/s"), f["cases"], _scene,
+            lambda r: (method_label(r["label"]), num(_extra(r, "method_ns_per_px")),
+                       num(_extra(r, "raster_ns_per_px")), num(r["fps"]),
                        num(r["mpix_per_s"]), num(r["triangles_per_s"] / 1e6))))
+        if f.get("stages"):
+            from ..clock import STAGES
+
+            out.append(_grouped(
+                f"frame stages: thread ms per frame of each stage, measured where it runs (setup: wall ms of "
+                f"the vertex stage, triangle setup and binning), {f['threads']} threads", None,
+                ("scene", "method"), ("setup", *STAGES), f["stages"], _scene,
+                lambda r: (method_label(r["label"]), *(num(_extra(r, f"thread_{k}_ms"))
+                                                      for k in ("setup", *STAGES)))))
         if f.get("skipped"):
             out.append("skipped scenes: " + "; ".join(f["skipped"]))
         mem = f.get("memory_armadillo")
@@ -126,12 +141,19 @@ def tables(report: dict) -> list:
             out.append(f"peer: skipped: {p['skipped']}")
         else:
             agree = {a["scene"]: a for a in p["agreement"]}
-            gl = "opengl:phong"
+
+            def vs_gl(r):
+                """shadelab's speed-up against each GL frame of its part (the ratios of its group)."""
+                if r.get("backend") == "opengl":
+                    return r.get("targets", "")
+                return ", ".join(f"{v['median']:.2f}x vs {k.split(': ', 1)[1]}"
+                                 for k, v in (r.get("ratios") or {}).items())
+
             out.append(_grouped(
-                f"peer: OpenGL ({p['gl_renderer']}) vs shadelab phong ({p['threads']} threads): ms per frame, "
-                f"median [min-max]", head, ("scene", "backend"), ("ms", "min-max", "fps", "shadelab / GL fps",
-                                                                 "PSNR dB"), p["cases"], _scene,
-                lambda r: (r["label"], num(r["median"]), _range(r), num(r["fps"]),
-                           _ratio(r, gl) if r["label"] != gl else "",
-                           num(agree.get(r["scene"], {}).get("psnr_db")) if r["label"] != gl else "")))
+                f"peer: OpenGL ({p['gl_renderer']}) vs shadelab phong ({p['threads']} threads), each against the "
+                f"frame with the same outputs: ms per frame, median [min-max]", head, ("scene", "outputs"),
+                ("frame", "ms", "min-max", "fps", "GL targets / shadelab speed-up", "PSNR dB"), p["cases"],
+                lambda r: (f"{r['scene']} {r['size']} {r['label'].split(':')[0]}",),
+                lambda r: (r["label"].split(": ", 1)[1], num(r["median"]), _range(r), num(r["fps"]), vs_gl(r),
+                           num(agree.get(r["scene"], {}).get("psnr_db")) if r.get("backend") != "opengl" else "")))
     return out

@@ -254,9 +254,13 @@ def frame_bytes(frame) -> int:
 # --------------------------------------------------------------------------- frame and threads suites
 
 
-def _frame_case(bs: BenchScene, method: str, threads: int | None, key: str, label: str, meta: dict) -> Case:
+def _frame_case(bs: BenchScene, method: str, threads: int | None, key: str, label: str, meta: dict,
+                outputs=None) -> Case:
     """Frames of one scene and method through a `Renderer` that keeps its buffers (as a viewer, an
-    animation or `render --repeat` does); the frame time is the renderer's whole frame."""
+    animation or `render --repeat` does); the frame time is the renderer's whole frame. Each round also
+    records the frame's in-kernel stage times (`FrameStats.thread_seconds`, thread ms per frame) and the
+    method's own ns per shaded pixel. `outputs`: what the frame writes (default: all, as compare asks)."""
+    from ..clock import STAGES
     from ..renderer import Renderer
 
     r = Renderer(bs.scene, mesh=bs.mesh, threads=threads)
@@ -264,13 +268,25 @@ def _frame_case(bs: BenchScene, method: str, threads: int | None, key: str, labe
 
     def run(reps: int):
         tot, setup, rs = 0.0, 0.0, 0.0
+        stage = dict.fromkeys(("setup", *STAGES), 0.0)
+        method_ns = []
         for _ in range(reps):
-            f = state["frame"] = r.render(method, out=state["frame"])
+            f = state["frame"] = r.render(method, out=state["frame"], outputs=outputs)
             s = f.stats.seconds
             tot += s.total
             setup += s.setup
             rs += s.raster_shade
-        return tot, {"setup_ms": setup / reps * 1e3, "raster_shade_ms": rs / reps * 1e3}
+            ts = f.stats.thread_seconds
+            if ts is not None:
+                for k in stage:
+                    stage[k] += getattr(ts, k)
+                method_ns.append(f.stats.method_ns_per_px or 0.0)
+        extras = {"setup_ms": setup / reps * 1e3, "raster_shade_ms": rs / reps * 1e3}
+        if method_ns:
+            extras.update({f"thread_{k}_ms": v / reps * 1e3 for k, v in stage.items()})
+            extras["method_ns_per_px"] = sum(method_ns) / len(method_ns)
+            extras["raster_ns_per_px"] = f.stats.raster_ns_per_px or 0.0
+        return tot, extras
 
     return Case(key=key, label=label, fn=run, unit="ms/frame", scale=1e3,
                 meta={"scene": bs.name, "size": bs.size, "pixels": bs.pixels, "triangles": int(bs.mesh.faces.shape[0]),
@@ -283,25 +299,14 @@ def frame_groups(scenes: list[BenchScene], methods: list[str], threads: int | No
         yield Group("frame", f"{bs.name} {bs.size}", cases, BASELINES)
 
 
-#: The frame's stages, measured by elimination on each scene: a view with nothing in it (setup and the
-#: per-band work: binning, clears), flat (+ the depth test, the span pass and the outputs, with a trivial
-#: span method and no lighting per pixel), phong (+ fill, normalisation and lighting: the shading).
-STAGE_CASES = (("empty view", "phong"), ("flat", "flat"), ("phong", "phong"))
-
-
-def away(scene):
-    """The scene with the camera turned round (the same eye, looking away from the mesh): nothing visible."""
-    c = scene.camera
-    e, t = np.asarray(c.eye, np.float64), np.asarray(c.target, np.float64)
-    return scene.with_camera(target=(2 * e - t).tolist())
+#: The frame's stages, measured inside the band kernel of every frame (`shadelab.clock`): the frame-stage
+#: table is each method's in-frame thread time per stage, not a difference between frames.
+STAGE_METHODS = ("flat", "gouraud", "phong", "phong-scalar")
 
 
 def stage_groups(scenes: list[BenchScene], threads: int | None):
     for bs in scenes:
-        cases = []
-        for label, m in STAGE_CASES:
-            view = BenchScene(bs.name, away(bs.scene), bs.mesh) if label == "empty view" else bs
-            cases.append(_frame_case(view, m, threads, f"stages/{bs.name}/{label}", label, {"stage_case": label}))
+        cases = [_frame_case(bs, m, threads, f"stages/{bs.name}/{m}", m, {"stage_case": m}) for m in STAGE_METHODS]
         yield Group("stages", f"{bs.name} {bs.size}", cases, ("phong",))
 
 
@@ -343,8 +348,19 @@ def gl_status(threads: int) -> tuple[bool, str]:
     return available()
 
 
+#: The OpenGL frames the peer suite times, each against the shadelab frame with the same outputs:
+#: (label, colour-only, colour dtype, shadelab outputs). A user who wants a picture draws colour only, so
+#: that is the comparison for shadelab's image; with normals both write a float normal buffer too.
+PEER_CONFIGS = (("image: opengl rgba8", True, "f1", ("color", "depth")),
+                ("image: opengl rgba32f", True, "f4", ("color", "depth")),
+                ("image+normals: opengl", False, "f4", None))
+
+
 def peer_groups(scenes: list[BenchScene], threads: int, out_extra: list):
-    """GL phong vs shadelab phong per scene. Appends {scene, psnr_db, ...} to out_extra."""
+    """Per scene, two groups: the image alone (OpenGL colour-only into RGBA8 and into RGBA32F, each with a
+    32-bit depth buffer, against shadelab writing no normals) and image + normals (OpenGL colour + normal
+    RGBA32F attachments against shadelab writing its normal buffer). Appends {scene, psnr_db, ...} per
+    scene to out_extra."""
     from ..backends.opengl import GLRenderer
     from ..metrics import image_diff
     from ..renderer import render
@@ -358,17 +374,29 @@ def peer_groups(scenes: list[BenchScene], threads: int, out_extra: list):
                           "gl_threads": f_gl.stats.threads, "shadelab_threads": threads,
                           **{k: (None if isinstance(v, float) and not np.isfinite(v) else v)
                              for k, v in agree.items()}})
-
-        def run_gl(reps: int, g=g, scene=bs.scene):
-            return float(sum(g.time_frames(scene, "phong", reps)))
-
         meta = {"scene": bs.name, "size": bs.size, "pixels": bs.pixels, "triangles": int(bs.mesh.faces.shape[0])}
-        cases = [Case(f"peer/{bs.name}/opengl", "opengl:phong", run_gl, "ms/frame", 1e3,
-                      meta={**meta, "backend": "opengl", "method": "phong", "threads": f_gl.stats.threads,
-                            "timing": "clear + draw + glFinish (upload and readback excluded)"}),
-                 _frame_case(bs, "phong", threads, f"peer/{bs.name}/shadelab", "shadelab:phong",
-                             {"backend": "shadelab", "timing": "Renderer frame (buffers reused), setup included"})]
-        yield Group("peer", f"{bs.name} {bs.size}", cases, ("opengl:phong",), meta={"release": g.release})
+
+        def gl_case(label, color_only, dtype):
+            def run_gl(reps: int, g=g, scene=bs.scene):
+                return float(sum(g.time_frames(scene, "phong", reps, color_only=color_only, color_dtype=dtype)))
+
+            target = (f"colour {'RGBA8' if dtype == 'f1' else 'RGBA32F'} + depth32F" if color_only
+                      else "colour RGBA32F + normal RGBA32F + depth32F")
+            return Case(f"peer/{bs.name}/{label}", label, run_gl, "ms/frame", 1e3,
+                        meta={**meta, "backend": "opengl", "method": "phong", "threads": f_gl.stats.threads,
+                              "targets": target, "timing": "clear + draw + glFinish (upload and readback excluded)"})
+
+        for part, configs in (("image", PEER_CONFIGS[:2]), ("image+normals", PEER_CONFIGS[2:])):
+            outputs = configs[0][3]
+            sl_label = f"{part}: shadelab"
+            cases = [gl_case(lab, co, dt) for lab, co, dt, _ in configs]
+            cases.append(_frame_case(bs, "phong", threads, f"peer/{bs.name}/{part}/shadelab", sl_label,
+                                     {"backend": "shadelab", "peer_part": part,
+                                      "outputs": sorted(outputs) if outputs else ["color", "depth", "normal"],
+                                      "timing": "Renderer frame (buffers reused), setup included"},
+                                     outputs=outputs))
+            yield Group("peer", f"{bs.name} {bs.size} {part}", cases, tuple(c.label for c in cases[:-1]),
+                        meta={"release": g.release if part == "image+normals" else (lambda: None)})
 
 
 # --------------------------------------------------------------------------- memory probe

@@ -37,9 +37,10 @@ class OpenGLBackend:
             self._gl = GLRenderer(mesh, threads=self.threads)
         return self._gl
 
-    def render(self, scene, spec, mesh, threads: int | None = None, out: Frame | None = None) -> Frame:
+    def render(self, scene, spec, mesh, threads: int | None = None, out: Frame | None = None,
+               outputs=None) -> Frame:
         method = check_method(spec)
-        return self.renderer_for(mesh).render(scene, method, out=out)
+        return self.renderer_for(mesh).render(scene, method, out=out, outputs=outputs)
 
     def close(self) -> None:
         if self._gl is not None:

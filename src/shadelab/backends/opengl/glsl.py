@@ -3,7 +3,9 @@
 `phong`: world P and N are interpolated and lit per fragment; `gouraud`: lit per vertex, clamped there to
 [0, 1], colour interpolated. `interpolation` perspective -> `smooth` varyings, affine -> `noperspective`.
 Every fragment also writes its primitive's index + 1 (gl_PrimitiveID), low 16 bits in the colour's alpha and
-high 16 bits in the normal's (blending is off, so they arrive exact), from which the backend counts the triangles that own a pixel (`FrameStats.triangles_drawn`, as the software backend does).
+high 16 bits in the normal's (blending is off, so they arrive exact), from which the backend counts the
+triangles that own a pixel (`FrameStats.triangles_drawn`, as the software backend does) — unless only the
+colour is asked for (`COLOR_ONLY`): then the fragment writes its colour alone, into an 8-bit target.
 """
 from __future__ import annotations
 
@@ -85,7 +87,20 @@ void main() {
 _FRAGMENT = """#version 330 core
 #define NL {nl}
 {common}
-#ifdef PHONG
+#if defined(PHONG) && defined(COLOR_ONLY)
+{interp} in vec3 v_world;
+{interp} in vec3 v_normal;
+layout(location = 0) out vec4 f_color;
+void main() {
+    f_color = vec4(shade(v_world, v_normal), 1.0);
+}
+#elif defined(COLOR_ONLY)
+{interp} in vec3 v_color;
+layout(location = 0) out vec4 f_color;
+void main() {
+    f_color = vec4(v_color, 1.0);
+}
+#elif defined(PHONG)
 {interp} in vec3 v_world;
 {interp} in vec3 v_normal;
 layout(location = 0) out vec4 f_color;
@@ -108,7 +123,9 @@ void main() {
 """
 
 
-def shader_sources(method: str, interpolation: str, n_lights: int) -> tuple[str, str]:
+def shader_sources(method: str, interpolation: str, n_lights: int, color_only: bool = False) -> tuple[str, str]:
+    """(vertex, fragment) sources; `color_only`: the fragment shader writes the colour alone (the frame a
+    user who wants a picture draws), without the normal attachment and the primitive index."""
     interp = "noperspective" if interpolation == "affine" else "smooth"
     common = _COMMON
     vs, fs = (src.replace("{nl}", str(n_lights)).replace("{common}", common).replace("{interp}", interp)
@@ -116,6 +133,8 @@ def shader_sources(method: str, interpolation: str, n_lights: int) -> tuple[str,
     if method == "phong":
         vs = vs.replace("#define NL", "#define PHONG\n#define NL", 1)
         fs = fs.replace("#define NL", "#define PHONG\n#define NL", 1)
+    if color_only:
+        fs = fs.replace("#define NL", "#define COLOR_ONLY\n#define NL", 1)
     return vs, fs
 
 

@@ -23,7 +23,7 @@ import numpy as np
 
 from ... import camera as cam
 from ...errors import MethodSpecError, ShadelabError
-from ...frame import Frame, FrameStats, StageSeconds
+from ...frame import Frame, FrameStats, StageSeconds, check_outputs
 from ...mesh.order import draw_mesh
 from .context import shared_context
 from .glsl import shader_sources
@@ -79,21 +79,35 @@ def scene_uniforms(scene, width: int, height: int, kx: int, ky: int) -> dict[str
     return u
 
 
-class _Targets:
-    """Colour, normal and depth renderbuffers of one size, and their framebuffer."""
+#: Colour-only frames are drawn into RGBA8: llvmpipe draws the 1600x1200 teapot faster into it than into
+#: RGBA32F (`python benchmarks/gl_targets.py`), and 8 bits is what the image keeps.
+COLOR_ONLY_DTYPE = "f1"
 
-    def __init__(self, glc, width: int, height: int):
+
+class _Targets:
+    """The renderbuffers of one size and their framebuffer: colour (RGBA32F) + normal (RGBA32F) + depth for
+    a full frame, or colour alone (`color_dtype`, RGBA8 by default) + depth for a colour-only one."""
+
+    def __init__(self, glc, width: int, height: int, color_only: bool = False, color_dtype: str = "f4"):
         ctx = glc.ctx
         size = (width, height)
         self.width, self.height = width, height
-        self.color = ctx.renderbuffer(size, 4, dtype="f4")
-        self.normal = ctx.renderbuffer(size, 4, dtype="f4")
+        self.color_only, self.color_dtype = color_only, color_dtype
+        self.color = ctx.renderbuffer(size, 4, dtype=color_dtype)
+        self.normal = None if color_only else ctx.renderbuffer(size, 4, dtype="f4")
         self.depth, self.depth_bits = glc.depth_buffer(size)
-        self.fbo = ctx.framebuffer([self.color, self.normal], self.depth)
+        attach = [self.color] if color_only else [self.color, self.normal]
+        self.fbo = ctx.framebuffer(attach, self.depth)
         self.kx, self.ky = glc.guard(width, height)
+
+    @property
+    def key(self) -> tuple:
+        return self.width, self.height, self.color_only, self.color_dtype
 
     def release(self) -> None:
         for obj in (self.fbo, self.color, self.normal, self.depth):
+            if obj is None:
+                continue
             try:
                 obj.release()
             except Exception:  # pragma: no cover - best effort
@@ -151,19 +165,20 @@ class GLRenderer:
             raise ShadelabError(f"image: {w} x {h} is larger than this OpenGL implementation draws "
                                 f"({lim} x {lim} at most)")
 
-    def _targets_for(self, w: int, h: int) -> _Targets:
+    def _targets_for(self, w: int, h: int, color_only: bool, color_dtype: str) -> _Targets:
         t = self._targets
-        if t is None or (t.width, t.height) != (w, h):
+        dtype = color_dtype if color_only else "f4"
+        if t is None or t.key != (w, h, color_only, dtype):
             if t is not None:
                 t.release()
-            t = self._targets = _Targets(self._glc, w, h)
+            t = self._targets = _Targets(self._glc, w, h, color_only, dtype)
         return t
 
-    def _vao(self, method: str, interpolation: str, n_lights: int):
-        key = (method, interpolation, n_lights)
+    def _vao(self, method: str, interpolation: str, n_lights: int, color_only: bool):
+        key = (method, interpolation, n_lights, color_only)
         vao = self._vaos.get(key)
         if vao is None:
-            vs, fs = shader_sources(method, interpolation, n_lights)
+            vs, fs = shader_sources(method, interpolation, n_lights, color_only)
             try:
                 prog = self._glc.ctx.program(vertex_shader=vs, fragment_shader=fs)
             except Exception as e:
@@ -174,12 +189,12 @@ class GLRenderer:
             self._vaos[key] = vao
         return vao
 
-    def _prepare(self, scene, method: str):
+    def _prepare(self, scene, method: str, color_only: bool = False, color_dtype: str = COLOR_ONLY_DTYPE):
         """Targets of the scene's size and the method's program with the scene's uniforms set."""
         self._check_scene(scene)
         w, h = scene.image.width, scene.image.height
-        t = self._targets_for(w, h)
-        vao = self._vao(method, scene.interpolation, len(scene.lights))
+        t = self._targets_for(w, h, color_only, color_dtype)
+        vao = self._vao(method, scene.interpolation, len(scene.lights), color_only)
         prog = vao.program
         for name, value in scene_uniforms(scene, w, h, t.kx, t.ky).items():
             try:
@@ -208,39 +223,52 @@ class GLRenderer:
 
     # ----------------------------------------------------------------- public
 
-    def render(self, scene, method: str = "phong", out: Frame | None = None) -> Frame:
+    def render(self, scene, method: str = "phong", out: Frame | None = None, outputs=None) -> Frame:
+        """One frame. `outputs`: what to draw and read back (a set of "color", "normal", "depth"; None: all).
+        Without "normal" the frame is drawn colour-only into RGBA8 (`COLOR_ONLY_DTYPE`) and its normal is
+        zeros; without "depth" the depth and coverage are not read back (depth 1.0, mask all False, and
+        `pixels_shaded` / `triangles_drawn` None)."""
         method = check_method(method)
+        want = check_outputs(outputs)
+        color_only = "normal" not in want
         t0 = time.perf_counter()
-        t, vao = self._prepare(scene, method)
+        t, vao = self._prepare(scene, method, color_only)
         t1 = time.perf_counter()
         self._draw(scene, t, vao)
         t2 = time.perf_counter()
         w, h = t.width, t.height
-        rgba = np.frombuffer(t.fbo.read(components=4, attachment=0, dtype="f4"), dtype=np.float32).reshape(h, w, 4)
-        n4 = np.frombuffer(t.fbo.read(components=4, attachment=1, dtype="f4"), dtype=np.float32).reshape(h, w, 4)
-        depth = np.frombuffer(t.fbo.read(components=1, attachment=-1, dtype="f4"), dtype=np.float32).reshape(h, w)
-        mask = depth < np.float32(1.0)
         if out is not None:
             if out.width != w or out.height != h:
                 raise ShadelabError(f"out: the frame is {out.width}x{out.height}, the scene draws {w}x{h}")
             color, nrm, dst_depth, dst_mask = out.color, out.normal, out.depth, out.mask
         else:
-            color, nrm = np.empty((h, w, 3), np.float32), np.empty((h, w, 3), np.float32)
-            dst_depth, dst_mask = np.empty((h, w), np.float32), np.empty((h, w), bool)
-        np.clip(rgba[..., :3], np.float32(0.0), np.float32(1.0), out=color)
-        dst_depth[...] = depth
-        dst_mask[...] = mask
-        nrm[...] = n4[..., :3]
-        nrm[~mask] = 0.0
-        # primitive index + 1 of each covered pixel, from the two alpha channels (see glsl)
-        ids = rgba[..., 3][mask].astype(np.int64) + (n4[..., 3][mask].astype(np.int64) << 16)
-        drawn = int(np.unique(ids).size)
+            color, nrm = np.empty((h, w, 3), np.float32), np.zeros((h, w, 3), np.float32)
+            dst_depth, dst_mask = np.ones((h, w), np.float32), np.zeros((h, w), bool)
+        if color_only:
+            rgba8 = np.frombuffer(t.fbo.read(components=4, attachment=0, dtype="f1"), np.uint8).reshape(h, w, 4)
+            np.multiply(rgba8[..., :3], np.float32(1.0 / 255.0), out=color, dtype=np.float32)
+        else:
+            rgba = np.frombuffer(t.fbo.read(components=4, attachment=0, dtype="f4"), np.float32).reshape(h, w, 4)
+            np.clip(rgba[..., :3], np.float32(0.0), np.float32(1.0), out=color)
+        shaded = drawn = None
+        if "depth" in want:
+            depth = np.frombuffer(t.fbo.read(components=1, attachment=-1, dtype="f4"), np.float32).reshape(h, w)
+            dst_depth[...] = depth
+            np.less(depth, np.float32(1.0), out=dst_mask)
+            shaded = int(np.count_nonzero(dst_mask))
+        if not color_only:
+            n4 = np.frombuffer(t.fbo.read(components=4, attachment=1, dtype="f4"), np.float32).reshape(h, w, 4)
+            nrm[...] = n4[..., :3]
+            nrm[~dst_mask] = 0.0
+            # primitive index + 1 of each covered pixel, from the two alpha channels (see glsl)
+            ids = rgba[..., 3][dst_mask].astype(np.int64) + (n4[..., 3][dst_mask].astype(np.int64) << 16)
+            drawn = int(np.unique(ids).size)
         t3 = time.perf_counter()
         setup = (t1 - t0) + self._pending_setup
         self._pending_setup = 0.0
         stats = FrameStats(
             backend="opengl", method=method, width=w, height=h, triangles=self.triangles,
-            triangles_drawn=drawn, pixels_shaded=int(np.count_nonzero(mask)), threads=self.threads,
+            triangles_drawn=drawn, pixels_shaded=shaded, threads=self.threads,
             degenerate_skipped=int(self.mesh.stats.get("degenerate_skipped", 0)),
             normals_recomputed=int(self.mesh.stats.get("normals_recomputed", 0)), device=self.device,
             seconds=StageSeconds(setup=setup, raster_shade=t2 - t1, readback=t3 - t2, total=setup + (t3 - t1)))
@@ -249,10 +277,13 @@ class GLRenderer:
             return out
         return Frame(color=color, depth=dst_depth, mask=dst_mask, normal=nrm, method=method, stats=stats)
 
-    def time_frames(self, scene, method: str = "phong", n: int = 10) -> list[float]:
-        """Seconds of each of n frames: clear, draw, glFinish (programs built and data uploaded first)."""
+    def time_frames(self, scene, method: str = "phong", n: int = 10, color_only: bool = False,
+                    color_dtype: str = COLOR_ONLY_DTYPE) -> list[float]:
+        """Seconds of each of n frames: clear, draw, glFinish (programs built and data uploaded first).
+        `color_only`: the colour-only frame (one `color_dtype` attachment + depth), as `render` draws it
+        when no normals are asked for."""
         method = check_method(method)
-        t, vao = self._prepare(scene, method)
+        t, vao = self._prepare(scene, method, color_only, color_dtype)
         self._draw(scene, t, vao)  # warm-up: shader JIT, first-touch of buffers
         out = []
         for _ in range(int(n)):
