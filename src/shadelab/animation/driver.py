@@ -70,8 +70,8 @@ def animate(scene=None, methods: Iterable[str] | str | None = ANIMATE_METHODS, f
             for t, angle in enumerate(angles):
                 sc_t = scene_at(sc, motion, float(angle))
                 t0 = time.perf_counter()
-                for key, spec in order:
-                    buffers[key] = r.render(spec, scene=sc_t, out=buffers.get(key))
+                for key, spec in order:  # the images and their coverage: no normal buffer is written
+                    buffers[key] = r.render(spec, scene=sc_t, out=buffers.get(key), outputs=("color", "depth"))
                 render_s += time.perf_counter() - t0
                 rgb = {k: f.rgb8() for k, f in buffers.items()}
                 ref = buffers[ref_key]

@@ -106,6 +106,7 @@ def compare(
         typer.echo(f"{spec}: max {m['level_max']:g} levels"
                    + (f", max {ang:.3f}°" if ang is not None else "")
                    + (f", {t * 1e3:.1f} ms" if t is not None else "")
+                   + (f" (method {m['method_ns_per_px']:.1f} ns/px)" if m.get("method_ns_per_px") is not None else "")
                    + (f"; temporal mean {m['temporal_mean']:.3f}, p99 {m['temporal_p99']:g}, {m['pops']} pops"
                       if m.get("temporal_mean") is not None else ""))
     if cmp.backend:

@@ -55,13 +55,18 @@ def render(
             fail(f"--stats-json {stats_json}: the same file as -o (the stats would overwrite the image)")
     spec = parse_method(method)
     sc = load_cli_scene(scene, width, height)
+    # the image and its coverage (the line counts the pixels shaded): no normal buffer is written or read
+    outputs = ("color", "depth")
     with Renderer(sc, threads=threads, backend=backend) as r:
         with compile_notice([spec.name], backend) as cold:
-            frame = r.render(spec)
+            frame = r.render(spec, outputs=outputs)
         s = frame.stats  # the first frame's (mesh load and any compilation included)
-        times = []
+        times, method_ns = [], []
         for _ in range(repeat):  # warm frames, drawn into the first frame's buffers (the same image)
-            times.append(r.render(spec, out=frame).stats.seconds.total)
+            warm = r.render(spec, out=frame, outputs=outputs).stats
+            times.append(warm.seconds.total)
+            if warm.method_ns_per_px is not None:
+                method_ns.append(warm.method_ns_per_px)
     frame.save(output)
     data = s.to_dict()
     line = (f"{s.method} [{s.backend}]: {s.width}x{s.height}, {s.triangles} triangles, "
@@ -71,8 +76,12 @@ def render(
     if times:
         med = statistics.median(times)
         data["repeat"] = {"frames": repeat, "frame_seconds_median": med,
-                          "frames_per_second": 1.0 / med if med > 0 else None, "frame_seconds": times}
+                          "frames_per_second": 1.0 / med if med > 0 else None, "frame_seconds": times,
+                          "method_ns_per_px_median": statistics.median(method_ns) if method_ns else None}
         line += f"; median of {repeat}: {med * 1e3:.1f} ms ({1.0 / med:.1f} fps)"
+    mns = statistics.median(method_ns) if method_ns else s.method_ns_per_px
+    if mns is not None:  # the method's own thread time inside the frame, beside the frame's wall time
+        line += f"; method {mns:.1f} ns/px (fill + normalise + light)"
     typer.echo(f"{line} -> {output}")
     if stats_json is not None:
         try:

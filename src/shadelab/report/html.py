@@ -245,6 +245,8 @@ def _metrics_table(cmp, data: dict) -> str:
     temporal = [c for c in TEMPORAL_COLUMNS if any(m.get(c[0]) is not None for m in cmp.metrics.values())]
     head += [f'<th title="{esc(tip)}">{esc(h)}</th>' for _, h, _, tip in temporal]
     head.append('<th title="frame time of this run (stats seconds total)">frame ms</th>')
+    head.append('<th title="the method\'s own thread time inside the frame (fill + normalise + light) per shaded '
+                'pixel, measured in the band kernel">method ns/px</th>')
     if has_ops:
         head += ['<th title="operations per pixel, normal only">ops/px N</th>',
                  '<th title="operations per pixel, normal + light + view vectors">ops/px NLV</th>']
@@ -261,6 +263,7 @@ def _metrics_table(cmp, data: dict) -> str:
         tds += [_cell(m.get(key), fmt) for key, _, fmt, _ in temporal]
         t = m.get("frame_seconds")
         tds.append(_cell(None if t is None else t * 1e3, "{:.2f}"))
+        tds.append(_cell(m.get("method_ns_per_px"), "{:.1f}"))
         if has_ops:
             ops = m.get("ops_per_pixel") or {}
             for vec in ("N", "NLV"):

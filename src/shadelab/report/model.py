@@ -21,7 +21,7 @@ from .names import safe_name
 class Comparison:
     """frames:    {spec: Frame} in the order given (the reference is among them);
     metrics:   {spec: {the fields of shadelab.compare..., "frame_seconds", "raster_shade_seconds",
-               "canonical", "ops_per_pixel"?}};
+               "method_ns_per_px" (the method's own thread time in the frame), "canonical", "ops_per_pixel"?}};
     reference: the spec every frame is measured against;
     notes:     lines about what was merged or left out (shown on the page and in metrics.json);
     backend:   the OpenGL cross-check, when asked for ({method: agreement figures});
@@ -51,6 +51,7 @@ class Comparison:
             secs = fr.stats.seconds if fr.stats is not None else None
             m["frame_seconds"] = secs.total if secs else None
             m["raster_shade_seconds"] = secs.raster_shade if secs else None
+            m["method_ns_per_px"] = fr.stats.method_ns_per_px if fr.stats is not None else None
             m["canonical"] = fr.method
             metrics[spec] = m
         return cls(frames=dict(frames), metrics=metrics, reference=reference, scene=scene, notes=list(notes or []))

@@ -90,7 +90,7 @@ def error_vs_k_png(stats: SweepStats) -> bytes | None:
 
 def speed_vs_error_png(stats: SweepStats) -> bytes | None:
     """None when no method has both a speed and an error."""
-    pts = {r["method"]: (r["ns_per_pixel"], median_error(stats, r["method"])) for r in stats.summary}
+    pts = {r["method"]: (r.get("method_ns_per_pixel"), median_error(stats, r["method"])) for r in stats.summary}
     pts = {m: v for m, v in pts.items() if v[0] is not None and v[1] is not None}
     if not pts:
         return None
@@ -105,7 +105,7 @@ def speed_vs_error_png(stats: SweepStats) -> bytes | None:
         fx, fy = zip(*front)
         ax.step(fx, fy, where="post", color="#b4451f", lw=1.2, alpha=0.8, label="Pareto front")
         ax.legend(fontsize=8)
-    ax.set_xlabel("warm frame time per shaded pixel, median (ns)")
+    ax.set_xlabel("the method's own time per shaded pixel inside the frame, median (ns)")
     ax.set_ylabel(METRIC_LABELS[stats.metric] + ", median over meshes")
     ax.set_title("Speed against error (lower left is better; Pareto front in red)", fontsize=10)
     ax.grid(alpha=0.3)

@@ -39,6 +39,8 @@ BASE_COLUMNS: tuple[tuple[str, pa.DataType, str], ...] = (
     ("warm_ms", pa.float64(), "a second frame of the method, warm kernels (stats.seconds.total), ms"),
     ("first_ms", pa.float64(), "the first frame (kernel compilation or cache loading in a fresh worker), ms"),
     ("ns_per_pixel", pa.float64(), "warm_ms per shaded pixel, ns"),
+    ("method_ns_per_pixel", pa.float64(), "the method's own thread time in the warm frame (fill, normalisation, "
+                                          "lighting; measured in the band kernel) per shaded pixel, ns"),
     ("load_ms", pa.float64(), "loading the mesh in this task, ms"),
     ("task_seconds", pa.float64(), "the whole task on its worker (load, every frame, comparisons), s"),
     ("task_cpu_seconds", pa.float64(), "the worker process's CPU time in the task (what other load on the "

@@ -37,7 +37,9 @@ SUMMARY = (
     ("frac_over_8", "mean", "> 8 levels", "{:.3%}", "mean fraction of pixels more than 8 levels off"),
     ("psnr_db", "min", "PSNR min dB", "{:.2f}", "worst PSNR of a row (inf: identical everywhere)"),
     ("warm_ms", "approximate_median", "frame ms (median)", "{:.2f}", "median warm frame time"),
-    ("ns_per_pixel", "approximate_median", "ns / px (median)", "{:.1f}", "median warm frame time per shaded pixel"),
+    ("ns_per_pixel", "approximate_median", "frame ns / px (median)", "{:.1f}", "median warm frame time per shaded pixel"),
+    ("method_ns_per_pixel", "approximate_median", "method ns / px (median)", "{:.1f}",
+     "median of the method's own thread time (fill, normalise, light) per shaded pixel, inside the frame"),
 )
 
 
@@ -153,8 +155,8 @@ def summarize(table: "pa.Table", metric: str = DEFAULT_METRIC) -> SweepStats:
         views=sorted(set(column(table, "views").tolist())),
         references=unique_in_order(column(table, "reference").tolist()), summary=summary, per_mesh=per_mesh,
         params=params, failures=failures)
-    stats.pareto = pareto_front({r["method"]: (r["ns_per_pixel"], median_error(stats, r["method"]))
-                                 for r in summary if r["ns_per_pixel"] is not None
+    stats.pareto = pareto_front({r["method"]: (r["method_ns_per_pixel"], median_error(stats, r["method"]))
+                                 for r in summary if r.get("method_ns_per_pixel") is not None
                                  and median_error(stats, r["method"]) is not None})
     return stats
 

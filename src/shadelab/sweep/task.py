@@ -99,7 +99,8 @@ def measure(task: Task, base: dict) -> list[dict]:
             warm_ms = frame.stats.seconds.total * 1e3
             px = frame.stats.pixels_shaded
             rows.append({**base, **method_columns(spec), **acc, "pixels_shaded": px, "warm_ms": warm_ms,
-                         "first_ms": first_ms, "ns_per_pixel": warm_ms * 1e6 / px if px else None})
+                         "first_ms": first_ms, "ns_per_pixel": warm_ms * 1e6 / px if px else None,
+                         "method_ns_per_pixel": frame.stats.method_ns_per_px})
     seconds, cpu = time.perf_counter() - t0, time.process_time() - cpu0
     now = dt.datetime.now(dt.timezone.utc)
     for row in rows:

@@ -86,6 +86,8 @@ def create_app(source: FrameSource, *, allowed_hosts=None, counter: OpsCounter |
         except Exception as exc:  # noqa: BLE001 - out of memory, or a bug (logged): the server stays up
             return _error(exc, 503 if isinstance(exc, MemoryError) else 500)
         headers = {"X-Frame-Ms": f"{vf.render_ms:.3f}", "X-Encode-Ms": f"{encode_ms:.3f}",
+                   "X-Method-Ns-Per-Px": ("" if vf.stats.method_ns_per_px is None
+                                          else f"{vf.stats.method_ns_per_px:.3f}"),
                    "X-Pixels-Shaded": str(vf.stats.pixels_shaded), "Cache-Control": "no-store"}
         if vf.reference_ms is not None:
             headers["X-Reference-Ms"] = f"{vf.reference_ms:.3f}"

@@ -119,7 +119,10 @@ class FrameSource:
                 if ref is not None and str(spec) == REFERENCE:
                     frame = ref
                 else:
-                    frame = buffers["frame"] = self.renderer.render(spec, scene=sc, out=buffers.get("frame"))
+                    # the shaded view shows the image alone: no normal buffer is written for it
+                    outputs = ("color", "depth") if req.view == "shaded" else None
+                    frame = buffers["frame"] = self.renderer.render(spec, scene=sc, out=buffers.get("frame"),
+                                                                    outputs=outputs)
                 frames.append(self._view(slot, frame, ref, req))
         return frames
 

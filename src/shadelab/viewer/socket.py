@@ -61,6 +61,7 @@ def frame_message(req: ViewRequest, vf: ViewFrame, data: bytes, encode_ms: float
         "reference_ms": vf.reference_ms, "encode_ms": encode_ms,
         "server_ms": vf.server_ms, "bytes": len(data), "triangles": s.triangles,
         "triangles_drawn": s.triangles_drawn, "pixels_shaded": s.pixels_shaded, "threads": s.threads,
+        "method_ns_per_px": s.method_ns_per_px, "raster_ns_per_px": s.raster_ns_per_px,
         "ops": ops, "ops_span_px": span, "scale": vf.scale, "note": vf.note, "replaced": replaced,
         "frames": len(req.methods)})
 

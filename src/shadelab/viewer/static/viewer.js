@@ -203,7 +203,9 @@ function statsLine(meta) {
   const ref = meta.reference_ms != null && meta.method !== state.scene.reference
     ? ` + ${state.scene.reference} ${meta.reference_ms.toFixed(1)} ms` : "";
   const note = meta.note ? " · " + meta.note : "";
-  return `${meta.method}: ${meta.ms.toFixed(1)} ms${ref} · ${meta.width}×${meta.height} · ` +
+  // the method's own thread time inside the frame (fill + normalise + light), not the rasterizer's
+  const own = meta.method_ns_per_px != null ? ` (method ${meta.method_ns_per_px.toFixed(1)} ns/px)` : "";
+  return `${meta.method}: ${meta.ms.toFixed(1)} ms${own}${ref} · ${meta.width}×${meta.height} · ` +
     `${meta.triangles} triangles (${meta.triangles_drawn} drawn) · ${meta.pixels_shaded} px shaded · ` +
     `${opsText(meta)}${note}`;
 }
