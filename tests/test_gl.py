@@ -363,3 +363,29 @@ def test_agrees_with_software_renderer(method, name, rel, rot):
     assert abs(int(sw.mask.sum()) - int(gl.mask.sum())) <= 0.001 * sw.mask.sum() + 2
     assert sw.stats.triangles == gl.stats.triangles
     assert abs(sw.stats.triangles_drawn - gl.stats.triangles_drawn) <= 0.002 * sw.stats.triangles_drawn + 2
+
+
+def test_colour_only_frames_give_the_same_image_and_read_back_only_what_is_asked():
+    """Without normals the GL frame is drawn colour-only into RGBA8 (what the peer suite times for the
+    image) and gives the full frame's 8-bit image; without depth, no coverage is read back."""
+    import shadelab
+
+    sc = shadelab.default_scene().with_image_size(96, 72)
+    with shadelab.Renderer(sc, backend="opengl") as r:
+        full = r.render("phong")
+        img = r.render("phong", outputs=("color", "depth"))
+        bare = r.render("phong", outputs=("color",))
+    assert np.abs(full.rgb8().astype(int) - img.rgb8().astype(int)).max() <= 1
+    assert np.array_equal(img.rgb8(), bare.rgb8()) and np.array_equal(full.mask, img.mask)
+    assert full.normal.any() and not img.normal.any()
+    assert img.stats.pixels_shaded == full.stats.pixels_shaded and img.stats.triangles_drawn is None
+    assert bare.stats.pixels_shaded is None and not bare.mask.any()
+
+
+def test_cli_render_opengl_repeat(tmp_path):
+    out = tmp_path / "gl.png"
+    p = subprocess.run([sys.executable, "-m", "shadelab", "render", "--backend", "opengl", "--width", "96",
+                        "--height", "72", "--repeat", "3", "-o", str(out)], capture_output=True, text=True,
+                       timeout=300)
+    assert p.returncode == 0, p.stderr
+    assert "[opengl]" in p.stdout and "median of 3" in p.stdout and out.is_file()
