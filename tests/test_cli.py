@@ -244,6 +244,11 @@ def test_bench_table_fits_80_columns_keeps_brackets_and_says_only_what_it_knows(
     assert "median [min-max]" in r.stdout and "None" not in r.stdout and "1st call" not in r.stdout
     words = set(r.stdout.split())
     assert {"phong-scalar", "phong", "binary:k=2,", "tail=exact"} <= words, words
+    assert r.stdout.splitlines()[0].strip(), "the output starts with a blank line"
+    # the table of the fastest binary of each layout names the layout of each binary row
+    first, best = r.stdout.split("the paper's method at its best")
+    assert "layout=" not in first and "layout=scalar" in best.split()
+    assert best.count("layout=") == best.count("binary:")
 
 
 def test_ops_tables_fit_80_columns_without_breaking_words():

@@ -83,10 +83,10 @@ def table(title: str | None = None, caption: str | None = None, show_header: boo
     return TextTable(title, caption, show_header)
 
 
-def method_label(spec: str) -> str:
-    """`binary:k=2,tail=exact,divisor=per-point` -> `binary:k=2, tail=exact`: the first parameter and those
-    not at their default, joined by ", " so a narrow column wraps between them; a spec that does not parse
-    is returned as it is."""
+def method_label(spec: str, keep: tuple[str, ...] = ()) -> str:
+    """`binary:k=2,tail=exact,divisor=per-point` -> `binary:k=2, tail=exact`: the first parameter, those
+    not at their default and those named in `keep` (`layout`, where a table compares layouts), joined by
+    ", " so a narrow column wraps between them; a spec that does not parse is returned as it is."""
     from .errors import MethodSpecError
     from .spans.registry import parse_method
 
@@ -96,7 +96,7 @@ def method_label(spec: str) -> str:
         return spec
     # the first parameter always (`binary:k=2`, `equal-angle:k=0`), the others where not the default
     given = [f"{p.name}={s.params[p.name]}" for i, p in enumerate(s.info.params)
-             if i == 0 or s.params[p.name] != p.default]
+             if i == 0 or s.params[p.name] != p.default or p.name in keep]
     return s.name + (":" + ", ".join(given) if given else "")
 
 

@@ -87,8 +87,8 @@ def tables(report: dict) -> list:
                 "(scalar: span by span; soa: vectorised across segments) against phong-scalar and phong", None,
                 ("batch, vectors", "method"), ("ns/px", "vs phong-scalar", "vs phong"), best,
                 lambda r: (f"{r['batch']} {r['vectors']}" + (" +shade" if r["shade"] else ""),),
-                lambda r: (method_label(r["label"]), num(r["median"]), _ratio(r, "phong-scalar"),
-                           _ratio(r, "phong"))))
+                lambda r: (method_label(r["label"], keep=("layout",)), num(r["median"]),
+                           _ratio(r, "phong-scalar"), _ratio(r, "phong"))))
     if "frame" in S:
         f = S["frame"]
         out.append(_grouped(
