@@ -69,3 +69,47 @@ def gl():
     from shadelab.backends import opengl
 
     return opengl
+
+
+#: Asked of every table of a page in the browser: cells whose right edge passes their table's visible box
+#: (the scrolling container's, where there is one), and containers that scroll sideways.
+_OVERFLOW_JS = """() => {
+  const bad = [];
+  document.querySelectorAll('table').forEach((t, i) => {
+    const box = t.closest('.scroll') || t.parentElement;
+    const right = Math.min(box.getBoundingClientRect().right, document.documentElement.clientWidth);
+    if (box.scrollWidth > box.clientWidth) bad.push(`table ${i}: scrolls (${box.scrollWidth} > ${box.clientWidth} px)`);
+    t.querySelectorAll('th, td').forEach(c => {
+      const r = c.getBoundingClientRect().right;
+      if (r > right + 0.5 || c.scrollWidth > c.clientWidth + 1)
+        bad.push(`table ${i}: cell "${c.textContent.trim().slice(0, 40)}" ends at ${r.toFixed(0)} > ${right.toFixed(0)} px`);
+    });
+  });
+  if (document.documentElement.scrollWidth > document.documentElement.clientWidth) bad.push('the page scrolls sideways');
+  return bad;
+}"""
+
+
+def table_overflow(page: Path, widths=(1280, 1920), shots: Path | None = None) -> dict[int, list[str]]:
+    """{window width: [what overflows]} for the page opened in the system Chromium (Playwright) at each
+    width; screenshots to `shots/<width>.png` when given."""
+    exe = chromium()
+    try:
+        from playwright.sync_api import sync_playwright
+    except ImportError:
+        need("chromium", False, "the playwright package is not installed (pip install -e '.[test]')")
+    out = {}
+    with sync_playwright() as pw:
+        browser = pw.chromium.launch(executable_path=exe, args=["--no-sandbox", "--disable-gpu",
+                                                                "--disable-background-networking"])
+        try:
+            for w in widths:
+                pg = browser.new_page(viewport={"width": w, "height": 900})
+                pg.goto(page.resolve().as_uri())
+                out[w] = pg.evaluate(_OVERFLOW_JS)
+                if shots is not None:
+                    pg.screenshot(path=str(shots / f"{w}.png"), full_page=True)
+                pg.close()
+        finally:
+            browser.close()
+    return out

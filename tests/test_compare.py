@@ -303,3 +303,79 @@ def test_compare_frames_without_animate_is_exit_2(tmp_path):
                         str(tmp_path / "c")], capture_output=True, text=True, timeout=600)
     assert r.returncode == 2 and "--frames: must be an integer in 2..10000, got 1" in r.stderr
     assert not (tmp_path / "c").exists()
+
+
+# --------------------------------------------------------------------------- the page at common widths
+
+WIDE_METHODS = "gouraud,phong,phong-scalar,binary:k=5,tail=exact,divisor=shared,layout=soa,equal-angle:k=2"
+
+
+@pytest.fixture(scope="module")
+def wide(tmp_path_factory):
+    """The widest table the compare page makes: long specs, the ops columns and the temporal ones."""
+    out = tmp_path_factory.mktemp("wide") / "cmp"
+    r = subprocess.run([sys.executable, "-m", "shadelab", "compare", "-m", WIDE_METHODS, "--width", "48",
+                        "--height", "48", "--animate", "--frames", "3", "-o", str(out)],
+                       capture_output=True, text=True, timeout=900)
+    assert r.returncode == 0, r.stderr
+    return out
+
+
+def test_compare_tables_fit_the_page_at_1280_and_1920_px(wide, tmp_path):
+    from conftest import table_overflow
+
+    page = (wide / "index.html").read_text()
+    assert ">ops/px NLV</th>" in page and ">pops</th>" in page  # the widest table is there
+    got = table_overflow(wide / "index.html", shots=tmp_path)
+    assert got == {1280: [], 1920: []}, got
+
+
+def test_grid_captions_are_whole(wide):
+    """grid.png's captions wrap instead of ending in "...": every line fits its column and together
+    they are the whole text; no double space in "phong (reference)"."""
+    from PIL import Image, ImageDraw
+
+    from shadelab.report import compare_methods
+    from shadelab.report.fonts import font
+
+    cmp = compare_methods(default_scene().with_image_size(48, 48), WIDE_METHODS, reference="phong",
+                          progress=False, ops=False)
+    grid = cmp.grid_image()
+    draw = ImageDraw.Draw(Image.new("RGB", (1, 1)))
+    assert grid.captions["phong"]["title"] == ["phong (reference)"]
+    spec = "binary:k=5,tail=exact,divisor=shared,layout=soa"
+    assert len(grid.captions[spec]["title"]) > 1  # the long spec wrapped
+    for s, caps in grid.captions.items():
+        for kind, lines in caps.items():
+            f = font(16, bold=True) if kind == "title" else font(12)
+            for line in lines:
+                assert "…" not in line and draw.textlength(line, font=f) <= grid.column_width, (s, kind, line)
+        x0, y0, x1, y1 = grid.boxes.get(s, (0, 0, 0, 0))
+        if s in grid.boxes:
+            assert "".join(caps["crop"]).replace(" ", "").startswith(f"itsworstwindow{grid.crop_scale}x:"
+                                                                      f"({x0},{y0})-({x1},{y1}),")
+        title = s + (" (reference)" if s == "phong" else "")
+        assert "".join(caps["title"]).replace(" ", "") == title.replace(" ", ""), caps["title"]
+
+
+def test_compare_again_removes_only_its_own_stale_files(tmp_path):
+    """A second `compare -o DIR` with other methods removes the first run's PNGs (its manifest lists them),
+    and nothing it did not write or that was changed since."""
+    out = tmp_path / "cmp"
+    base = [sys.executable, "-m", "shadelab", "compare", "--width", "32", "--height", "32", "--no-ops", "-o", str(out)]
+    r = subprocess.run(base + ["-m", "gouraud,phong,phong-scalar"], capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    first = {p.name for p in out.iterdir()}
+    assert {"gouraud.png", "phong-scalar.png", "phong-scalar-angle.png", "manifest.json"} <= first
+    manifest = json.loads((out / "manifest.json").read_text())["files"]
+    assert set(manifest) == first - {"manifest.json"}
+    (out / "mine.png").write_bytes(b"not the report's")              # the user's own file
+    (out / "phong-scalar-error.png").write_bytes(b"edited since")    # the report's, changed by the user
+    r = subprocess.run(base + ["-m", "gouraud,phong"], capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    now = {p.name for p in out.iterdir()}
+    assert "phong-scalar.png" not in now and "phong-scalar-angle.png" not in now  # stale: removed
+    assert {"mine.png", "phong-scalar-error.png"} <= now                          # not the report's to remove
+    assert {"gouraud.png", "phong.png", "index.html", "metrics.json", "grid.png"} <= now
+    assert set(json.loads((out / "manifest.json").read_text())["files"]) == now - {"manifest.json", "mine.png",
+                                                                                    "phong-scalar-error.png"}

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .fonts import fit_text, font
+from .fonts import font, wrap_text
 
 #: The grid's outer frame colour (the page's CSS does not use it; the browser test looks for it).
 FRAME_RGB = (0, 90, 156)
@@ -32,6 +32,8 @@ class Grid:
     window_error: dict       # {spec: that method's error (levels) summed over its window}
     tile_scale: float        # frame pixels -> tile pixels (< 1 when large frames are shrunk)
     crop_scale: int          # frame pixels -> crop pixels
+    captions: dict = None    # {spec: {"title"|"sub"|"crop"|"ref": [lines drawn]}}: every caption whole, wrapped
+    column_width: int = 0    # pixels each caption line fits in
 
 
 def worst_window(error: np.ndarray, mask: np.ndarray, side: int) -> tuple[int, int, float, tuple[int, int, float]]:
@@ -89,14 +91,36 @@ def make_grid(cmp) -> Grid:
             x0, y0, werr[s], worst[s] = worst_window(cmp.error_map(s), covered, side)
             boxes[s] = (x0, y0, x0 + side, y0 + side)
     cw = ch = side * zoom
-
     f_label, f_small = font(16, bold=True), font(12)
-    label_h, gap, cap_h = 42, 8, 18
     col_w = max(tw, cw, MIN_COL)
+    measure = ImageDraw.Draw(Image.new("RGB", (1, 1)))
+    texts = {}
+    for s in specs:
+        t = {"title": s + (" (reference)" if s == cmp.reference else ""),
+             "sub": _subtitle(cmp.metrics.get(s, {}), s == cmp.reference)}
+        if s in boxes:
+            x0, y0, x1, y1 = boxes[s]
+            px, py, peak = worst[s]
+            where = f"max {peak:g} at ({px},{py})" if peak > 0 else "no error: the middle"
+            t["crop"] = f"its worst window {zoom}x: ({x0},{y0})-({x1},{y1}), {where}"
+            t["ref"] = f"{cmp.reference}, same window"
+        elif boxes:
+            t["crop"] = "crops of this frame: under each method"
+        texts[s] = t
+    lines = {s: {k: wrap_text(measure, v, f_label if k == "title" else f_small, col_w) for k, v in t.items()}
+             for s, t in texts.items()}
+    title_lh, small_lh = 20, 15
+
+    def most(key: str) -> int:
+        return max((len(ls.get(key, ())) for ls in lines.values()), default=0)
+
+    # every cell of the grid has the height of the most lines any caption in its place needs
+    label_h = most("title") * title_lh + most("sub") * small_lh + 5
+    gap, cap_h, ref_h = 8, most("crop") * small_lh + 3, most("ref") * small_lh + 3
     n = len(specs)
     rows = math.ceil(n / MAX_COLS)
     per_row = math.ceil(n / rows)
-    cell_h = label_h + th + (gap + 2 * (cap_h + ch) if boxes else 0)
+    cell_h = label_h + th + (gap + cap_h + ch + ref_h + ch if boxes else 0)
     inner_w = per_row * col_w + (per_row - 1) * PAD
     inner_h = rows * cell_h + (rows - 1) * 2 * PAD
     Wg = inner_w + 2 * (PAD + FRAME_W)
@@ -106,39 +130,37 @@ def make_grid(cmp) -> Grid:
     draw.rectangle([FRAME_W, FRAME_W, Wg - FRAME_W - 1, Hg - FRAME_W - 1], fill=BG_RGB)
     ref_rgb = Image.fromarray(ref.rgb8())
 
+    def write(x: int, y: int, text_lines: list[str], f, fill, lh: int) -> None:
+        for j, line in enumerate(text_lines):
+            draw.text((x, y + j * lh), line, font=f, fill=fill)
+
     for i, s in enumerate(specs):
         fr = cmp.frames[s]
-        m = cmp.metrics.get(s, {})
+        ls = lines[s]
         r, c = divmod(i, per_row)
         cx = FRAME_W + PAD + c * (col_w + PAD)
         cy = FRAME_W + PAD + r * (cell_h + 2 * PAD)
-        title = s + ("  (reference)" if s == cmp.reference else "")
-        draw.text((cx, cy), fit_text(draw, title, f_label, col_w), font=f_label, fill=TEXT_RGB)
-        sub = _subtitle(m, s == cmp.reference)
-        draw.text((cx, cy + 22), fit_text(draw, sub, f_small, col_w), font=f_small, fill=MUTED_RGB)
+        write(cx, cy, ls["title"], f_label, TEXT_RGB, title_lh)
+        write(cx, cy + most("title") * title_lh + 2, ls["sub"], f_small, MUTED_RGB, small_lh)
         rgb = Image.fromarray(fr.rgb8())
         ty = cy + label_h
         img.paste(_tile(rgb, ts, tw, th), (cx, ty))
         cyy = ty + th + gap
         if s not in boxes:
             if boxes:
-                draw.text((cx, cyy), fit_text(draw, "crops of this frame: under each method", f_small, col_w),
-                          font=f_small, fill=MUTED_RGB)
+                write(cx, cyy, ls["crop"], f_small, MUTED_RGB, small_lh)
             continue
         x0, y0, x1, y1 = boxes[s]
         bx0, by0 = cx + round(x0 * ts), ty + round(y0 * ts)
         bs = max(2, round(side * ts))
         draw.rectangle([bx0 - 1, by0 - 1, bx0 + bs, by0 + bs], outline=BOX_RGB, width=2)
-        px, py, peak = worst[s]
-        where = f"max {peak:g} at ({px},{py})" if peak > 0 else "no error: the middle"
-        draw.text((cx, cyy), fit_text(draw, f"its worst window {zoom}x: ({x0},{y0})-({x1},{y1}), {where}",
-                                      f_small, col_w), font=f_small, fill=MUTED_RGB)
+        write(cx, cyy, ls["crop"], f_small, MUTED_RGB, small_lh)
         img.paste(rgb.crop((x0, y0, x1, y1)).resize((cw, ch), Image.NEAREST), (cx, cyy + cap_h))
         ry = cyy + cap_h + ch
-        draw.text((cx, ry), fit_text(draw, f"{cmp.reference}, same window", f_small, col_w), font=f_small,
-                  fill=MUTED_RGB)
-        img.paste(ref_rgb.crop((x0, y0, x1, y1)).resize((cw, ch), Image.NEAREST), (cx, ry + cap_h))
-    return Grid(image=img, boxes=boxes, worst=worst, window_error=werr, tile_scale=ts, crop_scale=zoom)
+        write(cx, ry, ls["ref"], f_small, MUTED_RGB, small_lh)
+        img.paste(ref_rgb.crop((x0, y0, x1, y1)).resize((cw, ch), Image.NEAREST), (cx, ry + ref_h))
+    return Grid(image=img, boxes=boxes, worst=worst, window_error=werr, tile_scale=ts, crop_scale=zoom,
+                captions=lines, column_width=col_w)
 
 
 def _tile(rgb, ts: float, tw: int, th: int):

@@ -141,7 +141,55 @@ def write_report(cmp, directory: Path, bench=None, bench_plot=None) -> Path:
                        Path(bench).name if bench is not None else None, plot_png, anim_files, angle_scale)
     out = directory / "index.html"
     out.write_text(page, encoding="utf-8")
+    written = [f for fs in data["files"].values() for f in fs.values()]
+    written += ["grid.png", "metrics.json", "index.html"] + [f"backend-{_stem(m)}-error.png" for m in backend_imgs]
+    if anim_files is not None:
+        written += [anim_files["file"], anim_files["plot"]]
+    update_manifest(directory, written)
     return out
+
+
+#: The list of files a report wrote into its folder, with their SHA-256 (`update_manifest`).
+MANIFEST = "manifest.json"
+
+
+def _sha256(path: Path) -> str:
+    import hashlib
+
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def update_manifest(directory: Path, written: list[str]) -> list[str]:
+    """Record the files this report wrote in `directory/manifest.json`, and remove those an earlier report
+    there wrote that this one did not (a run with other methods leaves no stale PNGs). A file is removed only
+    when the old manifest names it, it is a plain file directly in `directory`, and its bytes are still the
+    ones recorded: nothing the report did not write, or that was changed since, is touched. Returns the
+    names removed."""
+    directory = Path(directory)
+    names = sorted(set(written))
+    old: dict = {}
+    try:
+        rec = json.loads((directory / MANIFEST).read_text(encoding="utf-8"))
+        if isinstance(rec, dict) and isinstance(rec.get("files"), dict):
+            old = rec["files"]
+    except (OSError, ValueError):
+        pass
+    removed = []
+    for name, digest in old.items():
+        if not isinstance(name, str) or name in names or name == MANIFEST or Path(name).name != name \
+                or name in ("", ".", ".."):
+            continue
+        p = directory / name
+        try:
+            if p.is_file() and not p.is_symlink() and _sha256(p) == digest:
+                p.unlink()
+                removed.append(name)
+        except OSError:
+            pass
+    files = {n: _sha256(directory / n) for n in names if (directory / n).is_file()}
+    (directory / MANIFEST).write_text(json.dumps({"written_by": "shadelab compare", "files": files}, indent=1)
+                                      + "\n", encoding="utf-8")
+    return removed
 
 
 # --------------------------------------------------------------------------- the page
@@ -169,8 +217,11 @@ video.anim { display:block; max-width:100%; height:auto; border-radius:4px; back
 .maps figure { margin:6px 0; background:var(--soft); border-radius:6px; padding:8px; }
 .scroll { overflow-x:auto; }
 table { border-collapse:collapse; font-size:13px; min-width:100%; }
-th, td { padding:5px 7px; border-bottom:1px solid var(--line); text-align:right; white-space:nowrap; }
+th, td { padding:5px 6px; border-bottom:1px solid var(--line); text-align:right; white-space:nowrap; }
+th { white-space:normal; vertical-align:bottom; }  /* headers wrap at their spaces: tables fit at 1280 px */
 th:first-child, td:first-child { text-align:left; }
+td:first-child { white-space:normal; min-width:9em; }
+td:first-child code { overflow-wrap:anywhere; }  /* a long spec breaks rather than widens the table */
 thead th { background:var(--soft); font-weight:600; position:sticky; top:0; }
 table.sortable th { cursor:pointer; user-select:none; }
 table.sortable th:hover { background:#e9edf1; }
@@ -254,7 +305,8 @@ def _metrics_table(cmp, data: dict) -> str:
         psnr = m.get("psnr_db")
         if psnr is None and m.get("level_max") == 0:
             psnr = math.inf
-        tds = [f'<td data-v="{esc(spec)}"><code>{esc(spec)}</code>{" <small>(reference)</small>" if ref else ""}</td>']
+        tds = [f'<td data-v="{esc(spec)}"><code>{esc(spec).replace(",", ",<wbr>")}</code>'
+               f'{" <small>(reference)</small>" if ref else ""}</td>']
         for key, _, fmt, _ in COLUMNS:
             v = psnr if key == "psnr_db" else m.get(key)
             tds.append(_cell(v, fmt))
