@@ -273,13 +273,73 @@ def test_report_from_a_results_table(swept, tmp_path):
     page = write_report(out, tmp_path / "rep")
     html = page.read_text()
     for spec in SPECS:
-        assert f"<code>{spec}</code>" in html
+        assert f"<code>{spec.replace(',', ',<wbr>')}</code>" in html
     assert "broken.obj" in html and "MeshError" in html
     assert html.count("data:image/png;base64,") == 3
     for f in ("error-vs-k.png", "speed-vs-error.png", "worst-meshes.png"):
         assert (tmp_path / "rep" / f).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     with pytest.raises(ShadelabError, match="--metric"):
         write_report(out, tmp_path / "rep2", metric="psnr")
+
+
+def _stats_of(methods: dict):
+    """A SweepStats for the plots: method spec -> (ns per pixel, per-mesh worst errors)."""
+    from shadelab.spans.registry import parse_method
+    from shadelab.sweep.summary import SweepStats, pareto_front
+
+    params = {m: {"name": parse_method(m).name, **parse_method(m).params} for m in methods}
+    summary = [{"method": m, "ns_per_pixel": ns} for m, (ns, _) in methods.items()]
+    st = SweepStats(metric="level_max", rows=1, failed_rows=0, meshes=["a", "b"], methods=list(methods),
+                    sizes=[48], views=[1], references=["phong"], summary=summary,
+                    per_mesh={m: dict(zip("ab", errs)) for m, (_, errs) in methods.items()}, params=params)
+    st.pareto = pareto_front({m: (ns, sorted(e)[len(e) // 2]) for m, (ns, e) in methods.items()})
+    return st
+
+
+def test_error_vs_k_has_integer_ticks_even_for_one_k():
+    from shadelab.sweep.plots import error_vs_k_figure
+
+    fig = error_vs_k_figure(_stats_of({"binary:k=2": (5.0, [3, 4]), "gouraud": (1.0, [9, 12])}))
+    ax = fig.axes[0]
+    assert list(ax.get_xticks()) == [2] and ax.get_xlim() == (1, 3)
+    fig = error_vs_k_figure(_stats_of({f"binary:k={k}": (5.0, [k, k + 1]) for k in (1, 2, 4)}))
+    assert list(fig.axes[0].get_xticks()) == [1, 2, 4]
+
+
+def test_speed_vs_error_labels_stay_in_the_image_and_apart():
+    """Methods of nearly the same speed and error (the labels written beside the points overlapped and ran
+    past the axes): every text inside the saved image, none over another, none in the plot area."""
+    from shadelab.sweep.plots import speed_vs_error_figure
+
+    methods = {"phong": (2.0, [0, 0]), "phong-scalar": (2.01, [0, 0]), "gouraud": (1.0, [20, 30]),
+               "slerp": (6.0, [0, 1]), "binary:k=2": (5.0, [7, 9]), "binary:k=2,tail=exact": (5.02, [1, 2]),
+               "binary:k=5,tail=exact,divisor=shared,layout=soa": (5.03, [1, 2]),
+               "binary:k=3,divisor=shared": (5.01, [7, 9]), "equal-angle:k=2": (6.1, [1, 1])}
+    fig = speed_vs_error_figure(_stats_of(methods))
+    canvas = fig.canvas
+    canvas.draw()
+    r = canvas.get_renderer()
+    ax = fig.axes[0]
+    legend = ax.get_legend()
+    labels = [t.get_text() for t in legend.get_texts()]
+    assert len(labels) == len(methods) + 1 and labels[0] == "Pareto front" and "gouraud (Pareto)" in labels
+    assert not ax.texts  # nothing written into the plot area
+    image = fig.get_tightbbox(r).transformed(fig.dpi_scale_trans)  # what savefig(bbox_inches="tight") keeps
+    boxes = [t.get_window_extent(r) for t in legend.get_texts()]
+    for i, b in enumerate(boxes):
+        assert image.containsx(b.x0) and image.containsx(b.x1) and image.containsy(b.y0), labels[i]
+        assert not b.overlaps(ax.get_window_extent(r)), labels[i]
+        for j in range(i):
+            assert not b.overlaps(boxes[j]), (labels[i], labels[j])
+
+
+def test_report_tables_fit_the_page_at_1280_and_1920_px(swept, tmp_path):
+    from conftest import table_overflow
+    from shadelab.sweep import write_report
+
+    _, out = swept
+    page = write_report(out, tmp_path / "rep")
+    assert table_overflow(page, shots=tmp_path) == {1280: [], 1920: []}
 
 
 def test_report_page_sorts_its_table_in_a_browser(swept, tmp_path):
@@ -353,14 +413,18 @@ def test_cli_sweep_survives_a_killed_worker(meshes, tmp_path):
 def test_cli_resume_after_an_interrupted_sweep_adds_only_the_missing_rows(meshes, tmp_path):
     out = tmp_path / "r.parquet"
     args = _sweep_args(meshes[:2], out, 16)
-    proc = subprocess.Popen(shadelab_cmd(*args), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    # its own process group, signalled as a whole: what Ctrl-C in a terminal does (the workers get it too)
+    proc = subprocess.Popen(shadelab_cmd(*args), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)
     try:
         _wait_for_rows(proc, out, 1)
-        proc.send_signal(signal.SIGINT)
+        os.killpg(proc.pid, signal.SIGINT)
         _, stderr = proc.communicate(timeout=120)
     finally:
         proc.kill()
     assert proc.returncode == 130 and "run again with --resume" in stderr
+    # only shadelab's own lines: no `distributed.worker.state_machine - WARNING ... CancelledError`
+    assert stderr.strip() and all(line.startswith("shadelab: ") for line in stderr.strip().splitlines()), stderr
     before = {tuple(r[k] for k in KEY): r for r in rows_of(out)}
     n = 2 * 16 * len(SPECS)
     assert 0 < len(before) < n
@@ -416,12 +480,63 @@ def test_cli_sweep_on_a_running_scheduler_with_a_report(meshes, dask_cluster, tm
     out = tmp_path / "r.parquet"
     r = run_cli("sweep", *meshes, "-m", METHODS, "--sizes", SIZE, "--views", 1, "--scheduler", address,
                 "-o", out, "--report", tmp_path / "rep")
-    assert r.returncode == 0, r.stderr
+    assert r.returncode == 1, r.stderr  # the broken mesh failed (named on stderr)
+    assert "broken.obj: MeshError: " in r.stderr
     rows = rows_of(out)
     assert len(rows) == 3 * len(SPECS)
     assert {row["worker_pid"] for row in rows} == {worker_pid}
     assert all(row["worker"].startswith("tcp://127.0.0.1:") for row in rows)
     assert "3 of 3 tasks run, 1 failed" in r.stdout and (tmp_path / "rep" / "index.html").is_file()
+
+
+def test_views_are_never_in_a_coordinate_plane():
+    """A flat part lying in a coordinate plane is never seen edge-on: the plain Fibonacci lattice put a view
+    in the horizontal plane for every odd count (`--views 1` gave 0 pixels on a plate)."""
+    import numpy as np
+
+    for n in range(1, 13):
+        d = sphere_directions(n)
+        assert np.allclose(np.linalg.norm(d, axis=1), 1.0)
+        assert np.abs(d).min() > 0.045, (n, d)  # more than 2.5 degrees out of every coordinate plane
+    for n in range(13, 201):
+        assert np.abs(sphere_directions(n)).min() > 1e-6, n
+    d = sphere_directions(200)  # still spread evenly: about as much of them on either side of every plane
+    assert (np.abs((d > 0).mean(axis=0) - 0.5) < 0.05).all()
+
+
+PLATE = "v -1 0 -1\nv 1 0 -1\nv 1 0 1\nv -1 0 1\nf 1 2 3\nf 1 3 4\n"  # a square in the plane y = 0
+NEEDLE = "v 0 0 0\nv 1 0 0\nv 0 1e-7 0\nf 1 2 3\n"  # thinner than any pixel: covers no pixel centre
+
+
+def test_cli_sweep_failures_exit_1_and_empty_views_are_flagged(tmp_path):
+    d = tmp_path / "m"
+    d.mkdir()
+    (d / "plate.obj").write_text(PLATE)
+    (d / "needle.obj").write_text(NEEDLE)
+    (d / "broken.obj").write_text(BROKEN)
+    out, rep = tmp_path / "r.parquet", tmp_path / "rep"
+    args = ["sweep", d, "-m", "gouraud", "--sizes", SIZE, "--views", 1, "--workers", 1, "-o", out, "--report", rep]
+    r = run_cli(*args)
+    assert r.returncode == 1, r.stderr
+    assert "3 of 3 tasks run, 1 failed" in r.stdout
+    failed = [line for line in r.stderr.splitlines() if line.startswith("shadelab: failed: ")]
+    assert len(failed) == 1 and str((d / "broken.obj").resolve()) in failed[0] and "MeshError: " in failed[0], \
+        r.stderr
+    assert "Traceback" not in r.stderr
+    rows = {(row["mesh_name"], row["method"]): row for row in rows_of(out)}
+    plate = rows[("plate.obj", "gouraud")]
+    assert plate["pixels_shaded"] > 0 and plate["empty"] is False  # --views 1 sees the plate, not its edge
+    needle = rows[("needle.obj", "gouraud")]
+    assert needle["error"] is None and needle["pixels_shaded"] == 0 and needle["empty"] is True
+    assert rows[("broken.obj", "gouraud")]["empty"] is None
+    html = (rep / "index.html").read_text()
+    empty = html.split('id="empty"')[1]
+    assert "needle.obj" in empty and "plate.obj" not in empty and "1 view showed" in html
+    # the old behaviour on request: the failed task runs again (--resume) and fails again, exit 0
+    again = run_cli(*args, "--resume", "--allow-failures")
+    assert again.returncode == 0, again.stderr
+    assert "1 of 3 tasks run, 2 already done, 1 failed" in again.stdout
+    assert "shadelab: failed: " in again.stderr
 
 
 def test_cli_sweep_report(swept, tmp_path):

@@ -39,8 +39,14 @@ def sweep(
                                              "every task); a killed sweep loses at most this much."),
     progress: Optional[bool] = typer.Option(None, "--progress/--no-progress",
                                             help="Progress bar on stderr (default: when it is a terminal)."),
+    allow_failures: bool = typer.Option(False, "--allow-failures",
+                                        help="Exit 0 even when tasks failed (default: exit 1, naming the "
+                                             "failing meshes)."),
 ):
-    """Render every method on every mesh x view x size on a Dask cluster; one Parquet row per method."""
+    """Render every method on every mesh x view x size on a Dask cluster; one Parquet row per method.
+
+    Exits 1 when any task failed (each failing mesh named with its first error line; the rows are written
+    and the report made all the same), unless --allow-failures; 130 when interrupted."""
     from ..sweep.report import check_report_dir
     from ..sweep.runner import SweepInterrupted, run_sweep
 
@@ -58,11 +64,15 @@ def sweep(
     finally:
         signal.signal(signal.SIGTERM, old)
     typer.echo(summary.line())
+    for line in summary.failure_lines():
+        typer.echo(f"shadelab: {line}", err=True)
     if report is not None:
         from ..sweep.report import write_report
 
         page = write_report(output, report)
         typer.echo(f"report -> {page}")
+    if summary.failed and not allow_failures:
+        raise typer.Exit(1)
 
 
 @command("sweep-report")

@@ -46,15 +46,52 @@ def framed_scene_dict(mesh_path, width: int, height: int, bounds, view=(0.0, 0.2
     return d
 
 
+def _turn(x_deg: float, y_deg: float, z_deg: float) -> np.ndarray:
+    """The rotation Ry(y) Rx(x) Rz(z) (degrees)."""
+    a, b, c = (math.radians(v) for v in (x_deg, y_deg, z_deg))
+    rx = np.array([[1, 0, 0], [0, math.cos(a), -math.sin(a)], [0, math.sin(a), math.cos(a)]])
+    ry = np.array([[math.cos(b), 0, math.sin(b)], [0, 1, 0], [-math.sin(b), 0, math.cos(b)]])
+    rz = np.array([[math.cos(c), -math.sin(c), 0], [math.sin(c), math.cos(c), 0], [0, 0, 1]])
+    return ry @ rx @ rz
+
+
+#: The turn applied to the Fibonacci lattice. The plain lattice puts a view in the horizontal plane for
+#: every odd n (`--views 1` saw a plate lying in a coordinate plane edge-on: 0 pixels). Turned, the lattice
+#: of n <= 12 views keeps each direction at least 2.8 degrees out of every coordinate plane (min |component|
+#: 0.049, checked in tests/test_sweep.py), and one view is (0.52, 0.58, 0.63): above, right, in front.
+LATTICE_TURN = _turn(18.0, -6.0, 51.0)
+
+
 def sphere_directions(n: int) -> np.ndarray:
-    """(n, 3) unit vectors spread evenly over the sphere (Fibonacci lattice; the first near +z, Y up)."""
+    """(n, 3) unit vectors spread evenly over the sphere: a Fibonacci lattice under a fixed turn
+    (`LATTICE_TURN`), so that no direction of a small set lies in a coordinate plane, where flat parts
+    (plates, trays) would be seen edge-on. Larger sets come closer to those planes, as any even spread must."""
     if n < 1:
         raise ValueError(f"n must be >= 1, got {n}")
     i = np.arange(n) + 0.5
     y = 1.0 - 2.0 * i / n
     r = np.sqrt(np.maximum(0.0, 1.0 - y * y))
     phi = i * math.pi * (3.0 - math.sqrt(5.0))
-    return np.stack([r * np.sin(phi), y, r * np.cos(phi)], axis=1)
+    return np.stack([r * np.sin(phi), y, r * np.cos(phi)], axis=1) @ LATTICE_TURN.T
+
+
+def orbit_over_pole(eye, target, azimuth_deg: float, elevation_deg: float, up=(0.0, 1.0, 0.0)):
+    """(eye, up) of the camera `orbit` moves, except that elevation goes on over the pole instead of
+    stopping there: the camera keeps turning on its great circle, and past the pole its up vector is the
+    circle's tangent (the picture turns over as the camera does; never parallel to the view). Within the
+    poles the result is `orbit`'s eye with `up` unchanged."""
+    e = np.asarray(eye, np.float64) - np.asarray(target, np.float64)
+    u = np.asarray(up, np.float64)
+    u = u / np.linalg.norm(u)
+    base_el = math.atan2(float(np.dot(e, u)), float(np.linalg.norm(e - np.dot(e, u) * u)) or 1e-300)
+    el = base_el + math.radians(elevation_deg)
+    if abs(el) < math.pi / 2 - 1e-4:
+        return orbit(eye, target, azimuth_deg, elevation_deg, up), np.asarray(up, np.float64)
+    flat = orbit(eye, target, azimuth_deg, -math.degrees(base_el), up)  # on the horizon, turned by azimuth
+    t = np.asarray(target, np.float64)
+    h = (flat - t) / np.linalg.norm(flat - t)
+    dist = float(np.linalg.norm(e))
+    return t + dist * (math.cos(el) * h + math.sin(el) * u), -math.sin(el) * h + math.cos(el) * u
 
 
 def orbit(eye, target, azimuth_deg: float, elevation_deg: float = 0.0, up=(0.0, 1.0, 0.0)) -> np.ndarray:

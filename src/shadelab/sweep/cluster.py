@@ -7,6 +7,8 @@ whoever runs the cluster (`dask worker ... --nthreads 1`, see the README).
 """
 from __future__ import annotations
 
+import contextlib
+import logging
 import os
 from dataclasses import dataclass
 
@@ -73,16 +75,52 @@ class Cluster:
             raise ShadelabError(f"the workers at {self.address} cannot run shadelab "
                                 f"({type(e).__name__}: {str(e).splitlines()[0] if str(e) else ''})") from None
 
-    def close(self) -> None:
-        self.client.close()
-        if self.local is not None:
-            self.local.close()
+    def close(self, quiet: bool = False) -> None:
+        """Close the client (and the LocalCluster); `quiet`: without Dask's warnings about the tasks
+        that closing cancels (after Ctrl-C)."""
+        with quiet_dask() if quiet else contextlib.nullcontext():
+            self.client.close()
+            if self.local is not None:
+                self.local.close()
 
     def __enter__(self) -> Cluster:
         return self
 
     def __exit__(self, *exc) -> None:
         self.close()
+
+
+@contextlib.contextmanager
+def quiet_dask():
+    """This process's `distributed` loggers at CRITICAL for the block (levels restored after it)."""
+    names = ["distributed"] + [n for n in logging.root.manager.loggerDict if n.startswith("distributed.")]
+    loggers = [logging.getLogger(n) for n in names]
+    levels = [lg.level for lg in loggers]
+    for lg in loggers:
+        lg.setLevel(logging.CRITICAL)
+    try:
+        yield
+    finally:
+        for lg, level in zip(loggers, levels):
+            lg.setLevel(level)
+
+
+@contextlib.contextmanager
+def _sigint_ignored():
+    """SIGINT ignored while the block starts worker processes, which inherit that (Python and asyncio
+    leave an ignored SIGINT alone): Ctrl-C in a terminal signals the whole process group, and the sweep,
+    not each worker with a KeyboardInterrupt traceback, is what stops. Only from the main thread."""
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    old = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, old)
 
 
 def local_cluster(workers: int | None = None) -> Cluster:
@@ -96,9 +134,12 @@ def local_cluster(workers: int | None = None) -> Cluster:
         raise ShadelabError(f"--workers: must be at least 1, got {n}")
     # Dask starts workers with MALLOC_TRIM_THRESHOLD_=65536, which turns off glibc's adaptive mmap
     # threshold: every frame's and mesh's large arrays would then be fresh pages (sys time doubled here).
-    with dask.config.set({"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}):
+    # silence_logs: the workers' stderr is the sweep's; their warnings (a cancelled task when Ctrl-C stops
+    # the sweep, an event loop held by a compile) are Dask's bookkeeping, not the user's: errors only
+    with dask.config.set({"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}), \
+            _sigint_ignored():
         cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
-                               env=worker_env())
+                               env=worker_env(), silence_logs=logging.ERROR)
     return Cluster(Client(cluster), cluster, cluster.scheduler_address)
 
 

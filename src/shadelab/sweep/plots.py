@@ -2,7 +2,8 @@
 
 - error against k per method family (a family: one method name with its other parameters fixed), the
   median over meshes and the spread from the best to the worst mesh; methods without k as dashed lines;
-- speed against error, one point per method, the Pareto front marked;
+- speed against error, one point per method (its colour and marker named in the legend), the Pareto
+  front marked;
 - the worst meshes of each method.
 """
 from __future__ import annotations
@@ -11,6 +12,7 @@ import io
 
 import numpy as np
 
+from ..tables import method_label
 from .summary import SweepStats, median_error
 
 COLORS = ["#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf",
@@ -55,6 +57,13 @@ def families(stats: SweepStats) -> dict[str, list[tuple[int, str]]]:
 
 def error_vs_k_png(stats: SweepStats) -> bytes | None:
     """None when no method of the sweep has a k."""
+    fig = error_vs_k_figure(stats)
+    return None if fig is None else _png(fig)
+
+
+def error_vs_k_figure(stats: SweepStats):
+    """The figure of `error_vs_k_png`: its x ticks are exactly the sweep's k values (integers; with one k
+    the axis spans k - 1 .. k + 1, not matplotlib's 1.9 .. 2.1)."""
     fams = families(stats)
     if not fams:
         return None
@@ -77,39 +86,54 @@ def error_vs_k_png(stats: SweepStats) -> bytes | None:
     flat = [m for m in stats.methods if "k" not in stats.params.get(m, {}) and median_error(stats, m) is not None]
     for j, m in enumerate(flat):
         ax.axhline(median_error(stats, m), color=COLORS[(len(fams) + j) % len(COLORS)], ls="--", lw=1, label=m)
-    from matplotlib.ticker import MaxNLocator
-
-    ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+    ks = sorted({k for items in fams.values() for k, _ in items})
+    ax.set_xticks(ks)
+    ax.set_xlim(ks[0] - 0.5 if len(ks) > 1 else ks[0] - 1, ks[-1] + 0.5 if len(ks) > 1 else ks[0] + 1)
     ax.set_xlabel("k (segments of 2^k pixels)")
     ax.set_ylabel(METRIC_LABELS[stats.metric] + ", worst view of a mesh")
     ax.set_title("Error against k: median over meshes, band from best to worst mesh", fontsize=10)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, loc="best")
-    return _png(fig)
+    return fig
+
+
+#: Marker shapes of the speed figure (with COLORS: a distinct look for up to 70 methods).
+MARKERS = "osD^vP*"
 
 
 def speed_vs_error_png(stats: SweepStats) -> bytes | None:
     """None when no method has both a speed and an error."""
+    fig = speed_vs_error_figure(stats)
+    return None if fig is None else _png(fig)
+
+
+def speed_vs_error_figure(stats: SweepStats):
+    """The figure of `speed_vs_error_png`. Each method has its own colour and marker, named in a legend
+    below the axes: method names written beside their points ran past the plot area and over each other
+    where points lie close (matplotlib has no label placement of its own)."""
     pts = {r["method"]: (r["ns_per_pixel"], median_error(stats, r["method"])) for r in stats.summary}
     pts = {m: v for m, v in pts.items() if v[0] is not None and v[1] is not None}
     if not pts:
         return None
     fig = _figure(7.4, 4.8)
     ax = fig.add_subplot(1, 1, 1)
-    for m, (x, y) in pts.items():
-        on = m in stats.pareto
-        ax.plot([x], [y], "o" if on else "s", ms=7 if on else 5, color="#b4451f" if on else "#5f6b78")
-        ax.annotate(m, (x, y), xytext=(4, 4), textcoords="offset points", fontsize=7.5)
     front = [pts[m] for m in stats.pareto if m in pts]
     if len(front) > 1:
         fx, fy = zip(*front)
-        ax.step(fx, fy, where="post", color="#b4451f", lw=1.2, alpha=0.8, label="Pareto front")
-        ax.legend(fontsize=8)
+        ax.step(fx, fy, where="post", color="#b4451f", lw=1.2, alpha=0.8, label="Pareto front", zorder=1)
+    for i, (m, (x, y)) in enumerate(pts.items()):
+        on = m in stats.pareto
+        ax.plot([x], [y], MARKERS[(i // len(COLORS)) % len(MARKERS)], ms=8 if on else 6,
+                color=COLORS[i % len(COLORS)], mec="#b4451f" if on else "none", mew=1.6, ls="none",
+                label=method_label(m) + (" (Pareto)" if on else ""), zorder=2)
     ax.set_xlabel("warm frame time per shaded pixel, median (ns)")
     ax.set_ylabel(METRIC_LABELS[stats.metric] + ", median over meshes")
     ax.set_title("Speed against error (lower left is better; Pareto front in red)", fontsize=10)
     ax.grid(alpha=0.3)
-    return _png(fig)
+    ax.margins(0.08)
+    wide = max(len(method_label(m)) for m in pts) > 36
+    ax.legend(fontsize=7.5, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=1 if wide else 2, frameon=False)
+    return fig
 
 
 def worst_meshes_png(stats: SweepStats, top: int = 5) -> bytes | None:

@@ -37,7 +37,10 @@ def _cell(v, fmt: str) -> dict:
 
 
 def page_table(stats: SweepStats) -> list[dict]:
-    return [{"method": r["method"], "rows": r["rows"], "meshes": r["meshes"], "failed": r["failed"],
+    from markupsafe import Markup, escape
+
+    return [{"method": r["method"], "method_html": Markup(escape(r["method"]).replace(",", Markup(",<wbr>"))),
+             "rows": r["rows"], "meshes": r["meshes"], "failed": r["failed"],
              "reference": r["method"] in stats.references, "pareto": r["method"] in stats.pareto,
              "cells": [_cell(r[c], fmt) for c, _, _, fmt, _ in SUMMARY]} for r in stats.summary]
 

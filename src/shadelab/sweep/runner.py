@@ -10,7 +10,7 @@ from __future__ import annotations
 import itertools
 import math
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Callable
 
@@ -40,6 +40,7 @@ class SweepSummary:
     seconds: float        # from the first task submitted to the last row written (cluster start excluded)
     start_seconds: float  # starting or reaching the cluster
     task_seconds: float   # the workers' own time in this run's tasks, summed
+    failures: dict[str, str] = field(default_factory=dict)  # failed mesh -> its first error line
 
     @property
     def tasks_per_second(self) -> float:
@@ -50,6 +51,10 @@ class SweepSummary:
         return (f"sweep: {self.run} of {self.tasks} tasks run{skipped}, {self.failed} failed; "
                 f"{self.rows_written} rows written, {self.rows_total} in {self.output}; "
                 f"{self.seconds:.1f} s on {self.workers} worker(s), {self.tasks_per_second:.2f} tasks/s")
+
+    def failure_lines(self) -> list[str]:
+        """One line per mesh with a failed task: the mesh and the first error it gave."""
+        return [f"failed: {mesh}: {err}" for mesh, err in sorted(self.failures.items())]
 
     def to_dict(self) -> dict:
         return {**asdict(self), "tasks_per_second": self.tasks_per_second}
@@ -106,7 +111,7 @@ def run_sweep(meshes, methods, *, sizes="256", views: int = 12, reference: str =
     total = len(tasks) + skipped
 
     t_start = time.perf_counter()
-    counts = {"finished": 0, "failed": 0, "task_seconds": 0.0, "seconds": 0.0}
+    counts = {"finished": 0, "failed": 0, "task_seconds": 0.0, "seconds": 0.0, "failures": {}}
     start_seconds, n_workers, written = 0.0, 0, 0
     if tasks:
         from ..compiling import compiled
@@ -139,6 +144,11 @@ def run_sweep(meshes, methods, *, sizes="256", views: int = 12, reference: str =
             if interrupted:
                 raise SweepInterrupted(writer.written, output)
             written = writer.written
+        except KeyboardInterrupt:
+            if own:
+                cluster.close(quiet=True)  # the cancelled tasks' warnings are no news after Ctrl-C
+                own = False
+            raise
         finally:
             if own:
                 cluster.close()
@@ -147,7 +157,7 @@ def run_sweep(meshes, methods, *, sizes="256", views: int = 12, reference: str =
                         run=counts["finished"], failed=counts["failed"], rows_written=written,
                         rows_total=0 if merged is None else merged.num_rows, workers=n_workers,
                         seconds=counts["seconds"], start_seconds=start_seconds,
-                        task_seconds=counts["task_seconds"])
+                        task_seconds=counts["task_seconds"], failures=counts["failures"])
 
 
 def _run(cluster: Cluster, tasks: list, writer: store.ResultsWriter, progress, skipped: int, counts: dict) -> None:
@@ -181,7 +191,9 @@ def _run(cluster: Cluster, tasks: list, writer: store.ResultsWriter, progress, s
             fut.release()
             writer.add(rows)
             counts["finished"] += 1
-            counts["failed"] += rows[0]["error"] is not None
+            if rows[0]["error"] is not None:
+                counts["failed"] += 1
+                counts["failures"].setdefault(task.mesh, rows[0]["error"].splitlines()[0])
             counts["task_seconds"] += rows[0].get("task_seconds") or 0.0
             rate = counts["finished"] / (time.perf_counter() - t0)
             bar.step(f"{counts['failed']} failed{done}", advance=1, rate=f"{rate:.2f}")

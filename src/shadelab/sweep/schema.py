@@ -24,6 +24,8 @@ BASE_COLUMNS: tuple[tuple[str, pa.DataType, str], ...] = (
     ("method_name", pa.string(), "the method's name"),
     ("reference", pa.string(), "the method it is compared against"),
     ("pixels_shaded", pa.int64(), "pixels the method's frame shaded"),
+    ("empty", pa.bool_(), "true: nothing of the mesh was visible (0 pixels shaded), so the accuracy figures "
+                          "cover no pixel (null: the task failed)"),
     ("pixels", pa.int64(), "pixels covered in both frames (shadelab.compare)"),
     ("coverage_mismatch", pa.int64(), "pixels covered in one frame only"),
     ("angle_max_deg", pa.float64(), "largest normal angle against the reference, degrees (null: no normals)"),

@@ -55,6 +55,7 @@ class SweepStats:
     per_mesh: dict[str, dict[str, float]] = field(default_factory=dict)  # method -> mesh label -> worst
     params: dict[str, dict] = field(default_factory=dict)                # method -> name and parameters
     failures: list[dict] = field(default_factory=list)                   # mesh, error, rows
+    empty: list[dict] = field(default_factory=list)      # mesh, view, size, methods: views showing nothing
     pareto: list[str] = field(default_factory=list)
 
 
@@ -147,12 +148,21 @@ def summarize(table: "pa.Table", metric: str = DEFAULT_METRIC) -> SweepStats:
         g = bad.group_by(["mesh", "error"], use_threads=False).aggregate([("method", "count")]).to_pylist()
         failures = [{"mesh": labels[r["mesh"]], "error": r["error"], "rows": r["method_count"]} for r in g]
 
+    empty = []
+    if ok.num_rows:  # by pixels_shaded, not the `empty` column: results written before it have none
+        blank = ok.filter(pc.equal(ok.column("pixels_shaded"), 0))
+        if blank.num_rows:
+            g = blank.group_by(["mesh", "view", "size"], use_threads=False).aggregate([("method", "count")])
+            empty = sorted(({"mesh": labels[r["mesh"]], "view": r["view"], "size": r["size"],
+                             "methods": r["method_count"]} for r in g.to_pylist()),
+                           key=lambda r: (r["mesh"], r["size"], r["view"]))
+
     stats = SweepStats(
         metric=metric, rows=table.num_rows, failed_rows=bad.num_rows, meshes=list(labels.values()),
         methods=methods, sizes=sorted(set(column(table, "size").tolist())),
         views=sorted(set(column(table, "views").tolist())),
         references=unique_in_order(column(table, "reference").tolist()), summary=summary, per_mesh=per_mesh,
-        params=params, failures=failures)
+        params=params, failures=failures, empty=empty)
     stats.pareto = pareto_front({r["method"]: (r["ns_per_pixel"], median_error(stats, r["method"]))
                                  for r in summary if r["ns_per_pixel"] is not None
                                  and median_error(stats, r["method"]) is not None})

@@ -98,7 +98,7 @@ def measure(task: Task, base: dict) -> list[dict]:
             frame = r.render(spec, out=frame)  # warm: the first frame may have compiled or loaded kernels
             warm_ms = frame.stats.seconds.total * 1e3
             px = frame.stats.pixels_shaded
-            rows.append({**base, **method_columns(spec), **acc, "pixels_shaded": px, "warm_ms": warm_ms,
+            rows.append({**base, **method_columns(spec), **acc, "pixels_shaded": px, "empty": px == 0, "warm_ms": warm_ms,
                          "first_ms": first_ms, "ns_per_pixel": warm_ms * 1e6 / px if px else None})
     seconds, cpu = time.perf_counter() - t0, time.process_time() - cpu0
     now = dt.datetime.now(dt.timezone.utc)
