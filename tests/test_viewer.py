@@ -346,6 +346,31 @@ def test_span_estimate_is_a_power_of_two_near_the_typical_span(source):
     assert typical / 1.5 <= x <= typical * 1.5 or x == 1
 
 
+def test_elevation_goes_over_the_pole(client, source):
+    """-180..180 as the message says: past the pole the camera goes on (upside down), 180 is the far side
+    seen upside down, and no two of 90, 135 and 180 are the same image (they were: clamped at the pole)."""
+    imgs = {el: _frame(client, elevation=el)[0] for el in (60, 90, 135, 180, -180)}
+    assert not np.array_equal(imgs[90], imgs[135]) and not np.array_equal(imgs[135], imgs[180])
+    assert np.array_equal(imgs[180], imgs[-180])
+    cam = source.scene.camera
+    eye, target, up = (np.asarray(v, np.float64) for v in (cam.eye, cam.target, cam.up))
+    far_side = source.renderer.render("phong", scene=source.scene.with_camera(
+        eye=2 * target - eye, up=-(up - np.dot(up, eye - target) / np.dot(eye - target, eye - target) * (eye - target))))
+    got = imgs[180].astype(int)
+    assert np.abs(got - far_side.rgb8().astype(int)).max(axis=-1).mean() < 0.05  # the same picture
+    with pytest.raises(RequestError) as e:
+        parse_view({"elevation": 181})
+    assert str(e.value) == "elevation: must be in -180..180, got 181"
+
+
+def test_socket_stats_say_why_an_angle_view_is_blank(client):
+    with client.websocket_connect("/ws") as ws:
+        ws.send_json({"id": 7, "method": "gouraud", "view": "angle"})
+        meta, img = _receive_frame(ws)
+    assert meta["note"] == "gouraud interpolates no normals: no angle error to show"
+    assert np.all(img == outside_rgb())
+
+
 def test_parse_view_defaults_and_errors():
     req = parse_view({})
     assert (str(req.method), req.view, req.format, req.width, req.distance) == ("phong", "shaded", "png", None, None)
@@ -451,6 +476,16 @@ def test_command_stops_cleanly_on_ctrl_c(tmp_path):
     _url_of(proc)
     code, err = _stop(proc)
     assert code in (0, 130) and "Traceback" not in err, err
+
+
+def test_command_says_so_when_no_browser_opens(tmp_path):
+    """As `compare --open` does: one note with the address when the browser cannot be started."""
+    proc = _view_cmd("--port", "0", env={"BROWSER": "false"})  # `false` exits 1: no browser opened
+    url = _url_of(proc)
+    note = proc.stderr.readline()
+    code, err = _stop(proc)
+    assert note.strip() == f"shadelab view: note: no browser could be opened here; open {url} yourself", note + err
+    assert code in (0, 130)
 
 
 def test_command_warns_when_listening_beyond_this_machine(tmp_path):

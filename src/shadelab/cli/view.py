@@ -107,8 +107,8 @@ def view(
     typer.echo(f"shadelab view: {name} at {url} (Ctrl-C stops it)", err=False)
     # the first frame (kernels loaded or compiled) while the browser starts; requests wait for it
     source.executor.submit(_first_frame, source)
-    if not no_browser:
-        webbrowser.open(url)
+    if not no_browser and not webbrowser.open(url):
+        typer.echo(f"shadelab view: note: no browser could be opened here; open {url} yourself", err=True)
     app = create_app(source, allowed_hosts=(*LOOPBACK_HOSTS, host) if loopback else None)
     # frames are already compressed (deflating them again costs a PNG's time); a view request is a few
     # hundred bytes, so a message of more than 64 KiB is refused by the server before it is read

@@ -21,7 +21,7 @@ import numpy as np
 from ..frame import Frame, FrameStats, to_rgb8
 from ..metrics import angle_map_deg, level_map
 from ..renderer import Renderer
-from ..scene.framing import orbit
+from ..scene.framing import orbit_over_pole
 from .encode import CMAPS, UNITS, colorize
 from .request import ViewRequest
 
@@ -96,11 +96,11 @@ class FrameSource:
         cam = self.scene.camera
         sc = self.scene
         if req.azimuth or req.elevation or req.distance is not None:
-            eye = orbit(cam.eye, cam.target, req.azimuth, req.elevation, up=cam.up)
+            eye, up = orbit_over_pole(cam.eye, cam.target, req.azimuth, req.elevation, up=cam.up)
             if req.distance is not None:
                 target = np.asarray(cam.target, np.float64)
                 eye = target + (eye - target) * (req.distance / self.distance)
-            sc = sc.with_camera(eye=eye)
+            sc = sc.with_camera(eye=eye, up=up)
         if req.width is not None or req.height is not None:
             sc = sc.with_image_size(req.width, req.height)
         return sc

@@ -8,7 +8,8 @@ Keys (all optional; a missing one takes the scene's own camera and size):
   method     span method spec (`binary:k=2,tail=exact`), default phong;
   split      a second method spec: the WebSocket then sends both frames (left and right of the split line);
   azimuth    degrees about the vertical axis through the camera's target, from the scene's own camera;
-  elevation  degrees up from the scene's own camera (the camera never goes over the pole);
+  elevation  degrees up from the scene's own camera, -180..180: past the pole the camera goes on over
+             it (seen upside down), so 180 looks at the scene from the far side (`orbit_over_pole`);
   distance   eye-to-target distance in scene units (default the scene's), below the camera's far plane;
   width, height  image size, 1..MAX_SIDE each;
   view       shaded | error (8-bit colour error against phong) | angle (normal angle error against phong);

@@ -213,7 +213,8 @@ function showStats() {
   if (!a) return;
   const lines = [statsLine(a.meta)];
   if (state.split && state.images.b) lines.push(statsLine(state.images.b.meta));
-  lines.push(`${state.shownAt.length} frames/s shown`);
+  const fps = state.shownAt.length;
+  lines.push(`${fps} ${fps === 1 ? "frame" : "frames"}/s shown`);
   $("stats").textContent = lines.join("\n");
 }
 
