@@ -154,15 +154,49 @@ def test_mesh_crossing_the_near_plane_renders_without_wraparound(tmp_path):
     assert np.isfinite(f.color).all()
 
 
-@pytest.mark.skipif(__import__("numba").config.NUMBA_NUM_THREADS < 2,
-                    reason="needs 2 threads to compare with 1 (NUMBA_NUM_THREADS is 1 here)")
+#: Renders one set of scenes and methods with 1, 2 and 3 threads in a process of its own, NUMBA_NUM_THREADS=3
+#: (so 3 threads on a 2-core machine: oversubscribed, the thread that holds a band may be descheduled), and
+#: prints SHA-256s of colour, depth and normals per scene, method and thread count.
+THREADS_PROBE = r"""
+import hashlib, json, sys
+import numpy as np
+import shadelab
+from shadelab.scene import Scene, default_scene_dict
+d = default_scene_dict()
+scenes = {"teapot": {**d, "image": {"width": 160, "height": 120}},
+          "near-cut": {**d, "camera": {**d["camera"], "eye": [0.2, 0.3, 1.1], "near": 0.9},
+                       "image": {"width": 131, "height": 97}},
+          "affine-flat": {**d, "interpolation": "affine", "normals": "flat", "image": {"width": 64, "height": 200}},
+          "sphere": {**d, "mesh": {"primitive": "sphere"}, "image": {"width": 211, "height": 33}}}
+out = {}
+for name, sd in scenes.items():
+    s = Scene.from_dict(sd)
+    for m in sys.argv[1].split(";"):
+        for t in (1, 2, 3):
+            f = shadelab.render(s, m, threads=t)
+            h = hashlib.sha256(f.color.tobytes() + f.depth.tobytes() + f.normal.tobytes()).hexdigest()
+            out[f"{name}|{m}|{t}"] = [h, f.stats.threads, int(f.stats.pixels_shaded)]
+print(json.dumps(out))
+"""
+
+
 def test_image_does_not_depend_on_thread_count():
-    s = Scene.from_dict({**shadelab.scene.default_scene_dict(), "image": {"width": 160, "height": 120}})
-    for method in ("phong", "gouraud", "phong-scalar"):
-        a = shadelab.render(s, method, threads=1)
-        b = shadelab.render(s, method, threads=2)
-        assert np.array_equal(a.color, b.color) and np.array_equal(a.depth, b.depth)
-        assert a.stats.threads == 1 and b.stats.threads == 2
+    """1, 2 and 3 threads give the same bits (colour, depth, normals) on four scenes and four methods; 3
+    threads run oversubscribed on a 2-core machine. Needs no second core: the thread count is asked of a
+    process started with NUMBA_NUM_THREADS=3."""
+    import os
+
+    methods = ("phong", "gouraud", "phong-scalar", "binary:k=2,tail=exact")
+    r = subprocess.run([sys.executable, "-c", THREADS_PROBE, ";".join(methods)], capture_output=True, text=True,
+                       timeout=900, env={**os.environ, "NUMBA_NUM_THREADS": "3"})
+    assert r.returncode == 0, r.stderr[-2000:]
+    got = json.loads(r.stdout.strip().splitlines()[-1])
+    assert len(got) == 4 * len(methods) * 3
+    for key, (h, threads, px) in got.items():
+        name, m, t = key.split("|")
+        assert threads == int(t), key
+        assert px > 0, key
+        assert h == got[f"{name}|{m}|1"][0], f"{name}, {m}: {t} threads differ from 1"
 
 
 def test_frame_api_and_stats(tmp_path):
