@@ -504,6 +504,27 @@ def test_views_are_never_in_a_coordinate_plane():
     assert (np.abs((d > 0).mean(axis=0) - 0.5) < 0.05).all()
 
 
+def test_resume_refuses_rows_seen_from_the_old_directions(tmp_path):
+    """Rows of a sweep made before the lattice was turned: resuming would mix two direction sets under one
+    view index, so it is refused before any cluster starts."""
+    from shadelab.sweep import run_sweep
+
+    out = tmp_path / "r.parquet"
+    cube = mesh_path("cube/cube.obj")
+    w = store.ResultsWriter(out, flush_seconds=0)
+    w.add([_row(mesh=str(cube), views=1, view=0, view_x=0.932, view_y=0.0, view_z=0.362)])  # the old view 0 of 1
+    w.close()
+    with pytest.raises(ShadelabError, match="--resume: .* holds views from other directions"):
+        run_sweep([str(cube)], "gouraud", sizes="8", views=1, output=out, resume=True)
+    from shadelab.sweep.runner import _check_directions
+
+    d = sphere_directions(1)[0]
+    w = store.ResultsWriter(tmp_path / "new.parquet", flush_seconds=0)
+    w.add([_row(mesh=str(cube), views=1, view=0, view_x=d[0], view_y=d[1], view_z=d[2])])
+    w.close()
+    _check_directions(store.read_results(tmp_path / "new.parquet"), out)  # this version's directions: accepted
+
+
 PLATE = "v -1 0 -1\nv 1 0 -1\nv 1 0 1\nv -1 0 1\nf 1 2 3\nf 1 3 4\n"  # a square in the plane y = 0
 NEEDLE = "v 0 0 0\nv 1 0 0\nv 0 1e-7 0\nf 1 2 3\n"  # thinner than any pixel: covers no pixel centre
 

@@ -101,6 +101,7 @@ def run_sweep(meshes, methods, *, sizes="256", views: int = 12, reference: str =
     done: set = set()
     if resume and out.is_dir() and store.part_files(out):
         existing = store.read_results(out)
+        _check_directions(existing, out)
         done = store.row_keys(existing, failed=False)
         tasks, skipped = plan.make_tasks(paths, size_list, views, specs, ref, done)
         retry = store.row_keys(existing, failed=True) & {t.key(m) for t in tasks for m in t.methods}
@@ -158,6 +159,25 @@ def run_sweep(meshes, methods, *, sizes="256", views: int = 12, reference: str =
                         rows_total=0 if merged is None else merged.num_rows, workers=n_workers,
                         seconds=counts["seconds"], start_seconds=start_seconds,
                         task_seconds=counts["task_seconds"], failures=counts["failures"])
+
+
+def _check_directions(existing, out: Path) -> None:
+    """ShadelabError when the rows `out` holds were seen from other directions than this version's views
+    (the lattice was turned off the coordinate planes): resuming would mix two sets under one view index."""
+    import numpy as np
+
+    from ..scene.framing import sphere_directions
+
+    cols = [existing.column(c).to_numpy(zero_copy_only=False).astype(np.float64)
+            for c in ("views", "view", "view_x", "view_y", "view_z")]
+    views, view, xyz = cols[0], cols[1], np.stack(cols[2:], axis=1)
+    ok = np.isfinite(views) & np.isfinite(view) & np.isfinite(xyz).all(axis=1)
+    for n in np.unique(views[ok]).astype(int):
+        rows = ok & (views == n)
+        want = sphere_directions(n)[view[rows].astype(int)]
+        if not np.allclose(xyz[rows], want, rtol=0, atol=1e-9):
+            raise ShadelabError(f"--resume: {out} holds views from other directions (an older shadelab's, "
+                                "before its views were turned off the coordinate planes); write a new folder")
 
 
 def _run(cluster: Cluster, tasks: list, writer: store.ResultsWriter, progress, skipped: int, counts: dict) -> None:
