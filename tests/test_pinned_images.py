@@ -1,27 +1,33 @@
 """Images pinned: every method on the shared meshes and the built-in scenes, before and after reshaping.
 
 Reshaping the pipeline (bundles, one shading stage, the rasterizer's fill-rate work) must not change what
-is drawn. `data/pinned_images.npz` holds, per image, taken from the code before those changes: the
-coverage and the depth exactly (as hashes), and the 8-bit image and the normals as means over an 8 x 8 grid
-of blocks, which must agree to 0.005 levels and 1e-6.
+is drawn. Two files in `data/`, both written by `tools/pin_images.py` (which refuses to write a pin whose
+images fail this test, unless told the change is meant):
 
-Why not every value exactly: numba's machine code for the same source differs at the ulp level with the
-compile history (a kernel compiled in this process, or loaded from its cache, or compiled after its
-callees were loaded from the cache). Measured on the code before the change, for one 512x384 frame of
-`binary:k=2`: 15K normal components moved by <= 2.4e-7 and 2 pixels by 1 level between a fresh compile
-and a cached one; depth and coverage never moved. A block mean moves by < 1e-7 (normals) and 2.5e-4
-levels per flipped pixel, while a wrong span of 7 pixels by 20 levels moves it by 0.03.
+- `pinned_images.npz`, per CPU: per image the coverage and the depth as hashes, and the 8-bit image and
+  the normals as means over an 8 x 8 grid of blocks;
+- `pinned_pixels.npz`, from one CPU (its name inside): per scene the coverage and the float32 depth, per
+  image the 8-bit colours, pixel by pixel.
 
-The set is pinned per CPU (numba compiles for the host: vector widths and the rsqrt approximation
-differ between CPU families). On a CPU with no pinned set the test skips and says so;
-`SHADELAB_PIN_UPDATE=1 pytest tests/test_pinned_images.py` adds the current CPU's set (only from a
-commit whose images are known to be right).
+On a CPU with a pinned set (exact checks): coverage equal, depth equal (or, where its hash moved, within
+DEPTH_ULPS of the pixel pin: the band kernel may change depth at the ulp level), block means within 0.005
+levels and 1e-6. Why not every value exactly: numba's machine code for the same source differs at the ulp
+level with the compile history (a kernel compiled in this process, or loaded from its cache, or compiled
+after its callees were loaded from the cache). Measured on the code before the change, for one 512x384
+frame of `binary:k=2`: 15K normal components moved by <= 2.4e-7 and 2 pixels by 1 level between a fresh
+compile and a cached one; depth and coverage never moved. A block mean moves by < 1e-7 (normals) and
+2.5e-4 levels per flipped pixel, while a wrong span of 7 pixels by 20 levels moves it by 0.03.
+
+On any other CPU (numba compiles for the host, or for NUMBA_CPU_NAME: vector widths, FMA contraction and
+the rsqrt approximation differ) the images are compared with the pixel pin within tolerances stated
+below (OTHER_CPU) and measured in tools/pin_images.py's docstring. The test never skips for want of a
+pinned CPU.
 """
 from __future__ import annotations
 
 import hashlib
 import json
-import os
+import lzma
 from pathlib import Path
 
 import numpy as np
@@ -31,6 +37,7 @@ import shadelab
 from shadelab.scene import Scene, default_scene_dict
 
 DATA = Path(__file__).parent / "data" / "pinned_images.npz"
+PIXELS = Path(__file__).parent / "data" / "pinned_pixels.npz"
 GRID = 8
 RGB_TOL = 0.005
 NORMAL_TOL = 1e-6
@@ -41,10 +48,13 @@ METHODS = ("flat", "gouraud", "phong", "phong-scalar", "slerp", "binary:k=1", "b
 
 
 def _cpu() -> str:
+    """The CPU numba compiles for: the host's name and features, or NUMBA_CPU_NAME/NUMBA_CPU_FEATURES."""
     import llvmlite.binding as llvm
+    import numba
 
-    feats = llvm.get_host_cpu_features().flatten()
-    return f"{llvm.get_host_cpu_name()}-{hashlib.sha1(feats.encode()).hexdigest()[:8]}"
+    name = numba.config.CPU_NAME or llvm.get_host_cpu_name()
+    feats = numba.config.CPU_FEATURES if numba.config.CPU_NAME else llvm.get_host_cpu_features().flatten()
+    return f"{name}-{hashlib.sha1((feats or '').encode()).hexdigest()[:8]}"
 
 
 def _scenes(meshes: Path) -> dict:
@@ -94,8 +104,11 @@ def _blocks(a: np.ndarray) -> np.ndarray:
 
 
 def _record(frame) -> dict:
-    return {"mask": _sha(frame.mask), "depth": _sha(frame.depth), "rgb8": _sha(frame.rgb8()),
-            "normal": _sha(frame.normal), "rgb_blocks": _blocks(frame.rgb8()), "normal_blocks": _blocks(frame.normal)}
+    """What is pinned of one image; the keys starting with "px_" are the pixels (pinned_pixels.npz)."""
+    rgb = frame.rgb8()
+    return {"mask": _sha(frame.mask), "depth": _sha(frame.depth), "rgb8": _sha(rgb),
+            "normal": _sha(frame.normal), "rgb_blocks": _blocks(rgb), "normal_blocks": _blocks(frame.normal),
+            "px_rgb8": rgb, "px_mask": frame.mask.copy(), "px_depth": frame.depth.copy()}
 
 
 def current(meshes: Path) -> dict:
@@ -110,12 +123,37 @@ def current(meshes: Path) -> dict:
     return out
 
 
+# --------------------------------------------------------------------------- the files
+
+#: Tolerances against the pixel pin on a CPU other than the one that made it. Measured (tools/pin_images.py
+#: --check, numba compiling for `generic` x86-64, no FMA and SSE2 vectors, against the pin of the AMD EPYC
+#: `znver3` VM, AVX2 and FMA): coverage and depth identical in all 96 images, no pixel more than 1 level
+#: off, block means within 0.0032 levels and 1.1e-7 (normals); and the `rocketlake` (AVX-512) set's block means
+#: agree with `znver3`'s within 0.0032 levels and 1e-7, coverage and depth hashes equal. The limits leave
+#: room for rounding on other targets (rsqrt approximations, vector widths) and none for a wrong span, a
+#: moved edge or a lost triangle.
+OTHER_CPU = {
+    # an ulp in the float32 vertex transform can move an edge across a pixel centre now and then; an edge
+    # moved by one pixel along 48 pixels is 1.8e-4 of a 512 x 512 image
+    "mask_pixels": 0.0001,     # largest fraction of the image's pixels covered in one image only
+    "level_1_pixels": 0.001,   # largest fraction of the pixels covered in both more than 1 level off
+    # binary's and equal-angle's fallbacks branch on thresholds and could take the other side on a pixel
+    # or two; a wrong span of 7 pixels is 7 of them
+    "level_8_count": 2,        # pixels more than 8 levels off
+    "normal_blocks": 1e-5,     # largest move of a block mean of the normals (measured 1.1e-7)
+    "rgb_blocks": 0.02,        # ... of the 8-bit colours (only where the pixel pin lacks the image)
+}
+#: Depth, wherever it is compared pixel by pixel (another CPU, or a depth whose hash moved): float32 steps.
+DEPTH_ULPS = 8
+
+
 def _save(pinned: dict) -> None:
     flat = {}
     for cpu, cases in pinned.items():
         for case, rec in cases.items():
             for k, v in rec.items():
-                flat[f"{cpu}|{case}|{k}"] = np.asarray(v, np.float32 if k.endswith("blocks") else None)
+                if not k.startswith("px_"):
+                    flat[f"{cpu}|{case}|{k}"] = np.asarray(v, np.float32 if k.endswith("blocks") else None)
     np.savez_compressed(DATA, **flat)
 
 
@@ -131,28 +169,155 @@ def _load() -> dict:
     return out
 
 
+def _pack(a: np.ndarray) -> np.ndarray:
+    return np.frombuffer(lzma.compress(np.ascontiguousarray(a).tobytes(), preset=9), np.uint8)
+
+
+def _unpack(b: np.ndarray, dtype, shape) -> np.ndarray:
+    return np.frombuffer(lzma.decompress(b.tobytes()), dtype).reshape(shape)
+
+
+def _save_pixels(cpu: str, now: dict) -> None:
+    """The pixel pin from `now`: per scene its coverage and depth (every method draws the same), per image
+    its colours as the difference from the scene's phong image (mostly zeros), LZMA-packed (1.2 MB)."""
+    flat = {"_cpu": np.asarray(cpu)}
+    for case, rec in now.items():
+        scene, method = case.split("/", 1)
+        ref = now[f"{scene}/phong"]["px_rgb8"]
+        rgb = rec["px_rgb8"]
+        flat[f"{case}|rgb8"] = _pack(rgb if method == "phong" else (rgb.astype(np.int16) - ref).astype(np.uint8))
+        if f"{scene}|shape" not in flat:
+            flat[f"{scene}|shape"] = np.asarray(rec["px_mask"].shape)
+            flat[f"{scene}|mask"] = _pack(np.packbits(rec["px_mask"], axis=None))
+            bits = np.ascontiguousarray(rec["px_depth"], np.float32).view(np.int32).ravel()
+            flat[f"{scene}|depth"] = _pack(np.diff(bits, prepend=np.int32(0)))  # neighbours are close
+    np.savez(PIXELS, **flat)
+
+
+def _load_pixels() -> dict:
+    """{"cpu": name, case: {"rgb8", "mask", "depth"}} of the pixel pin ({} without the file)."""
+    if not PIXELS.is_file():
+        return {}
+    with np.load(PIXELS) as d:
+        scenes = {}
+        for key in d.files:
+            if key.endswith("|shape"):
+                sc = key.split("|")[0]
+                h, w = (int(x) for x in d[key])
+                mask = np.unpackbits(_unpack(d[f"{sc}|mask"], np.uint8, (-1,)), count=h * w).reshape(h, w)
+                bits = np.cumsum(_unpack(d[f"{sc}|depth"], np.int32, (-1,)), dtype=np.int32)
+                scenes[sc] = {"mask": mask.astype(bool), "depth": bits.view(np.float32).reshape(h, w)}
+        out: dict = {"cpu": str(d["_cpu"])}
+        for key in d.files:
+            if key.endswith("|rgb8"):
+                case = key.split("|")[0]
+                sc, method = case.split("/", 1)
+                h, w = scenes[sc]["mask"].shape
+                out[case] = {"rgb8": _unpack(d[key], np.uint8, (h, w, 3)), **scenes[sc]}
+        for case in [c for c in out if c != "cpu" and not c.endswith("/phong")]:
+            ref = out[f"{case.split('/')[0]}/phong"]["rgb8"]
+            out[case]["rgb8"] = (out[case]["rgb8"].astype(np.int16) + ref).astype(np.uint8)
+    return out
+
+
+# --------------------------------------------------------------------------- the comparison
+
+def depth_ulps(a: np.ndarray, b: np.ndarray) -> int:
+    """The largest distance between two float32 depth buffers in float32 steps (both in [0, 1])."""
+    ia = np.ascontiguousarray(a, np.float32).view(np.int32).astype(np.int64)
+    ib = np.ascontiguousarray(b, np.float32).view(np.int32).astype(np.int64)
+    return int(np.abs(ia - ib).max()) if ia.size else 0
+
+
+def pixel_differences(n: dict, px: dict) -> dict:
+    """How one image (a `_record`) departs from its pixel pin: fractions, levels, depth steps."""
+    both = n["px_mask"] & px["mask"]
+    diff = np.abs(n["px_rgb8"].astype(np.int16) - px["rgb8"].astype(np.int16)).max(axis=-1)[both]
+    return {"mask_pixels": float((n["px_mask"] != px["mask"]).mean()),
+            "level_1_pixels": float((diff > 1).mean()) if diff.size else 0.0,
+            "level_8_count": int((diff > 8).sum()),
+            "level_max": int(diff.max()) if diff.size else 0,
+            "depth_ulps": depth_ulps(n["px_depth"][both], px["depth"][both])}
+
+
+def differences(now: dict, pinned: dict, pixels: dict, cpu: str) -> list[str]:
+    """Every way `now` departs from the pins, one line each ([] when it matches)."""
+    own = pinned.get(cpu)
+    bad: list[str] = []
+    if own is None and not pixels and not pinned:
+        return [f"no pinned set for this CPU ({cpu}) and no pixel pin ({PIXELS.name}): nothing to compare with"]
+    want_cases = set(own) if own is not None else {c for c in pixels if c != "cpu"} or set(next(iter(pinned.values())))
+    if set(now) != want_cases:
+        bad.append(f"cases differ: new {sorted(set(now) - want_cases)}, missing {sorted(want_cases - set(now))}")
+    for case in sorted(want_cases & set(now)):
+        n, px = now[case], pixels.get(case)
+        if own is not None:
+            w = own[case]
+            if w["mask"] != n["mask"]:
+                bad.append(f"{case}: mask changed")
+            if w["depth"] != n["depth"]:
+                if px is None:
+                    bad.append(f"{case}: depth changed (no pixel pin to measure by how much)")
+                elif (u := pixel_differences(n, px)["depth_ulps"]) > DEPTH_ULPS:
+                    bad.append(f"{case}: depth moved by {u} float32 steps (> {DEPTH_ULPS})")
+            d = float(np.abs(n["rgb_blocks"] - w["rgb_blocks"]).max())
+            if d > RGB_TOL:
+                bad.append(f"{case}: 8-bit image moved by {d:.4f} levels in a block")
+            d = float(np.abs(n["normal_blocks"] - w["normal_blocks"]).max())
+            if d > NORMAL_TOL:
+                bad.append(f"{case}: normals moved by {d:.2e} in a block")
+            continue
+        if px is not None:
+            got = pixel_differences(n, px)
+            for k in ("mask_pixels", "level_1_pixels", "level_8_count"):
+                if got[k] > OTHER_CPU[k]:
+                    bad.append(f"{case}: {k} {got[k]:.4g} > {OTHER_CPU[k]:g} (largest difference "
+                               f"{got['level_max']} levels)")
+            if got["depth_ulps"] > DEPTH_ULPS:
+                bad.append(f"{case}: depth moved by {got['depth_ulps']} float32 steps (> {DEPTH_ULPS})")
+        # the normals (and, before a pixel pin exists, the colours) as block means against a pinned set
+        w = next((c[case] for c in pinned.values() if case in c), None)
+        if w is not None:
+            for k in ("normal_blocks", "rgb_blocks") if px is None else ("normal_blocks",):
+                d = float(np.abs(n[k] - w[k]).max())
+                if d > OTHER_CPU[k]:
+                    bad.append(f"{case}: {k} moved by {d:.2e} (> {OTHER_CPU[k]:g})")
+        elif px is None:
+            bad.append(f"{case}: in no pin")
+    return bad
+
+
 def test_images_unchanged(shared_meshes):
-    pinned = _load()
+    pinned, pixels = _load(), _load_pixels()
+    assert pixels, f"{PIXELS} is missing: the pins of every CPU but those in {DATA.name} (tools/pin_images.py)"
     cpu = _cpu()
-    now = current(shared_meshes)
-    if os.environ.get("SHADELAB_PIN_UPDATE") == "1":
-        pinned[cpu] = now
-        _save(pinned)
-        return
-    if cpu not in pinned:
-        pytest.skip(f"no images pinned for this CPU ({cpu}; pinned: {', '.join(pinned) or 'none'})")
-    want = pinned[cpu]
-    assert set(now) == set(want)
-    bad = []
-    for case in sorted(want):
-        w, n = want[case], now[case]
-        for k in ("mask", "depth"):
-            if w[k] != n[k]:
-                bad.append(f"{case}: {k} changed")
-        d = float(np.abs(n["rgb_blocks"] - w["rgb_blocks"]).max())
-        if d > RGB_TOL:
-            bad.append(f"{case}: 8-bit image moved by {d:.4f} levels in a block")
-        d = float(np.abs(n["normal_blocks"] - w["normal_blocks"]).max())
-        if d > NORMAL_TOL:
-            bad.append(f"{case}: normals moved by {d:.2e} in a block")
-    assert not bad, f"{len(bad)} differences: {bad[:12]}"
+    bad = differences(current(shared_meshes), pinned, pixels, cpu)
+    how = "exact, this CPU's set" if cpu in pinned else f"within OTHER_CPU of {pixels['cpu']}'s pixels"
+    assert not bad, f"{len(bad)} differences ({cpu}; {how}): {bad[:12]}"
+
+
+def test_the_comparison_catches_a_wrong_span_and_a_moved_depth():
+    """The checks can fail: a 7-pixel span 20 levels off, depth 20 steps off, one edge moved."""
+    rng = np.random.default_rng(1)
+    mask = np.zeros((64, 64), bool)
+    mask[8:56, 8:56] = True
+    rgb = rng.integers(0, 256, (64, 64, 3), dtype=np.uint8)
+    depth = np.where(mask, rng.uniform(0.2, 0.9, (64, 64)), 1.0).astype(np.float32)
+    px = {"rgb8": rgb, "mask": mask, "depth": depth}
+
+    def rec(rgb=rgb, mask=mask, depth=depth) -> dict:
+        return {"px_rgb8": rgb, "px_mask": mask, "px_depth": depth, "normal_blocks": np.zeros((GRID, GRID, 3))}
+
+    pixels = {"cpu": "elsewhere", "s/m": px}
+    assert differences({"s/m": rec()}, {}, pixels, "here") == []
+    off = rgb.copy()
+    off[30, 20:27] = (rgb[30, 20:27].astype(int) + 20) % 256  # a span of 7 pixels 20 levels off
+    assert any("level_8_count 7" in b for b in differences({"s/m": rec(rgb=off)}, {}, pixels, "here"))
+    deeper = depth.copy()
+    deeper[mask] = np.nextafter(deeper[mask], np.float32(2))  # one step: within DEPTH_ULPS
+    assert differences({"s/m": rec(depth=deeper)}, {}, pixels, "here") == []
+    deeper[mask] = (deeper[mask].view(np.int32) + 20).view(np.float32)
+    assert any("depth moved by 21" in b for b in differences({"s/m": rec(depth=deeper)}, {}, pixels, "here"))
+    wider = mask.copy()
+    wider[8:56, 56] = True  # an edge one pixel out: 48 of 4096 pixels
+    assert any("mask_pixels" in b for b in differences({"s/m": rec(mask=wider)}, {}, pixels, "here"))
