@@ -70,6 +70,29 @@ def _extra(r: dict, key: str):
     return (r.get("extras", {}).get(key) or {}).get("median")
 
 
+def _stage_table(f: dict):
+    """The frame's stages measured where they run: a row per stage, a column per method, per scene."""
+    from ..clock import STAGES
+
+    stages = f["stages"]
+    methods = list(dict.fromkeys(r["label"] for r in stages))
+    t = table(f"frame stages: thread ms per frame of each stage, measured where it runs (setup: wall ms of the "
+              f"vertex stage, triangle setup and binning), {f['threads']} threads")
+    t.add_column("scene")
+    t.add_column("stage")
+    for m in methods:
+        t.add_column(method_label(m), justify="right")
+    for i, group in enumerate(dict.fromkeys(r["group"] for r in stages)):
+        if i:
+            t.add_section()
+        by = {r["label"]: r for r in stages if r["group"] == group}
+        for j, k in enumerate(("setup", *STAGES, "method ns/px")):
+            key = "method_ns_per_px" if k == "method ns/px" else f"thread_{k}_ms"
+            t.add_row(group if j == 0 else "", k.replace("_", " "),
+                      *(num(_extra(by[m], key)) if m in by else "-" for m in methods))
+    return t
+
+
 def tables(report: dict) -> list:
     out = []
     head = _head(report)
@@ -109,14 +132,7 @@ def tables(report: dict) -> list:
                        num(_extra(r, "raster_ns_per_px")), num(r["fps"]),
                        num(r["mpix_per_s"]), num(r["triangles_per_s"] / 1e6))))
         if f.get("stages"):
-            from ..clock import STAGES
-
-            out.append(_grouped(
-                f"frame stages: thread ms per frame of each stage, measured where it runs (setup: wall ms of "
-                f"the vertex stage, triangle setup and binning), {f['threads']} threads", None,
-                ("scene", "method"), ("setup", *STAGES), f["stages"], _scene,
-                lambda r: (method_label(r["label"]), *(num(_extra(r, f"thread_{k}_ms"))
-                                                      for k in ("setup", *STAGES)))))
+            out.append(_stage_table(f))
         if f.get("skipped"):
             out.append("skipped scenes: " + "; ".join(f["skipped"]))
         mem = f.get("memory_armadillo")
@@ -141,19 +157,16 @@ def tables(report: dict) -> list:
             out.append(f"peer: skipped: {p['skipped']}")
         else:
             agree = {a["scene"]: a for a in p["agreement"]}
-
-            def vs_gl(r):
-                """shadelab's speed-up against each GL frame of its part (the ratios of its group)."""
-                if r.get("backend") == "opengl":
-                    return r.get("targets", "")
-                return ", ".join(f"{v['median']:.2f}x vs {k.split(': ', 1)[1]}"
-                                 for k, v in (r.get("ratios") or {}).items())
-
+            sl = {r["group"]: r for r in p["cases"] if r.get("backend") == "shadelab"}
+            gl = [dict(r, _sl=sl.get(r["group"])) for r in p["cases"] if r.get("backend") == "opengl"]
             out.append(_grouped(
-                f"peer: OpenGL ({p['gl_renderer']}) vs shadelab phong ({p['threads']} threads), each against the "
-                f"frame with the same outputs: ms per frame, median [min-max]", head, ("scene", "outputs"),
-                ("frame", "ms", "min-max", "fps", "GL targets / shadelab speed-up", "PSNR dB"), p["cases"],
-                lambda r: (f"{r['scene']} {r['size']} {r['label'].split(':')[0]}",),
-                lambda r: (r["label"].split(": ", 1)[1], num(r["median"]), _range(r), num(r["fps"]), vs_gl(r),
-                           num(agree.get(r["scene"], {}).get("psnr_db")) if r.get("backend") != "opengl" else "")))
+                f"peer: OpenGL ({p['gl_renderer']}) against shadelab phong ({p['threads']} threads), each "
+                f"shadelab frame against the GL frames with the same outputs (image: GL draws colour only into "
+                f"the target named; image+normals: colour and normal RGBA32F): ms per frame, median", head,
+                ("scene", "outputs", "GL target"), ("GL ms", "shadelab ms", "speed-up", "PSNR dB"), gl,
+                lambda r: (f"{r['scene']} {r['size']}", r["label"].split(":")[0]),
+                lambda r: (r["label"].split(": ", 1)[1].replace("opengl", "").strip() or "rgba32f+normal",
+                           num(r["median"]), num(r["_sl"]["median"]) if r["_sl"] else "-",
+                           _ratio(r["_sl"], r["label"]) if r["_sl"] else "-",
+                           num(agree.get(r["scene"], {}).get("psnr_db")))))
     return out

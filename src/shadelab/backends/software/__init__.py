@@ -26,6 +26,7 @@ from ...spans.registry import METHODS, Inputs, parse_method
 from .band import BandParams, Bins, ScreenGeometry, Targets, band_order, render_bands
 
 _COMPILED: set[str] = set()  # methods this process has rendered (their kernels are compiled)
+SERIAL_SETUP_FACES = 65536  # meshes with fewer faces are set up on one thread (see render)
 BAND_H = 8  # rows per band: a band's G-buffer (9 planes x 8 rows x 1024 px) stays in L2
 
 
@@ -116,11 +117,15 @@ class SoftwareBackend:
         info = spec.info
         W, H = scene.image.width, scene.image.height
         threads = self.threads if threads is None else threads
-        with thread_count(threads) as nthreads:  # the setup kernels are parallel too: one count for all
+        with thread_count(threads) as nthreads:
             t0 = time.perf_counter()
             light = lighting_for(scene)
-            geo, tsetup = _geometry(scene, draw_mesh(mesh), info.inputs, light, W, H)
-            bins = Bins(*bin_triangles(tsetup.box, H, BAND_H))
+            # the setup's eight small parallel kernels run on one thread for a small mesh: each parallel
+            # region wakes every thread, and when another process holds a core that wake-up costs a time
+            # slice (the default teapot's setup: 1.3 ms on one thread, 86-211 ms on two, one core busy)
+            with thread_count(1 if mesh.faces.shape[0] < SERIAL_SETUP_FACES else nthreads):
+                geo, tsetup = _geometry(scene, draw_mesh(mesh), info.inputs, light, W, H)
+                bins = Bins(*bin_triangles(tsetup.box, H, BAND_H))
             bg = tuple(float(v) for v in np.asarray(scene.image.background, np.float32))
             color, normal, depth, mask, ext = _frame_buffers(out, W, H, bg, normals)
             drawn = np.zeros(mesh.faces.shape[0], np.uint8)
