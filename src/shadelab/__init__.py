@@ -10,7 +10,8 @@
 Importing shadelab compiles nothing and imports neither numba nor trimesh: every name below is loaded on
 first use.
 """
-from .errors import MeshError, MethodSpecError, SceneError, SceneWarning, ShadelabError
+from .errors import (CacheWarning, MeshError, MeshWarning, MethodSpecError, SceneError, SceneWarning, ShadelabError,
+                     ShadelabWarning)
 from .frame import Frame, FrameStats
 
 __version__ = "0.2.0"
@@ -47,7 +48,7 @@ def __dir__():
     return sorted(set(globals()) | set(_LAZY))
 
 
-__all__ = ["Animation", "Frame", "FrameStats", "MeshError", "MethodSpecError", "SceneError", "SceneWarning",
+__all__ = ["Animation", "CacheWarning", "MeshWarning", "ShadelabWarning", "Frame", "FrameStats", "MeshError", "MethodSpecError", "SceneError", "SceneWarning",
            "ShadelabError", "Comparison", "Mesh", "METHODS", "Renderer", "Scene", "animate", "compare",
            "compare_methods", "default_scene", "image_diff", "load_mesh", "load_scene", "parse_method", "render",
            "split_methods"]

@@ -11,17 +11,24 @@ arithmetic operation of the *same source* to its stage.
 """
 from __future__ import annotations
 
+import atexit
 import functools
 import hashlib
 import os
+import shutil
+import tempfile
+import warnings
+from dataclasses import dataclass
 from pathlib import Path
 
 import numba
 import numpy as np
 
+from .errors import CacheWarning
+
 FASTMATH = frozenset({"nsz", "arcp", "contract", "afn", "reassoc"})
 #: what every kernel (and every overload the kernels call) is compiled with
-JIT_OPTIONS = {"cache": True, "error_model": "numpy", "fastmath": set(FASTMATH), "nogil": True}
+JIT_OPTIONS = {"cache": True, "error_model": "numpy", "fastmath": set(FASTMATH), "nogil": True}  # see CACHE
 
 # LLVM's SLP (straight-line) vectoriser, off in numba by default: `spans.phong` writes 8-pixel chunks that
 # only it turns into vector stores. numba reads this flag whenever it compiles, so it applies to every
@@ -32,8 +39,6 @@ COUNTING = os.environ.get("SHADELAB_COUNTING") == "1"
 # numba's SSA pass checks its own invariants on code it has inlined and warns ("variable ... is not in
 # scope: please report") about the batch loops inlined into the kernels; the code is right (the pinned
 # images and the counted kernels say so) and a user can do nothing about it, so it is not shown
-import warnings  # noqa: E402
-
 from numba.core.errors import NumbaIRAssumptionWarning  # noqa: E402
 
 warnings.filterwarnings("ignore", category=NumbaIRAssumptionWarning)
@@ -54,14 +59,92 @@ def _source_digest() -> str:
     return h.hexdigest()[:16]
 
 
-def _cache_dir() -> str:
-    base = os.environ.get("SHADELAB_CACHE_DIR") or os.environ.get("NUMBA_CACHE_DIR") \
+def _cache_root() -> str:
+    """The cache folder the user chose (or the default); the kernels go in a subfolder per source version."""
+    return os.environ.get("SHADELAB_CACHE_DIR") or os.environ.get("NUMBA_CACHE_DIR") \
         or os.path.join(os.environ.get("XDG_CACHE_HOME") or os.path.expanduser("~/.cache"), "shadelab")
-    return os.path.join(base, "numba-" + _source_digest())
 
 
-# Compiled kernels are cached per version of the whole source tree (see _source_digest).
-numba.config.CACHE_DIR = _cache_dir()
+def _cache_dir() -> str:
+    return os.path.join(_cache_root(), "numba-" + _source_digest())
+
+
+@dataclass(frozen=True)
+class CacheState:
+    """How this process caches its kernels, decided once at import (`open_cache`).
+
+    mode "write": numba reads and writes `folder` itself; "read-only": `folder` cannot be written but
+    holds kernels, so numba works in `dir`, a temporary folder of links to them (new kernels land there
+    and go with the process); "memory": nothing is cached (`dir` None), every kernel compiles in memory.
+    `why` says what is wrong with `root` in the last two modes."""
+
+    mode: str
+    root: str
+    folder: str
+    dir: str | None
+    why: str = ""
+
+
+def _unwritable(folder: str) -> str:
+    """Why `folder` cannot hold numba's cache ("" when it can): numba checks this with a temporary file,
+    and where its check fails it falls back to writing beside the sources (the package's __pycache__,
+    validated only by timestamps), which is never wanted here."""
+    p = Path(folder)
+    for parent in (p, *p.parents):  # a regular file anywhere on the path
+        if parent.exists() or parent.is_symlink():
+            if not parent.is_dir():
+                return "is a file, not a folder" if str(parent) in (folder, str(p.parent)) else \
+                    f"{parent} is a file, not a folder"
+            break
+    try:
+        os.makedirs(folder, exist_ok=True)
+        tempfile.TemporaryFile(dir=folder).close()
+    except OSError as e:
+        return f"cannot be written ({e.strerror or e})"
+    return ""
+
+
+def _link_tree(src: str) -> str:
+    """A temporary folder mirroring `src` with a symbolic link per file (numba reads through the links and
+    replaces a link by a new file when it saves: `src` is never written); removed when the process exits."""
+    dst = tempfile.mkdtemp(prefix="shadelab-cache-")
+    atexit.register(shutil.rmtree, dst, True)
+    for dirpath, _, files in os.walk(src):
+        here = os.path.join(dst, os.path.relpath(dirpath, src))
+        os.makedirs(here, exist_ok=True)
+        for f in files:
+            os.symlink(os.path.join(dirpath, f), os.path.join(here, f))
+    return dst
+
+
+def open_cache(root: str | None = None) -> CacheState:
+    """Decide how this process caches kernels (see `CacheState`); warn once (`CacheWarning`) when the
+    folder is unusable or numba has to work on a read-only copy that cannot be made."""
+    root = _cache_root() if root is None else root
+    folder = os.path.join(root, "numba-" + _source_digest())
+    why = _unwritable(folder)
+    if not why:
+        return CacheState("write", root, folder, folder)
+    warm = os.path.isdir(folder) and any(f.endswith(".nbi") for _, _, fs in os.walk(folder) for f in fs)
+    if warm:
+        try:
+            return CacheState("read-only", root, folder, _link_tree(folder), why)
+        except OSError as e:
+            why = f"{why}; it holds kernels, but no temporary folder for numba could be made ({e.strerror or e})"
+    else:
+        why += " and holds no kernels of this version" if os.path.isdir(folder) else ""
+    warnings.warn(CacheWarning(f"kernel cache folder {root}: {why}: compiling in memory for this run, "
+                               f"nothing is cached (point SHADELAB_CACHE_DIR at a writable folder)"),
+                  stacklevel=2)
+    return CacheState("memory", root, folder, None, why)
+
+
+#: This process's kernel cache, per version of the whole source tree (see _source_digest).
+CACHE = open_cache()
+if CACHE.dir is not None:
+    numba.config.CACHE_DIR = CACHE.dir
+else:  # no cache at all: numba would otherwise write beside the sources
+    JIT_OPTIONS["cache"] = False
 
 
 #: float32 constants for kernels: numba promotes float32 op float64 to float64, so kernels use these.

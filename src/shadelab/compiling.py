@@ -1,7 +1,7 @@
 """What is compiled, what is not yet, and compiling ahead of time (`shadelab compile`).
 
 numba compiles each kernel on first use and caches it (under `shadelab._jit`'s cache folder, one per
-version of the sources); the band kernel is compiled once per span method. A method counts as compiled
+version of the sources; `_jit.CACHE` says whether it is writable, read-only or unusable); the band kernel is compiled once per span method. A method counts as compiled
 once a frame of it has been rendered with this version of the sources: `mark_compiled` leaves a marker
 file beside numba's cache, written only after the render returned (so an interrupted compile is not
 taken for a finished one). `compiled(name)` reads it; the CLI uses it to say, before it starts, that a
@@ -20,35 +20,54 @@ from contextlib import contextmanager
 from pathlib import Path
 
 
-def _marker_dir() -> Path:
-    import numba
-
-    from . import _jit  # noqa: F401  (sets numba's cache folder for this version of the sources)
-
-    return Path(numba.config.CACHE_DIR) / "compiled"
+_HERE: set[tuple[str, str]] = set()  # (backend, method) compiled in this process, whatever the cache
 
 
-def _marker(name: str, backend: str = "software") -> Path:
+def _marker_dir() -> Path | None:
+    from ._jit import CACHE
+
+    return None if CACHE.dir is None else Path(CACHE.dir) / "compiled"
+
+
+def _marker(name: str, backend: str = "software") -> Path | None:
     from .spans.registry import METHODS
 
     mid = METHODS[name].id if name in METHODS else name
-    return _marker_dir() / f"{backend}-{name}-{mid}"
+    d = _marker_dir()
+    return None if d is None else d / f"{backend}-{name}-{mid}"
 
 
 def compiled(name: str, backend: str = "software") -> bool:
     """Whether method `name`'s kernels have been compiled (and cached) for this version of shadelab."""
     if backend != "software":
         return True  # the OpenGL backend compiles shaders in the driver, in milliseconds
-    return _marker(name, backend).is_file()
+    if (backend, name) in _HERE:
+        return True
+    p = _marker(name, backend)
+    return p is not None and p.is_file()
 
 
 def mark_compiled(name: str, backend: str = "software") -> None:
+    _HERE.add((backend, name))
     p = _marker(name, backend)
+    if p is None:
+        return
     try:
         p.parent.mkdir(parents=True, exist_ok=True)
         p.touch()
-    except OSError:  # a read-only cache folder: numba caches nothing there either
+    except OSError:  # the cache folder went away or read-only underneath us: this process knows anyway
         pass
+
+
+def cache_remark() -> str:
+    """What becomes of kernels compiled now, for the notice before a compile (`_jit.CACHE`)."""
+    from ._jit import CACHE
+
+    if CACHE.mode == "write":
+        return "cached afterwards"
+    if CACHE.mode == "read-only":
+        return f"not in the read-only cache {CACHE.root}: kept for this run only"
+    return "the kernel cache is unusable: compiled in memory for this run only"
 
 
 @contextmanager
@@ -61,8 +80,10 @@ def compile_notice(names, backend: str = "software", enabled: bool | None = None
         yield False
         return
     what = ", ".join(todo)
+    remark = cache_remark()
     line = (f"compiling the kernels for {what} (first use with this version of shadelab; about 20-40 s "
-            f"per method on 2 cores, cached afterwards; `shadelab compile` does it ahead of time)")
+            f"per method on 2 cores, {remark}"
+            + ("; `shadelab compile` does it ahead of time)" if remark == "cached afterwards" else ")"))
     tty = sys.stderr.isatty() if enabled is None else enabled
     if not tty:
         print(f"shadelab: {line}", file=sys.stderr, flush=True)
@@ -76,7 +97,7 @@ def compile_notice(names, backend: str = "software", enabled: bool | None = None
             status.update(f"compiling the kernels for {what}: started")
 
             def tick():
-                return f"compiling the kernels for {what}: {time.perf_counter() - t0:.0f} s (cached afterwards)"
+                return f"compiling the kernels for {what}: {time.perf_counter() - t0:.0f} s ({remark})"
 
             import threading
 

@@ -56,10 +56,10 @@ def main(args: list[str] | None = None) -> int:
 
 def _one_line_warning(message, category, filename, lineno, file=None, line=None) -> None:
     """`warnings.showwarning` for the command line: one line on stderr, without the source line."""
-    from ..errors import SceneWarning
+    from ..errors import ShadelabWarning
 
     text = " ".join(str(message).split())
-    kind = "" if issubclass(category, SceneWarning) else f"{category.__name__}: "
+    kind = "" if issubclass(category, ShadelabWarning) else f"{category.__name__}: "
     typer.echo(f"shadelab: warning: {kind}{text}", err=True)
 
 

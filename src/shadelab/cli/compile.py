@@ -17,8 +17,13 @@ def compile_cmd(
                                        "cores, at most 4)."),
 ):
     """Compile every method's kernels now, with progress, so later renders start at once."""
+    from .._jit import CACHE
     from ..compiling import compile_methods, default_jobs
     from ..spans.registry import parse_method, split_methods
+
+    if CACHE.mode != "write":  # compiled now, the kernels would be gone when this command exits
+        fail(f"compile: the kernel cache folder {CACHE.root} {CACHE.why}: nothing compiled now could be kept "
+             f"(point SHADELAB_CACHE_DIR at a writable folder)")
 
     names = None
     if methods is not None:

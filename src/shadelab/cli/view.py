@@ -98,11 +98,11 @@ def view(
     if not loopback:
         typer.echo(f"shadelab view: warning: listening on {host}: anyone who can reach this machine on that "
                    f"network can use the viewer (it serves only its page and frames of this scene)", err=True)
-    from ..compiling import compiled
+    from ..compiling import cache_remark, compiled
 
     if not compiled("phong"):  # the method the page opens with
         typer.echo("first run of this shadelab version: the first frame of each method compiles its kernels "
-                   "(up to a minute on 2 cores; cached afterwards)", err=True)
+                   f"(up to a minute on 2 cores; {cache_remark()})", err=True)
     name = scene if scene is not None else "the default scene"
     typer.echo(f"shadelab view: {name} at {url} (Ctrl-C stops it)", err=False)
     # the first frame (kernels loaded or compiled) while the browser starts; requests wait for it
