@@ -8,11 +8,13 @@ PLY, STL, OFF and glTF/GLB go through `trimesh.load(process=False)`, so nothing 
 from __future__ import annotations
 
 import logging
+import os
+import warnings
 from pathlib import Path
 
 import numpy as np
 
-from ..errors import MeshError
+from ..errors import MeshError, MeshWarning
 from ..scene.values import MESH_EXTENSIONS, NORMALS_MODES
 from ..textfile import encoding_message, foreign_encoding, read_text
 from .model import Mesh, build_mesh
@@ -33,6 +35,8 @@ def read_obj(path: Path) -> tuple[list[tuple], int]:
     nrm: list[list[float]] = []
     corners: list[tuple[int, int]] = []  # (v index, vn index or -1) per triangle corner
     group, groups_used = "", set()  # `o`/`g` names that have faces: reported as stats["parts"]
+    short_faces: list[int] = []  # line numbers of face lines with fewer than 3 vertices (skipped)
+    normal_refs_ignored = 0  # face corners naming a normal in a file without `vn` lines (trimesh's reading)
     lines = text.replace("\\\r\n", " ").replace("\\\n", " ").splitlines()
     for lineno, line in enumerate(lines, 1):
         parts = line.split()
@@ -55,15 +59,30 @@ def read_obj(path: Path) -> tuple[list[tuple], int]:
                 for tok in parts[1:]:
                     fields = tok.split("/")
                     vi = _obj_index(fields[0], len(pos), "vertex")
-                    ni = _obj_index(fields[2], len(nrm), "normal") if len(fields) > 2 and fields[2] else -1
+                    ni = -1
+                    if len(fields) > 2 and fields[2]:
+                        if nrm:
+                            ni = _obj_index(fields[2], len(nrm), "normal")
+                        else:
+                            int(fields[2])  # still a number, or the line is broken
+                            normal_refs_ignored += 1
                     poly.append((vi, ni))
                 if len(poly) < 3:
-                    raise ValueError(f"a face needs at least 3 vertices, got {len(poly)}")
+                    short_faces.append(lineno)
+                    continue
                 for k in range(1, len(poly) - 1):
                     corners += (poly[0], poly[k], poly[k + 1])
                 groups_used.add(group)
         except ValueError as e:
             raise MeshError(f"{path}: line {lineno}: {e}") from None
+    if normal_refs_ignored:
+        warnings.warn(MeshWarning(f"{path}: the faces name normals (f v//vn) but the file has no `vn` lines: "
+                                  f"the normal indices were ignored ({normal_refs_ignored} corners)"), stacklevel=4)
+    if short_faces:
+        n = len(short_faces)
+        warnings.warn(MeshWarning(f"{path}: skipped {n} face line{'s' if n > 1 else ''} with fewer than 3 "
+                                  f"vertices (line {', '.join(map(str, short_faces[:5]))}"
+                                  f"{', ...' if n > 5 else ''})"), stacklevel=4)
     if not corners:
         return [], 0
     nparts = len(groups_used)
@@ -97,6 +116,8 @@ def _read_parts(path: Path) -> tuple[list[tuple], int]:
     scene-graph node transforms applied (normals by the inverse transpose)."""
     if path.suffix.lower() == ".obj":
         return read_obj(path)
+    if path.suffix.lower() == ".ply":
+        check_ascii_ply_length(path)
     import trimesh
 
     log = logging.getLogger("trimesh")
@@ -120,8 +141,10 @@ def _read_parts(path: Path) -> tuple[list[tuple], int]:
     else:
         items = [(loaded, None)]
     parts = []
+    points = 0
     for geom, transform in items:
         if not isinstance(geom, trimesh.Trimesh) or len(geom.faces) == 0:
+            points += len(getattr(geom, "vertices", ()))
             continue  # point clouds and paths have no triangles to draw
         has_normals = "vertex_normals" in geom._cache  # file normals only: trimesh computes them lazily
         pos = np.array(geom.vertices, dtype=np.float64)
@@ -138,13 +161,52 @@ def _read_parts(path: Path) -> tuple[list[tuple], int]:
                     raise MeshError(f"{path}: a scene node has a singular transform") from None
                 nrm = nrm @ nmat.T
         parts.append((pos, faces, nrm, None))
+    if not parts and points:
+        raise MeshError(f"{path}: the file holds {points} points and no faces (a point cloud: nothing to shade)")
     return parts, len(parts)
+
+
+def check_ascii_ply_length(path: Path) -> None:
+    """An ASCII PLY whose body is shorter than its header declares is refused, naming what was declared and
+    what was found (trimesh reads what is there without a word; its binary reader already refuses).
+    ASCII PLY holds one element per line (the format's rule), so lines are counted per element in order."""
+    with open(path, "rb") as f:
+        data = f.read()
+    end = data.find(b"end_header")
+    if not data.startswith(b"ply") or end < 0:
+        return  # not a PLY header trimesh can read either: its error names the problem
+    header = data[:end].decode("ascii", "replace").splitlines()
+    if not any(ln.split()[:2] == ["format", "ascii"] for ln in header):
+        return
+    elements = []
+    for ln in header:
+        w = ln.split()
+        if len(w) >= 3 and w[0] == "element":
+            try:
+                elements.append((w[1], int(w[2])))
+            except ValueError:
+                return
+    nl = data.find(b"\n", end)
+    lines = 0 if nl < 0 else sum(1 for ln in data[nl + 1:].splitlines() if ln.strip())
+    def n_of(n: int, name: str) -> str:
+        return f"{n} " + ({"vertex": "vertices", "face": "faces"}.get(name, f"{name} elements") if n != 1 else name)
+
+    found, left = [], lines
+    for name, count in elements:
+        found.append(min(left, count))
+        left -= found[-1]
+    if found != [c for _, c in elements]:
+        raise MeshError(f"{path}: the file ends early: its header declares "
+                        f"{' and '.join(n_of(c, n) for n, c in elements)}, the file holds "
+                        f"{' and '.join(n_of(k, n) for (n, _), k in zip(elements, found))}")
 
 
 def load_mesh_file(path: str | Path, normals: str = "auto") -> Mesh:
     """Read OBJ, PLY, STL, OFF or glTF/GLB; multi-part files are concatenated. See `Mesh` for stats."""
     if normals not in NORMALS_MODES:
-        raise ValueError(f"normals must be one of {NORMALS_MODES}, got {normals!r}")
+        raise MeshError(f"normals: must be one of {', '.join(NORMALS_MODES)}, got {normals!r}")
+    if not isinstance(path, (str, os.PathLike)):
+        raise MeshError(f"path: must be a str or os.PathLike naming a mesh file, got {type(path).__name__}")
     path = Path(path).expanduser().resolve()
     if path.is_dir():
         raise MeshError(f"{path}: is a directory, not a mesh file ({', '.join(MESH_EXTENSIONS)})")
