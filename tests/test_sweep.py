@@ -261,8 +261,12 @@ def test_sweep_values_equal_shadelab_compare_run_directly(swept):
             got = {k: r[k] for k in ACCURACY}
             exact = ("pixels", "coverage_mismatch", "level_max")
             assert {k: got[k] for k in exact} == {k: want[k] for k in exact}
-            assert {k: v for k, v in got.items() if k not in exact} == pytest.approx(
-                {k: v for k, v in want.items() if k not in exact}, rel=1e-4, abs=1e-6)
+            # figures a method has none of (gouraud's angles) are None on both sides; pytest.approx
+            # rejects None (pytest 9.2), so those are compared as they are and the numbers approximately
+            missing = {k for k in got if k not in exact and (got[k] is None or want[k] is None)}
+            assert {k: got[k] for k in missing} == {k: want[k] for k in missing}
+            assert {k: v for k, v in got.items() if k not in set(exact) | missing} == pytest.approx(
+                {k: v for k, v in want.items() if k not in set(exact) | missing}, rel=1e-4, abs=1e-6)
             assert r["pixels_shaded"] == frame.stats.pixels_shaded
 
 
