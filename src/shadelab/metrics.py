@@ -99,6 +99,9 @@ def has_normals(frame: Frame, where: np.ndarray | None = None) -> bool:
 
 
 def _same_size(a: Frame, b: Frame) -> None:
+    for name, f in (("frame", a), ("reference", b)):
+        if not isinstance(f, Frame):
+            raise ShadelabError(f"compare: {name} must be a Frame (from shadelab.render), got {type(f).__name__}")
     if a.color.shape != b.color.shape:
         raise ShadelabError(f"compare: frame sizes differ: {a.width}x{a.height} vs {b.width}x{b.height}")
 

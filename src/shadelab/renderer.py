@@ -11,14 +11,45 @@
 """
 from __future__ import annotations
 
+import os
 import time
+from pathlib import Path
 
-from .errors import MethodSpecError, ShadelabError
+from .errors import MeshError, MethodSpecError, SceneError, ShadelabError
 from .frame import Frame
 
 
+#: what a command adds to its line when it was given a mesh file instead of a scene
+FRAMED_NOTE = "a mesh file, framed automatically: the camera on its bounding box, default light and material"
+
+
+def is_mesh_path(path) -> bool:
+    """Whether `path` (a str or os.PathLike) names a mesh file rather than a scene, by its extension
+    (.obj .ply .stl .off .gltf .glb; a scene is JSON, whatever its extension)."""
+    from .scene import MESH_EXTENSIONS
+
+    return isinstance(path, (str, os.PathLike)) and Path(path).suffix.lower() in MESH_EXTENSIONS
+
+
+def framed_mesh(path, width: int | None = None, height: int | None = None, normals: str = "auto"):
+    """(Scene, Mesh) for a bare mesh file: the sweep's framing (`scene.framing`: the camera on the mesh's
+    bounding box, a light fixed to the camera, the default material), at `width` x `height` (default: the
+    default scene's size)."""
+    from .mesh import load_mesh_file
+    from .scene import Scene, default_scene_dict
+    from .scene.framing import framed_scene_dict
+
+    mesh = load_mesh_file(path, normals)
+    image = default_scene_dict()["image"]
+    w = image["width"] if width is None else width
+    h = image["height"] if height is None else height
+    d = framed_scene_dict(mesh.source or str(path), w, h, mesh.bounds())
+    return Scene.from_dict(d), mesh
+
+
 def as_scene(scene):
-    """A Scene from a Scene, a dict (version-1 scene), a path to a scene file, or None (the default)."""
+    """A Scene from a Scene, a dict (version-1 scene), a path to a scene file or to a mesh file (framed by
+    `framed_mesh`), or None (the default). Anything else is a SceneError naming the argument."""
     from .scene import Scene, default_scene, load_scene
 
     if scene is None:
@@ -27,6 +58,11 @@ def as_scene(scene):
         return scene
     if isinstance(scene, dict):
         return Scene.from_dict(scene)
+    if not isinstance(scene, (str, os.PathLike)):
+        raise SceneError(f"scene: must be a Scene, a dict, a path to a scene or mesh file, or None; got "
+                         f"{type(scene).__name__} {scene!r:.40}")
+    if is_mesh_path(scene):
+        return framed_mesh(scene)[0]
     return load_scene(scene)
 
 
@@ -47,9 +83,15 @@ class Renderer:
         from .mesh.order import draw_mesh
         from .mesh.validate import check_mesh
 
-        self.scene = as_scene(scene)
         t0 = time.perf_counter()
-        self.mesh = load_mesh(self.scene.mesh, self.scene.normals) if mesh is None else check_mesh(mesh)
+        if mesh is None and is_mesh_path(scene):  # a bare mesh file: framed, loaded once
+            self.scene, self.mesh = framed_mesh(scene)
+        else:
+            self.scene = as_scene(scene)
+            if mesh is not None and not hasattr(mesh, "positions"):
+                raise MeshError(f"mesh: must be a shadelab Mesh (shadelab.load_mesh) or None; got "
+                                f"{type(mesh).__name__} {mesh!r:.40}")
+            self.mesh = load_mesh(self.scene.mesh, self.scene.normals) if mesh is None else check_mesh(mesh)
         # the mesh in draw order, taken once: the renderer draws this snapshot (edits to the mesh's arrays
         # after this are not seen; make a new Renderer for them)
         self.drawn = draw_mesh(self.mesh)

@@ -6,7 +6,10 @@ Modules: `model` (`Mesh`, `build_mesh`), `loader` (files), `primitives` (sphere,
 """
 from __future__ import annotations
 
+import os
 from typing import TYPE_CHECKING
+
+from ..errors import MeshError
 
 from .loader import load_mesh_file
 from .model import Mesh, bounds, build_mesh
@@ -16,8 +19,14 @@ if TYPE_CHECKING:
     from ..scene import MeshRef
 
 
-def load_mesh(ref: "MeshRef", normals: str = "auto") -> Mesh:
-    """Load what a scene's `mesh` names: a file or a built-in primitive."""
+def load_mesh(ref: "MeshRef | str | os.PathLike", normals: str = "auto") -> Mesh:
+    """Load what a scene's `mesh` names (a file or a built-in primitive), or a mesh file by its path."""
+    from ..scene import MeshRef
+
+    if isinstance(ref, (str, os.PathLike)):
+        return load_mesh_file(ref, normals)
+    if not isinstance(ref, MeshRef):
+        raise MeshError(f"mesh: must be a path to a mesh file or a scene's MeshRef, got {type(ref).__name__}")
     if ref.path is not None:
         return load_mesh_file(ref.path, normals)
     return make_primitive(ref.primitive, ref.params, normals=normals)

@@ -4,6 +4,7 @@ from __future__ import annotations
 import json
 import math
 import numbers
+import os
 import warnings
 from dataclasses import replace
 from pathlib import Path
@@ -23,7 +24,12 @@ def load_scene(path: str | Path) -> Scene:
 
     The file is UTF-8 with or without a byte-order mark; a key given twice in one object is an error (JSON
     parsers keep the last one silently); an integer too long for Python to convert names its key."""
+    if not isinstance(path, (str, os.PathLike)):
+        raise SceneError(f"path: must be a str or os.PathLike naming a scene file, got {type(path).__name__}")
     p = Path(path).expanduser().resolve()
+    if p.suffix.lower() in MESH_EXTENSIONS:
+        raise SceneError(f"{p}: a mesh file, not a scene file (shadelab.render and `shadelab render` frame a "
+                         f"mesh file themselves)")
     text = read_text(p, SceneError, "scene file")
     try:
         d = json.loads(text, object_pairs_hook=_JSONObject.from_pairs, parse_int=json_int)

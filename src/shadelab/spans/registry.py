@@ -214,8 +214,15 @@ def split_methods(text) -> list[str]:
     'phong,binary:k=2,tail=exact;slerp' -> ['phong', 'binary:k=2,tail=exact', 'slerp']. A key=value with no
     method before it (at the start, or right after a ';') is a MethodSpecError. The specs are not parsed
     here: `parse_method` reports unknown names and parameters."""
+    if isinstance(text, MethodSpec):
+        return [str(text)]
     if not isinstance(text, str):
-        return [s for t in text for s in split_methods(t)]
+        try:
+            items = list(text)
+        except TypeError:
+            raise MethodSpecError(f"methods: must be a method list like 'gouraud,phong' or a list of specs, "
+                                  f"got {type(text).__name__}") from None
+        return [s for t in items for s in split_methods(t)]
     specs: list[str] = []
     for chunk in text.split(";"):
         current: str | None = None
