@@ -113,7 +113,10 @@ def _link_tree(src: str) -> str:
         here = os.path.join(dst, os.path.relpath(dirpath, src))
         os.makedirs(here, exist_ok=True)
         for f in files:
-            os.symlink(os.path.join(dirpath, f), os.path.join(here, f))
+            if os.path.getsize(os.path.join(dirpath, f)):
+                os.symlink(os.path.join(dirpath, f), os.path.join(here, f))
+            else:  # an empty marker (`compiling`): a file of its own, so touching it cannot reach `src`
+                open(os.path.join(here, f), "wb").close()
     return dst
 
 

@@ -50,7 +50,7 @@ def compiled(name: str, backend: str = "software") -> bool:
 def mark_compiled(name: str, backend: str = "software") -> None:
     _HERE.add((backend, name))
     p = _marker(name, backend)
-    if p is None:
+    if p is None or p.is_file():
         return
     try:
         p.parent.mkdir(parents=True, exist_ok=True)

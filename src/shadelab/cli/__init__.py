@@ -28,8 +28,8 @@ def main(args: list[str] | None = None) -> int:
 
     from ..errors import ShadelabError
 
+    warnings.showwarning = _one_line_warning  # first: importing the commands may warn (the kernel cache)
     _register()
-    warnings.showwarning = _one_line_warning
     # typer raises click's exceptions (its own copy of click since typer 0.24): find them from typer's
     usage_error = next(c for c in typer.BadParameter.__mro__ if c.__name__ == "UsageError")
     no_args = getattr(sys.modules[usage_error.__module__], "NoArgsIsHelpError", ())
