@@ -13,11 +13,16 @@ from __future__ import annotations
 
 import os
 import time
+import warnings
 from pathlib import Path
 
-from .errors import MeshError, MethodSpecError, SceneError, ShadelabError
+from .errors import MeshError, MethodSpecError, SceneError, SceneWarning, ShadelabError
 from .frame import Frame
 
+
+#: the warning for a frame with nothing in it (one line, the same every time: Python shows it once)
+NOTHING_VISIBLE = ("camera: nothing is visible, 0 pixels shaded: the mesh lies behind the camera, outside its "
+                   "field of view or beyond camera.near / camera.far")
 
 #: what a command adds to its line when it was given a mesh file instead of a scene
 FRAMED_NOTE = "a mesh file, framed automatically: the camera on its bounding box, default light and material"
@@ -43,7 +48,7 @@ def framed_mesh(path, width: int | None = None, height: int | None = None, norma
     image = default_scene_dict()["image"]
     w = image["width"] if width is None else width
     h = image["height"] if height is None else height
-    d = framed_scene_dict(mesh.source or str(path), w, h, mesh.bounds())
+    d = framed_scene_dict(str(Path(path).expanduser().resolve()), w, h, mesh.bounds())
     return Scene.from_dict(d), mesh
 
 
@@ -120,6 +125,8 @@ class Renderer:
             raise ShadelabError("scene: a Renderer draws one mesh; this scene names another "
                                 "(make a new Renderer for it)")
         frame = self.backend.render(sc, spec, self.drawn, self.threads, out=out)
+        if frame.stats.pixels_shaded == 0:
+            warnings.warn(SceneWarning(NOTHING_VISIBLE))  # this line for every caller: shown once a process
         if self.load_seconds:
             frame.stats.seconds.load = self.load_seconds
             frame.stats.seconds.total += self.load_seconds

@@ -15,11 +15,12 @@ from .app import command, fail
 
 @command()
 def animate(
-    scene: Optional[Path] = typer.Argument(None, help="Scene JSON file (default: the built-in teapot)."),
+    scene: Optional[Path] = typer.Argument(None, help="Scene JSON file (default: the built-in teapot), or a mesh "
+                                           "file (.obj .ply .stl .off .gltf .glb), framed automatically."),
     methods: str = typer.Option(",".join(ANIMATE_METHODS), "--methods", "-m",
                                 help="Method list: " + METHOD_LIST_HELP + "."),
     frames: int = typer.Option(72, "--frames", help="Number of frames (2..10000)."),
-    motion: str = typer.Option("light", "--motion", help="camera (orbits the target) | object (turns about its "
+    motion: str = typer.Option("light", "--motion", help="camera (turns about the mesh's bounding-box centre) | object (turns about its "
                                "up axis) | light (circles the line of sight; camera and object still)."),
     degrees: float = typer.Option(360.0, "--degrees", help="Angle of the whole motion (non-zero; negative "
                                   "turns the other way)."),
@@ -39,7 +40,7 @@ def animate(
     from ..animation.motion import check_params
     from ..frame import check_output_path
     from ..spans.registry import parse_method, split_methods
-    from .render import load_cli_scene
+    from .render import load_cli_input
 
     # every argument and output path is checked before anything is rendered
     check_params(frames, degrees, fps, motion, keys=("--frames", "--degrees", "--fps", "--motion"))
@@ -52,9 +53,9 @@ def animate(
         fail("--methods: no method given")
     for s in specs:
         parse_method(s)
-    sc = load_cli_scene(scene, width, height)
+    sc, mesh, note = load_cli_input(scene, width, height)
     anim = run(sc, specs, frames=frames, motion=motion, degrees=degrees, fps=fps, error=error, threads=threads,
-               keep_frames=False, output=output)
+               mesh=mesh, keep_frames=False, output=output)
 
     for note in anim.notes:
         typer.echo(f"note: {note}", err=True)
@@ -70,7 +71,7 @@ def animate(
     sec = anim.seconds
     typer.echo(f"{anim.n_frames} frames x {len(anim.methods)} methods, {anim.size[0]}x{anim.size[1]}, "
                f"{anim.motion} motion over {anim.degrees:g}°, {sec['total']:.1f} s "
-               f"({sec['frames_per_second']:.1f} frames/s) -> {anim.path}")
+               f"({sec['frames_per_second']:.1f} frames/s) -> {anim.path}" + (f" ({note})" if note else ""))
     if metrics_json is not None:
         try:
             metrics_json.write_text(json.dumps(anim.to_json(), indent=1) + "\n")

@@ -26,7 +26,8 @@ def check_png(path: Path, what: str) -> None:
 
 @command()
 def compare(
-    scene: Optional[Path] = typer.Argument(None, help="Scene JSON file (default: the built-in teapot)."),
+    scene: Optional[Path] = typer.Argument(None, help="Scene JSON file (default: the built-in teapot), or a mesh "
+                                           "file (.obj .ply .stl .off .gltf .glb), framed automatically."),
     methods: Optional[str] = typer.Option(
         None, "--methods", "-m",
         help="Method list, e.g. 'gouraud,binary:k=2,tail=exact;phong': " + METHOD_LIST_HELP +
@@ -55,7 +56,7 @@ def compare(
     from ..report import compare_methods
     from ..report.html import read_bench
     from ..spans.registry import parse_method, split_methods
-    from .render import load_cli_scene
+    from .render import load_cli_input
 
     try:
         specs = list(DEFAULT_METHODS) if methods is None else split_methods(methods)
@@ -82,8 +83,9 @@ def compare(
             ok, why = available()
             if not ok:
                 fail(f"--backend-check: {why}")
-        sc = load_cli_scene(scene, width, height)
-        mesh = load_mesh(sc.mesh, sc.normals)
+        sc, mesh, note = load_cli_input(scene, width, height)
+        if mesh is None:
+            mesh = load_mesh(sc.mesh, sc.normals)
         with compile_notice([parse_method(s).name for s in specs + [reference]]):
             cmp = compare_methods(sc, specs, reference=reference, threads=threads, mesh=mesh, ops=not no_ops)
         if backend_check:
@@ -113,6 +115,6 @@ def compare(
             psnr = r.get("psnr_db")
             typer.echo(f"backend {m}: software vs OpenGL: PSNR {psnr:.2f} dB, max {r['level_max']} levels, "
                        f"{r['frac_over_2']:.3%} > 2, {r['frac_over_8']:.3%} > 8")
-    typer.echo(f"{len(cmp.frames)} methods against {cmp.reference} -> {page}")
+    typer.echo(f"{len(cmp.frames)} methods against {cmp.reference} -> {page}" + (f" ({note})" if note else ""))
     if open_page and not webbrowser.open(page.resolve().as_uri()):
         typer.echo(f"shadelab: note: no browser could be opened here; open {page} yourself", err=True)

@@ -11,19 +11,26 @@ import typer
 from .app import command, fail
 
 
-def load_cli_scene(scene_path: Optional[Path], width: Optional[int], height: Optional[int]):
-    """The scene a command was given (default: the built-in one), with --width/--height applied."""
+def load_cli_input(path: Optional[Path], width: Optional[int], height: Optional[int]):
+    """(scene, mesh or None, note) for a command's argument: a scene file (default: the built-in scene) with
+    --width/--height applied, or a mesh file (by its extension, `renderer.is_mesh_path`) framed at that
+    size, its mesh loaded once (pass it on as `mesh=`) and a note for the command's line saying so."""
+    from ..renderer import FRAMED_NOTE, framed_mesh, is_mesh_path
     from ..scene import default_scene, load_scene
 
-    scene = default_scene() if scene_path is None else load_scene(scene_path)
+    if path is not None and is_mesh_path(path):
+        scene, mesh = framed_mesh(path, width, height)
+        return scene, mesh, f"{path.name}: {FRAMED_NOTE}"
+    scene = default_scene() if path is None else load_scene(path)
     if width is not None or height is not None:
         scene = scene.with_image_size(width, height)
-    return scene
+    return scene, None, ""
 
 
 @command()
 def render(
-    scene: Optional[Path] = typer.Argument(None, help="Scene JSON file (default: the built-in teapot)."),
+    scene: Optional[Path] = typer.Argument(None, help="Scene JSON file (default: the built-in teapot), or a mesh "
+                                           "file (.obj .ply .stl .off .gltf .glb), framed automatically."),
     method: str = typer.Option("phong", "--method", "-m", help="Span method spec, e.g. binary:k=2,tail=exact."),
     output: Path = typer.Option(Path("shadelab.png"), "-o", "--output",
                                 help="Image to write: .png, .jpg, .webp, .tif or .bmp (its folder must exist)."),
@@ -54,8 +61,8 @@ def render(
         if stats_json.expanduser().resolve() == output.expanduser().resolve():
             fail(f"--stats-json {stats_json}: the same file as -o (the stats would overwrite the image)")
     spec = parse_method(method)
-    sc = load_cli_scene(scene, width, height)
-    with Renderer(sc, threads=threads, backend=backend) as r:
+    sc, mesh, note = load_cli_input(scene, width, height)
+    with Renderer(sc, mesh=mesh, threads=threads, backend=backend) as r:
         with compile_notice([spec.name], backend) as cold:
             frame = r.render(spec)
         s = frame.stats  # the first frame's (mesh load and any compilation included)
@@ -73,7 +80,7 @@ def render(
         data["repeat"] = {"frames": repeat, "frame_seconds_median": med,
                           "frames_per_second": 1.0 / med if med > 0 else None, "frame_seconds": times}
         line += f"; median of {repeat}: {med * 1e3:.1f} ms ({1.0 / med:.1f} fps)"
-    typer.echo(f"{line} -> {output}")
+    typer.echo(f"{line} -> {output}" + (f" ({note})" if note else ""))
     if stats_json is not None:
         try:
             stats_json.write_text(json.dumps(data, indent=2) + "\n")

@@ -10,7 +10,7 @@ from typing import Optional
 import typer
 
 from .app import command, fail
-from .render import load_cli_scene
+from .render import load_cli_input
 
 
 def listen(host: str, port: int) -> socket.socket:
@@ -69,8 +69,9 @@ def _first_frame(source) -> None:
 
 @command()
 def view(
-    scene: Optional[Path] = typer.Argument(None, help="Scene JSON file (default: the built-in teapot). Fixed "
-                                                      "for the server's life: the page cannot name a file."),
+    scene: Optional[Path] = typer.Argument(None, help="Scene JSON file (default: the built-in teapot), or a mesh "
+                                                      "file, framed automatically. Fixed for the server's life: "
+                                                      "the page cannot name a file."),
     host: str = typer.Option("127.0.0.1", "--host", help="Address to listen on (default: this machine only)."),
     port: int = typer.Option(8765, "--port", help="Port to listen on (0: any free port)."),
     no_browser: bool = typer.Option(False, "--no-browser", help="Do not open the page in a browser."),
@@ -92,7 +93,8 @@ def view(
         threads = default_threads()
     with thread_count(threads):  # a bad --threads stops here, not at the first frame
         pass
-    source = FrameSource(load_cli_scene(scene, None, None), threads=threads)  # so do bad scenes and meshes
+    sc, mesh, note = load_cli_input(scene, None, None)  # so do bad scenes and meshes
+    source = FrameSource(sc, threads=threads, mesh=mesh)
     sock = listen(host, port)
     url, loopback = page_url(sock)
     if not loopback:
@@ -104,7 +106,7 @@ def view(
         typer.echo("first run of this shadelab version: the first frame of each method compiles its kernels "
                    f"(up to a minute on 2 cores; {cache_remark()})", err=True)
     name = scene if scene is not None else "the default scene"
-    typer.echo(f"shadelab view: {name} at {url} (Ctrl-C stops it)", err=False)
+    typer.echo(f"shadelab view: {name} at {url} (Ctrl-C stops it)" + (f" ({note})" if note else ""), err=False)
     # the first frame (kernels loaded or compiled) while the browser starts; requests wait for it
     source.executor.submit(_first_frame, source)
     if not no_browser:

@@ -66,8 +66,8 @@ class ViewFrame:
 class FrameSource:
     """Frames of one scene for view requests; `render(request)` is safe to call from any thread."""
 
-    def __init__(self, scene, *, threads: int | None = None):
-        self.renderer = Renderer(scene, threads=threads)
+    def __init__(self, scene, *, threads: int | None = None, mesh=None):
+        self.renderer = Renderer(scene, threads=threads, mesh=mesh)
         self.scene = self.renderer.scene
         cam = self.scene.camera
         self.distance = float(np.linalg.norm(np.subtract(cam.eye, cam.target)))
