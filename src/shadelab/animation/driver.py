@@ -14,7 +14,7 @@ import numpy as np
 from ..metrics import level_map
 from ..progress import Progress
 from .model import Animation
-from .motion import check_params, frame_angles, scene_at
+from .motion import check_params, frame_angles, orbit_centre, scene_at
 from .strip import StripLayout
 from .temporal import TemporalError
 
@@ -67,8 +67,9 @@ def animate(scene=None, methods: Iterable[str] | str | None = ANIMATE_METHODS, f
         with Renderer(sc, mesh=mesh, threads=threads) as r, \
                 Progress(frames, "animating", progress, rate_unit="frames/s") as bar:
             loaded_mesh = r.mesh  # loaded once; kept for `Animation.save` to render again
+            centre = orbit_centre(sc, loaded_mesh) if motion == "camera" else None
             for t, angle in enumerate(angles):
-                sc_t = scene_at(sc, motion, float(angle))
+                sc_t = scene_at(sc, motion, float(angle), centre)
                 t0 = time.perf_counter()
                 for key, spec in order:
                     buffers[key] = r.render(spec, scene=sc_t, out=buffers.get(key))

@@ -1,6 +1,8 @@
 """Turntable motions: the scene of each frame of an animation, made from one scene and an angle.
 
-- `camera`: the eye orbits the target about the camera's up axis (the mesh and the lights stay put);
+- `camera`: the camera (eye and target) turns about the vertical axis (the camera's up) through the centre of
+  the mesh's bounding box, so that centre stays where frame 0 shows it even when `camera.target` is off it
+  (the mesh and the lights stay put);
 - `object`: the mesh turns about its up axis (`transform.rotate_deg[1]` grows; camera and lights stay);
 - `light`:  every light circles the line of sight (the axis from the target to the eye), keeping its angle
   to it, so the lit side stays in view while the highlight travels; camera and mesh stay, so every pixel
@@ -49,13 +51,27 @@ def frame_angles(frames: int, degrees: float) -> np.ndarray:
     return np.arange(frames) * step
 
 
-def scene_at(scene, motion: str, angle_deg: float):
-    """`scene` with `motion` turned by `angle_deg` (a validated Scene of the same mesh)."""
+def orbit_centre(scene, mesh) -> np.ndarray:
+    """The centre of `mesh`'s bounding box in world space (the scene's transform applied to its corners):
+    what a camera motion turns about."""
+    from ..camera import model_matrix
+
+    lo, hi = mesh.bounds()
+    corners = np.array([[x, y, z, 1.0] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+    t = scene.transform
+    world = (model_matrix(t.scale, t.rotate_deg, t.translate) @ corners.T).T[:, :3]
+    return (world.min(axis=0) + world.max(axis=0)) / 2
+
+
+def scene_at(scene, motion: str, angle_deg: float, centre=None):
+    """`scene` with `motion` turned by `angle_deg` (a validated Scene of the same mesh). A camera motion
+    turns eye and target about the up axis through `centre` (`orbit_centre`; default: camera.target)."""
     cam = scene.camera
     if motion == "camera":
-        from ..scene.framing import orbit
-
-        return scene.with_camera(eye=orbit(cam.eye, cam.target, angle_deg, 0.0, up=cam.up))
+        c = np.asarray(cam.target if centre is None else centre, np.float64)
+        rot = rotation(np.asarray(cam.up, np.float64), angle_deg)
+        return scene.with_camera(eye=c + rot @ (np.asarray(cam.eye, np.float64) - c),
+                                 target=c + rot @ (np.asarray(cam.target, np.float64) - c))
     if motion == "object":
         rx, ry, rz = scene.transform.rotate_deg
         return scene.with_transform(rotate_deg=[rx, ry + angle_deg, rz])
