@@ -126,7 +126,8 @@ def test_values_that_overflow_float32_are_rejected_with_their_key(tmp_path, over
 
 def test_near_far_without_depth_precision_warns_in_one_line_and_renders(tmp_path):
     """near 1e-10, far 1e3: past 1.7e-3 from the eye every surface gets depth 1.0 and fails the depth
-    test, so nothing is drawn, as OpenGL draws nothing: one warning line naming the keys and the ratio."""
+    test, so nothing is drawn, as OpenGL draws nothing: one warning line naming the keys and the ratio (and
+    the line every empty frame gets, saying nothing is visible)."""
     p = write_scene(tmp_path / "s.json", camera={"eye": [0, 0, 3], "target": [0, 0, 0], "near": 1e-10, "far": 1e3})
     calls = [("render", p, "-o", tmp_path / "x.png", "--stats-json", tmp_path / "stats.json"),
              ("render", write_scene(tmp_path / "ok.json"), "-o", tmp_path / "y.png")]
@@ -136,7 +137,8 @@ def test_near_far_without_depth_precision_warns_in_one_line_and_renders(tmp_path
     r, ok, *gl = run_many(*calls)
     assert r.returncode == 0, r.stderr
     lines = r.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("shadelab: warning: camera.far / camera.near = 1e+13"), lines
+    assert len(lines) == 2 and lines[0].startswith("shadelab: warning: camera.far / camera.near = 1e+13"), lines
+    assert lines[1].startswith("shadelab: warning: camera: nothing is visible, 0 pixels shaded"), lines
     assert json.loads((tmp_path / "stats.json").read_text())["pixels_shaded"] == 0
     assert ok.returncode == 0 and ok.stderr == "", ok.stderr  # an ordinary ratio says nothing
     for g in gl:
