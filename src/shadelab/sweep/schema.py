@@ -24,6 +24,8 @@ BASE_COLUMNS: tuple[tuple[str, pa.DataType, str], ...] = (
     ("method_name", pa.string(), "the method's name"),
     ("reference", pa.string(), "the method it is compared against"),
     ("pixels_shaded", pa.int64(), "pixels the method's frame shaded"),
+    ("empty", pa.bool_(), "true: nothing of the mesh was visible (0 pixels shaded), so the accuracy figures "
+                          "cover no pixel (null: the task failed)"),
     ("pixels", pa.int64(), "pixels covered in both frames (shadelab.compare)"),
     ("coverage_mismatch", pa.int64(), "pixels covered in one frame only"),
     ("angle_max_deg", pa.float64(), "largest normal angle against the reference, degrees (null: no normals)"),
@@ -39,6 +41,8 @@ BASE_COLUMNS: tuple[tuple[str, pa.DataType, str], ...] = (
     ("warm_ms", pa.float64(), "a second frame of the method, warm kernels (stats.seconds.total), ms"),
     ("first_ms", pa.float64(), "the first frame (kernel compilation or cache loading in a fresh worker), ms"),
     ("ns_per_pixel", pa.float64(), "warm_ms per shaded pixel, ns"),
+    ("method_ns_per_pixel", pa.float64(), "the method's own thread time in the warm frame (fill, normalisation, "
+                                          "lighting; measured in the band kernel) per shaded pixel, ns"),
     ("load_ms", pa.float64(), "loading the mesh in this task, ms"),
     ("task_seconds", pa.float64(), "the whole task on its worker (load, every frame, comparisons), s"),
     ("task_cpu_seconds", pa.float64(), "the worker process's CPU time in the task (what other load on the "

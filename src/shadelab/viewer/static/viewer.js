@@ -203,7 +203,9 @@ function statsLine(meta) {
   const ref = meta.reference_ms != null && meta.method !== state.scene.reference
     ? ` + ${state.scene.reference} ${meta.reference_ms.toFixed(1)} ms` : "";
   const note = meta.note ? " · " + meta.note : "";
-  return `${meta.method}: ${meta.ms.toFixed(1)} ms${ref} · ${meta.width}×${meta.height} · ` +
+  // the method's own thread time inside the frame (fill + normalise + light), not the rasterizer's
+  const own = meta.method_ns_per_px != null ? ` (method ${meta.method_ns_per_px.toFixed(1)} ns/px)` : "";
+  return `${meta.method}: ${meta.ms.toFixed(1)} ms${own}${ref} · ${meta.width}×${meta.height} · ` +
     `${meta.triangles} triangles (${meta.triangles_drawn} drawn) · ${meta.pixels_shaded} px shaded · ` +
     `${opsText(meta)}${note}`;
 }
@@ -213,7 +215,8 @@ function showStats() {
   if (!a) return;
   const lines = [statsLine(a.meta)];
   if (state.split && state.images.b) lines.push(statsLine(state.images.b.meta));
-  lines.push(`${state.shownAt.length} frames/s shown`);
+  const fps = state.shownAt.length;
+  lines.push(`${fps} ${fps === 1 ? "frame" : "frames"}/s shown`);
   $("stats").textContent = lines.join("\n");
 }
 
