@@ -11,6 +11,12 @@ import typer
 from .app import command, fail
 
 
+def load_cli_scene(scene_path: Optional[Path], width: Optional[int], height: Optional[int]):
+    """The scene a command was given (default: the built-in one; a mesh file framed), --width/--height
+    applied. Commands use `load_cli_input`, which also hands back the loaded mesh and the note."""
+    return load_cli_input(scene_path, width, height)[0]
+
+
 def load_cli_input(path: Optional[Path], width: Optional[int], height: Optional[int]):
     """(scene, mesh or None, note) for a command's argument: a scene file (default: the built-in scene) with
     --width/--height applied, or a mesh file (by its extension, `renderer.is_mesh_path`) framed at that
