@@ -28,8 +28,8 @@ def main(args: list[str] | None = None) -> int:
 
     from ..errors import ShadelabError
 
+    warnings.showwarning = _one_line_warning  # first: importing the commands may warn (the kernel cache)
     _register()
-    warnings.showwarning = _one_line_warning
     # typer raises click's exceptions (its own copy of click since typer 0.24): find them from typer's
     usage_error = next(c for c in typer.BadParameter.__mro__ if c.__name__ == "UsageError")
     no_args = getattr(sys.modules[usage_error.__module__], "NoArgsIsHelpError", ())
@@ -56,10 +56,10 @@ def main(args: list[str] | None = None) -> int:
 
 def _one_line_warning(message, category, filename, lineno, file=None, line=None) -> None:
     """`warnings.showwarning` for the command line: one line on stderr, without the source line."""
-    from ..errors import SceneWarning
+    from ..errors import ShadelabWarning
 
     text = " ".join(str(message).split())
-    kind = "" if issubclass(category, SceneWarning) else f"{category.__name__}: "
+    kind = "" if issubclass(category, ShadelabWarning) else f"{category.__name__}: "
     typer.echo(f"shadelab: warning: {kind}{text}", err=True)
 
 
