@@ -144,6 +144,8 @@ BAD_HTTP = [
     ({"distance": 0}, "distance"), ({"distance": 1e9}, "distance"), ({"view": "normals"}, "view"),
     ({"format": "gif"}, "format"), ({"scale": -1, "view": "error"}, "scale"), ({"file": "/etc/passwd"}, "file"),
     ({"split": "phong"}, "split"), ({"method": ""}, "method"),
+    ({"method": "binary:k=auto,budget=0"}, "method"), ({"method": "binary:k=auto,budget=nan"}, "method"),
+    ({"method": "binary:k=2,budget=0.5"}, "method"),
 ]
 
 
@@ -555,6 +557,19 @@ def test_page_in_chromium_orbits_and_switches_methods(server):
             assert "k must be in" in page.inner_text("#error")
             page.fill("#params-a input[data-param='k']", "3")
             page.wait_for_function("document.getElementById('stats').innerText.startsWith('binary:k=3')",
+                                   timeout=60_000)
+            # k=auto: the budget field (declared only with k=auto) appears and is sent; a bad one is named
+            budget = page.locator("#params-a input[data-param='budget']")
+            assert not budget.is_visible()
+            page.fill("#params-a input[data-param='k']", "auto")
+            page.wait_for_function("document.getElementById('stats').innerText.startsWith('binary:k=auto')",
+                                   timeout=120_000)
+            assert budget.is_visible()
+            budget.fill("0")
+            page.wait_for_function("!document.getElementById('error').hidden", timeout=30_000)
+            assert "budget must be a number" in page.inner_text("#error")
+            budget.fill("0.5")
+            page.wait_for_function("document.getElementById('stats').innerText.includes('budget=0.5')",
                                    timeout=60_000)
             assert not errors, errors
         finally:

@@ -21,6 +21,7 @@ STEP_PIXELS = 20_000
 def _table_rows(methods, span, triangle_pixels, vectors):
     from ..errors import ShadelabError
     from ..ops import STAGES, count_many
+    from ..ops.claims import k_histogram
     from ..progress import Progress
 
     rows = []
@@ -37,8 +38,10 @@ def _table_rows(methods, span, triangle_pixels, vectors):
                     bar.step(", ".join(methods))
                     res = count_many([(m, span, vectors) for m in methods])
                 for m, r in zip(methods, res):
+                    hist = k_histogram(m, vectors, span=span)
                     for st in STAGES + ("total",):
-                        row = {"method": m, "vectors": vectors, "span_pixels": span, "stage": st}
+                        row = {"method": m, "vectors": vectors, "span_pixels": span, "stage": st,
+                               **({"k_histogram": hist} if hist else {})}
                         row.update({op: r[st].get(op, 0) for op in COLS})
                         row.update({f"{op}_per_px": r[st].get(op, 0) / span for op in COLS})
                         rows.append(row)
@@ -48,9 +51,11 @@ def _table_rows(methods, span, triangle_pixels, vectors):
                 for m in methods:
                     bar.step(m)
                     w = workload_counts(m, vectors, pixels=triangle_pixels)
+                    hist = k_histogram(m, vectors, pixels=triangle_pixels)
                     bar.advance()
                     for st in STAGES + ("total",):
                         row = {"method": m, "vectors": vectors, "span_pixels": w["mean_span"], "stage": st,
+                               **({"k_histogram": hist} if hist else {}),
                                "triangle_pixels": triangle_pixels, "pixels_per_triangle": w["pixels_per_triangle"]}
                         row.update({op: w["per_triangle"][st].get(op, 0) for op in COLS})
                         row.update({f"{op}_per_px": w["per_px"][st].get(op, 0) for op in COLS})
@@ -136,6 +141,14 @@ def _print_table(rows, span, triangle_pixels, vectors):
             (str(int(r[op])) if float(r[op]).is_integer() else num(r[op], 4)) + f"\n({r[op + '_per_px']:.2f})"
             if r[op] else "0" for op in cols))
     console().print(t)
+    seen = set()
+    for r in rows:  # k=auto: the k chosen per span, on the spans counted above
+        if "k_histogram" in r and r["method"] not in seen:
+            seen.add(r["method"])
+            h = r["k_histogram"]
+            total = sum(h.values())
+            console().print(f"{method_label(r['method'])}: k chosen per span (spans): "
+                            + ", ".join(f"k={k} {v} ({100 * v / total:.0f} %)" for k, v in h.items()))
 
 
 def _print_claims(claims):

@@ -48,6 +48,33 @@ def workload_counts(spec, vectors: str = "N", pixels: float = 100.0, count: int 
             "pixels_per_triangle": npx / count, "mean_span": float(L.mean()), "spans": int(L.size)}
 
 
+def k_histogram(spec, vectors: str = "N", span: int | None = None, pixels: float | None = None,
+                count: int = WORKLOAD_TRIANGLES, seed: int = 0) -> dict:
+    """binary:k=auto: {k: spans} chosen on what `shadelab ops` counts (one span of `span` px, or the spans
+    of the seeded workload of ~`pixels`-px triangles), each span with the counting run's own vectors
+    (`counting.default_inputs`), so the histogram is of the very spans counted. {} for a fixed k."""
+    from ..spans.bound import chosen_k
+    from ..spans.registry import parse_method
+    from ..workload import triangle_spans
+    from .counting import default_inputs
+
+    ms = parse_method(spec)
+    if ms.params.get("k") != "auto":
+        return {}
+    nvec = 1 if vectors == "N" else 3
+    if span is not None:
+        u, c = np.array([span]), np.array([1])
+    else:
+        L, _ = triangle_spans(count, pixels=pixels, seed=seed)
+        u, c = np.unique(L, return_counts=True)
+    rows = [default_inputs(int(x), nvec) for x in u]
+    ks = chosen_k(ms, u, np.stack([r[0] for r in rows]), np.stack([r[1] for r in rows]), nvec)
+    hist: dict[int, int] = {}
+    for k, ci in zip(ks.tolist(), c.tolist()):
+        hist[k] = hist.get(k, 0) + int(ci)
+    return dict(sorted(hist.items()))
+
+
 def _wl_norm(w: dict) -> dict:
     return {op: w["per_triangle"]["interpolate"].get(op, 0) + w["per_triangle"]["normalize"].get(op, 0)
             for op in w["per_triangle"]["total"]}

@@ -9,7 +9,9 @@ by the paper's formula (1), computed level by level (breadth first) straight int
 
 with cos θ = left . right of the segment's unit ends.
 
-Parameters (`params`, int64): k (1..10), tail (0 = extend, 1 = exact), divisor (0 = per-point, 1 = shared).
+Parameters (`params`, int64, read by name: `K_AT`, ... from the declaration at the end): k (1..10, or
+auto: k per span from an error bound, `spans.bound`), tail (extend | exact), divisor (per-point | shared),
+layout (scalar | soa), budget (k=auto's error budget in degrees).
 - divisor=per-point: every interior point computes its own d = sqrt(2 + d_parent), reading d_parent from its
   parent point (stored in `tmp`, as a recursive implementation passes it down), then (left + right) / d:
   4 additions, 1 sqrt, 3 divisions, no multiplication per point (the paper's count).
@@ -30,13 +32,17 @@ Fallbacks (docs/methods.md):
 import numpy as np
 
 from .._jit import ONE, TWO, ZERO, kernel
+from ..errors import MethodSpecError
 from .counts import NORMALIZE3, SCALE3, STEP3, add, ops, zero
 from .batch import load_span
 from .binary_soa import soa_batch
-from .registry import Inputs, Kind, Method, Param, register
+from .bound import K_MAX, budget_limit, choose_k
+from .registry import FLOAT_UNIT, Inputs, Kind, Method, Param, register, slots
 from .scalar import normalize3, phong_points, span_vector, step3, store3
 from .segments import plan_segment, scale3
 
+#: binary:k=auto's budget when none is given, in degrees (how it was chosen: docs/methods.md, k=auto)
+DEFAULT_BUDGET = 0.1
 STABLE_D1SQ = np.float32(0.0625)  # d_1 < 0.25
 DEGEN_D1SQ = np.float32(1e-6)     # |A + B| < 1e-3
 
@@ -210,13 +216,11 @@ def _segment_d1sq(ax, ay, az, bx, by, bz):
 
 
 @kernel(stage="normalize", inline="always")
-def _fill(n, a0, da, c, out, row, x0, tmp, params, general):
-    """The vector whose components start at c of one span (module docstring). `general` (a constant in
-    each caller, so the other branch compiles away): every k and the fallbacks, or k <= 2 only, returning
-    True where a segment needs a fallback (having written part of the span)."""
-    k = params[0]
-    tail = params[1]
-    shared = params[2] == 1
+def _fill(n, a0, da, c, out, row, x0, tmp, k, tail, shared, general):
+    """The vector whose components start at c of one span (module docstring), segments of 2^k pixels
+    (k = 0: every pixel an end, i.e. Phong). `general` (a constant in each caller, so the other branch
+    compiles away): every k and the fallbacks, or k <= 2 only, returning True where a segment needs a
+    fallback (having written part of the span)."""
     S = 1 << k
     rx, ry, rz, dx, dy, dz = span_vector(a0, da, c)
     ax, ay, az = normalize3(rx, ry, rz)
@@ -249,8 +253,9 @@ def _fill(n, a0, da, c, out, row, x0, tmp, params, general):
 @kernel(stage="normalize")
 def fill_binary(n, a0, da, c, out, row, x0, tmp, params):
     """The vector whose components start at c of one span, by combined linear + binary interpolation, any
-    k, with the fallbacks; see the module docstring."""
-    _fill(n, a0, da, c, out, row, x0, tmp, params, True)
+    fixed k, with the fallbacks; see the module docstring (k=auto: `_auto_batch`, which chooses k from all
+    of a span's vectors)."""
+    _fill(n, a0, da, c, out, row, x0, tmp, params[K_AT], params[TAIL_AT] == EXACT, params[DIVISOR_AT] == SHARED, True)
 
 
 @kernel(stage="normalize", inline="always")
@@ -258,7 +263,8 @@ def fill_binary_small(n, a0, da, c, out, row, x0, params):
     """`fill_binary` for k <= 2 (the paper's setting) without its general path and its fallbacks: the same
     points by the same formulas. Returns True, having written part of the span, where a segment needs a
     fallback (zero or nearly antiparallel ends): the caller fills that span again with `fill_binary`."""
-    return _fill(n, a0, da, c, out, row, x0, a0, params, False)
+    return _fill(n, a0, da, c, out, row, x0, a0, params[K_AT], params[TAIL_AT] == EXACT, params[DIVISOR_AT] == SHARED,
+                 False)
 
 
 @kernel(stage="normalize")
@@ -293,18 +299,68 @@ def _general_batch(count, ns, xs, rows, A0, DA, nvec, out, tmp, a0, da, params):
             fill_binary(ns[s], a0, da, 3 * j, out, rows[s], xs[s], tmp, params)
 
 
+@kernel(stage="normalize")
+def _fill_k(n, a0, da, c, out, row, x0, tmp, k, tail, shared):
+    """`fill_binary` at a k chosen for the span (k=auto), called: one copy of the general path."""
+    _fill(n, a0, da, c, out, row, x0, tmp, k, tail, shared, True)
+
+
+@kernel(stage="normalize")
+def _auto_batch(count, ns, xs, rows, A0, DA, nvec, out, tmp, a0, da, tail, shared, lim):
+    """k=auto, layout=scalar: per span, k from the error bound of all its vectors (`bound.choose_k`),
+    then every vector filled at that k."""
+    for s in range(count):
+        load_span(A0, DA, s, a0, da)
+        n = ns[s]
+        kk = choose_k(n, a0, da, nvec, tail, lim)
+        for j in range(nvec):
+            _fill_k(n, a0, da, 3 * j, out, rows[s], xs[s], tmp, kk, tail, shared)
+
+
+@kernel(stage="normalize")
+def _auto_soa(b, nvec, out, tmp, tail, shared, lim):
+    """k=auto, layout=soa: k per span as `_auto_batch`; the spans of each k then go through the vectorised
+    passes together (a gathered sub-batch per k), those of k = 0 (Phong) through the scalar fill."""
+    count, ns, xs, rows, A0, DA = b
+    a0 = np.empty(A0.shape[1], A0.dtype)
+    da = np.empty(A0.shape[1], A0.dtype)
+    ks = np.empty(count, np.int64)
+    for s in range(count):
+        load_span(A0, DA, s, a0, da)
+        ks[s] = choose_k(ns[s], a0, da, nvec, tail, lim)
+        if ks[s] == 0:
+            for j in range(nvec):
+                _fill_k(ns[s], a0, da, 3 * j, out, rows[s], xs[s], tmp, 0, tail, shared)
+    for k in range(1, K_MAX + 1):
+        idx = np.nonzero(ks[:count] == k)[0]
+        if len(idx) == 0:
+            continue
+        sub = (len(idx), ns[idx], xs[idx], rows[idx], A0[idx], DA[idx])
+        soa_batch(sub, nvec, out, tmp, k, tail, shared, STABLE_D1SQ, DEGEN_D1SQ)
+
+
 @kernel(inline="always")
 def binary_batch(b, nvec, out, scratch, params):
     """layout=scalar: span by span and vector by vector; k <= 2 by `fill_binary_small` in a loop of its
     own, the rare spans with a zero or antiparallel segment filled again afterwards by `fill_binary`.
     Found by elimination on the 6-pixel spans of 100-px triangles (docs/design.md): code for a rare case
     in the span loop, even never run, costs every span (6.5 ns/px without it; 8.6 with the general
-    path's call, 10.0 with the fallback inlined). layout=soa: `binary_soa.soa_batch`."""
+    path's call, 10.0 with the fallback inlined). layout=soa: `binary_soa.soa_batch`. k=auto:
+    `_auto_batch` / `_auto_soa`."""
     count, ns, xs, rows, A0, DA = b
     tmp, a0, da = scratch
-    if params[3] == 1:
-        soa_batch(b, nvec, out, tmp, params, STABLE_D1SQ, DEGEN_D1SQ)
-    elif params[0] <= 2:
+    k = params[K_AT]
+    if k == AUTO:
+        lim = np.float32(params[BUDGET_AT] * BUDGET_TO_LIMIT)
+        if params[LAYOUT_AT] == SOA:
+            _auto_soa(b, nvec, out, tmp, params[TAIL_AT] == EXACT, params[DIVISOR_AT] == SHARED, lim)
+        else:
+            _auto_batch(count, ns, xs, rows, A0, DA, nvec, out, tmp, a0, da, params[TAIL_AT] == EXACT,
+                        params[DIVISOR_AT] == SHARED, lim)
+    elif params[LAYOUT_AT] == SOA:
+        soa_batch(b, nvec, out, tmp, k, params[TAIL_AT] == EXACT, params[DIVISOR_AT] == SHARED, STABLE_D1SQ,
+                  DEGEN_D1SQ)
+    elif k <= 2:
         redo = tmp[tmp.shape[0] - 1, 0]  # the last plane: fill_binary's per-point divisors use plane c only
         m = _small_batch(count, ns, xs, rows, A0, DA, nvec, out, a0, da, params, redo)
         for i in range(m):
@@ -378,8 +434,34 @@ def soa_counts(X, k, exact, shared):
     return ip, nm
 
 
+def auto_counts(X, p, kk, kmax):
+    """k=auto, one vector (N): the counts of the k chosen for the span (kk; k = 0: every pixel a segment end)
+    and of the choice (`bound.choice_counts`, kmax = `bound.k_cap`). With several vectors the choice's
+    walk of the thresholds is once per span, not per vector: `shadelab ops` counts those from the run."""
+    from .bound import choice_counts
+
+    ip, nm = counts(X, {**p, "k": kk}) if kk > 0 else _phong_dda_counts(X)
+    if X > 2:
+        add(nm, choice_counts(1, kk, kmax))
+    return ip, nm
+
+
+def _phong_dda_counts(X):
+    """k = 0: segments of one pixel, every end normalised (Phong by DDA)."""
+    ip, nm = zero(), dict(NORMALIZE3)
+    if X > 1:
+        add(ip, ops(mul=3))
+        add(ip, STEP3, X - 1)
+        add(nm, NORMALIZE3, X - 1)
+    return ip, nm
+
+
 def counts(X, p):
-    """Segment ends by DDA (3 add) and normalize3; each segment's bisection; the exact tail's segments."""
+    """Segment ends by DDA (3 add) and normalize3; each segment's bisection; the exact tail's segments.
+    k=auto depends on the span's vectors: `auto_counts` with the k chosen."""
+    if p["k"] == "auto":
+        raise MethodSpecError("binary:k=auto: its counts depend on the span's vectors (k is chosen per span); "
+                              "they are counted from the run (shadelab ops -m binary:k=auto)")
     k, exact, shared = int(p["k"]), p["tail"] == "exact", p["divisor"] == "shared"
     if p.get("layout") == "soa":
         return soa_counts(X, k, exact, shared)
@@ -406,7 +488,8 @@ def counts(X, p):
     return ip, nm
 
 
-K = Param("k", 2, "int", "segments of 2^k pixels", lo=1, hi=10)
+K = Param("k", 2, "int", "segments of 2^k pixels; auto: k per span from the error bound and `budget`",
+          lo=1, hi=10, words=(("auto", 0),))
 TAIL = Param("tail", "extend", "choice",
              "extend: the last segment reaches past the span end (extrapolated endpoint, the paper's rule); "
              "exact: the remainder is covered by smaller power-of-two segments ending on the span",
@@ -419,8 +502,21 @@ LAYOUT = Param("layout", "scalar", "choice",
                "scalar: span by span in registers (pruned at the span's end); soa: every segment of a batch "
                "at once, level by level in vector loops (spans/binary_soa.py)",
                choices=("scalar", "soa"))
+BUDGET = Param("budget", DEFAULT_BUDGET, "float",
+               "k=auto: the largest error allowed against exact Phong, in degrees of normal angle (each span "
+               "gets the largest k whose bound stays within it; docs/methods.md)", lo=0.0, hi=90.0,
+               only_with=("k", "auto"))
+PARAMS = (K, TAIL, DIVISOR, LAYOUT, BUDGET)
+
+# what the kernels read, by name (registry.slots): positions and codes from the declaration above
+K_AT, TAIL_AT, DIVISOR_AT, LAYOUT_AT, BUDGET_AT = slots(PARAMS, "k", "tail", "divisor", "layout", "budget")
+AUTO = dict(K.words)["auto"]
+EXACT = TAIL.choices.index("exact")
+SHARED = DIVISOR.choices.index("shared")
+SOA = LAYOUT.choices.index("soa")
+BUDGET_TO_LIMIT = FLOAT_UNIT * budget_limit(1.0)  # the encoded budget -> 8 budget in radians (bound.choose_k)
 
 METHOD = register(Method("binary", Kind.UNIT, Inputs.VECTORS,
                          "the paper: DDA to 2^k-pixel segment ends, normalise those, bisect the interior by (1)",
-                         params=(K, TAIL, DIVISOR, LAYOUT), batch=binary_batch, counts=counts,
+                         params=PARAMS, batch=binary_batch, counts=counts,
                          scratch=4 << K.hi))  # soa: a point table of >= 2 segments of 2^k points, x 2

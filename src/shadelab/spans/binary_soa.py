@@ -235,13 +235,11 @@ def _scatter(count, ns, xs, rows, A0, DA, c, out, k, tail, s, L0, E, R, Px, Py, 
 
 
 @kernel(stage="normalize")
-def soa_batch(b, nvec, out, tmp, params, stable, degen):
-    """Fill vectors 0..nvec-1 of every span of batch `b` (a SpanBatch): chunks of up to R - 1 segments,
+def soa_batch(b, nvec, out, tmp, k, tail, shared, stable, degen):
+    """Fill vectors 0..nvec-1 of every span of batch `b` (a SpanBatch, or the same fields as a tuple) at
+    segments of 2^k pixels (k >= 1; tail 1 = exact, `shared` divisor): chunks of up to R - 1 segments,
     R = len(tmp row) // 2^(k+1), through the passes of the module docstring."""
     count, ns, xs, rows, A0, DA = b
-    k = params[0]
-    tail = params[1]
-    shared = params[2] == 1
     S = 1 << k
     L = tmp.shape[2]
     R = L // (2 * S)

@@ -25,7 +25,7 @@ import numpy as np
 
 from .._jit import HALF, ZERO, kernel
 from .counts import LERP3, NORMALIZE3, add, ops, zero
-from .registry import Inputs, Kind, Method, Param, register
+from .registry import Inputs, Kind, Method, Param, register, slots
 from .scalar import normalize3, phong_points, raw_at, span_vector, store3
 
 FOUR = np.float32(4.0)
@@ -67,7 +67,7 @@ def equal_angle_segment(out, c, row, x0, L0, m, ax, ay, az, bx, by, bz, rx, ry, 
 
 @kernel(stage="normalize", inline="always")
 def fill_equal_angle(n, a0, da, c, out, row, x0, tmp, params):
-    k = params[0]
+    k = params[K_AT]
     last = n - 1
     S = last if k == 0 else 1 << k
     rx, ry, rz, dx, dy, dz = span_vector(a0, da, c)
@@ -120,6 +120,8 @@ def counts(X, p):
 
 
 K = Param("k", 0, "int", "re-anchor on the normalised lerp every 2^k pixels (0: only at the span ends)", lo=0, hi=10)
+
+K_AT, = slots((K,), "k")  # what the kernel reads, by name (registry.slots)
 
 METHOD = register(Method("equal-angle", Kind.UNIT, Inputs.VECTORS,
                          "Barrera et al. 2004: v+ = 2cos(phi) v - v- (difference form), re-anchored every 2^k px",

@@ -36,31 +36,69 @@ class Inputs(IntEnum):
     FACE = 2     # the face's flat colour (constant over the span)
 
 
-#: Parameters the kernels receive per method, as int64 (ints as they are, choices as their index).
-MAX_PARAMS = 4
+#: Parameters the kernels receive per method, as int64 (ints as they are, choices as their index, a word
+#: of an int parameter as its code, floats in units of `FLOAT_UNIT`).
+MAX_PARAMS = 5
+#: A float parameter reaches the kernels as round(value / FLOAT_UNIT) (int64): 1e-9 of its unit.
+FLOAT_UNIT = 1e-9
 
 
 @dataclass(frozen=True)
 class Param:
+    """One parameter of a method. kind "int" (lo..hi, and `words`: names the kernels receive as a code
+    outside lo..hi, e.g. k=auto), "choice" or "float" (lo exclusive, hi inclusive). `only_with`
+    (name, value): the parameter applies only when parameter `name` has that value; given otherwise it is
+    refused (saying why), and it is None in the parsed parameters and left out of the spec string."""
+
     name: str
     default: object
-    kind: str  # "int" | "choice"
+    kind: str  # "int" | "choice" | "float"
     help: str
-    lo: int | None = None
-    hi: int | None = None
+    lo: int | float | None = None
+    hi: int | float | None = None
     choices: tuple[str, ...] = ()
+    words: tuple[tuple[str, int], ...] = ()
+    only_with: tuple[str, object] | None = None
 
     @property
     def values_text(self) -> str:
-        """The allowed values as a user reads them: `1..10` or `extend|exact`."""
-        return "|".join(self.choices) if self.kind == "choice" else f"{self.lo}..{self.hi}"
+        """The allowed values as a user reads them: `1..10`, `1..10|auto`, `extend|exact` or `(0, 90]`."""
+        if self.kind == "choice":
+            return "|".join(self.choices)
+        if self.kind == "float":
+            return f"({self.lo:g}, {self.hi:g}]"
+        return f"{self.lo}..{self.hi}" + "".join(f"|{w}" for w, _ in self.words)
+
+    def code(self, value) -> int:
+        """The value as the int64 the kernels read."""
+        if value is None:
+            return 0
+        if self.kind == "choice":
+            return self.choices.index(value)
+        if self.kind == "float":
+            return int(round(float(value) / FLOAT_UNIT))
+        if isinstance(value, str):
+            return dict(self.words)[value]
+        return int(value)
 
     def parse(self, method: str, text: str):
+        if self.kind == "float":
+            try:
+                v = float(text)
+            except ValueError:
+                raise MethodSpecError(f"{method}: {self.name} must be a number in {self.values_text}, "
+                                      f"got {text!r}") from None
+            if not (self.lo < v <= self.hi):  # NaN fails this too
+                raise MethodSpecError(f"{method}: {self.name} must be a number in {self.values_text}, got {text}")
+            return v
         if self.kind == "int":
+            if text in dict(self.words):
+                return text
             try:
                 v = int(text)
             except ValueError:
-                raise MethodSpecError(f"{method}: {self.name} must be an integer, got {text!r}") from None
+                words = "".join(f" or {w}" for w, _ in self.words)
+                raise MethodSpecError(f"{method}: {self.name} must be an integer{words}, got {text!r}") from None
             if (self.lo is not None and v < self.lo) or (self.hi is not None and v > self.hi):
                 raise MethodSpecError(f"{method}: {self.name} must be in {self.lo}..{self.hi}, got {v}")
             return v
@@ -100,7 +138,7 @@ class Method:
 
     def encode(self, values: dict) -> np.ndarray:
         """Parameters as the int64 array the kernels read (ints as is, choices as their index)."""
-        out = [p.choices.index(values[p.name]) if p.kind == "choice" else int(values[p.name]) for p in self.params]
+        out = [p.code(values[p.name]) for p in self.params]
         return np.asarray(out + [0] * (MAX_PARAMS - len(out)), dtype=np.int64)
 
 
@@ -122,7 +160,19 @@ class MethodSpec:
     def __str__(self) -> str:
         if not self.info.params:
             return self.info.name
-        return self.info.name + ":" + ",".join(f"{p.name}={self.params[p.name]}" for p in self.info.params)
+        return self.info.name + ":" + ",".join(f"{p.name}={self.params[p.name]!r}" if p.kind == "float" else
+                                               f"{p.name}={self.params[p.name]}"
+                                               for p in self.info.params if self.params[p.name] is not None)
+
+
+def slots(params: tuple[Param, ...], *names: str) -> tuple[int, ...]:
+    """The positions of the named parameters in a method's declaration: the kernels read `params[K_AT]`,
+    never a number written by hand, so reordering a declaration cannot change what they do."""
+    index = {p.name: i for i, p in enumerate(params)}
+    missing = [n for n in names if n not in index]
+    if missing:
+        raise MethodSpecError(f"no parameter {', '.join(missing)} in the declaration ({', '.join(index)})")
+    return tuple(index[n] for n in names)
 
 
 #: The methods `shadelab compare`, `shadelab ops` and the frame benchmarks use when none are given.
@@ -199,6 +249,14 @@ def parse_method(spec: "str | MethodSpec") -> MethodSpec:
                 raise MethodSpecError(f"{name}: parameter {key!r} given twice in {spec.strip()!r}")
             seen.add(key)
             values[key] = by_name[key].parse(name, val)
+    for p in info.params:
+        if p.only_with is None or values[p.only_with[0]] == p.only_with[1]:
+            continue
+        if p.name in seen:
+            on, ov = p.only_with
+            raise MethodSpecError(f"{name}: {p.name} applies only with {on}={ov}; with {on}={values[on]} it has "
+                                  f"no effect, so it is refused")
+        values[p.name] = None
     return MethodSpec(info, values)
 
 
@@ -242,5 +300,7 @@ def methods_table() -> list[dict]:
     return [{"name": m.name, "summary": m.summary, "kind": m.kind.name.lower(), "inputs": m.inputs.name.lower(),
              "params": [{"name": p.name, "default": p.default, "type": p.kind,
                          **({"choices": list(p.choices)} if p.kind == "choice" else {"min": p.lo, "max": p.hi}),
+                         **({"words": [w for w, _ in p.words]} if p.words else {}),
+                         **({"only_with": {p.only_with[0]: p.only_with[1]}} if p.only_with else {}),
                          "values_text": p.values_text, "help": p.help} for p in m.params]}
             for m in METHODS.values()]

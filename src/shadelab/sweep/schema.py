@@ -60,15 +60,16 @@ ACCURACY = ("pixels", "coverage_mismatch", "angle_max_deg", "angle_mean_deg", "a
 
 
 def param_columns() -> list[tuple[str, pa.DataType, str]]:
-    """`param_<name>` for every parameter of every registered method: int64 for integers, string for
-    choices (a name used by two methods with different kinds is a string)."""
+    """`param_<name>` for every parameter of every registered method: int64 for integers (null for a word
+    such as k=auto: the method column has it), float64 for floats (binary's budget), string for choices (a
+    name used by two methods with different kinds is a string)."""
     from ..spans import METHODS
 
     kinds: dict[str, set[str]] = {}
     for m in METHODS.values():
         for p in m.params:
             kinds.setdefault(p.name, set()).add(p.kind)
-    return [(f"param_{name}", pa.int64() if k == {"int"} else pa.string(),
+    return [(f"param_{name}", pa.int64() if k == {"int"} else pa.float64() if k == {"float"} else pa.string(),
              f"the method's parameter {name} (null: it has none)") for name, k in kinds.items()]
 
 
@@ -88,4 +89,6 @@ def method_columns(spec) -> dict:
     from ..spans.registry import parse_method
 
     s = parse_method(spec)
-    return {"method": str(s), "method_name": s.name, **{f"param_{k}": v for k, v in s.params.items()}}
+    kinds = {p.name: p.kind for p in s.info.params}
+    return {"method": str(s), "method_name": s.name,
+            **{f"param_{k}": None if kinds[k] == "int" and isinstance(v, str) else v for k, v in s.params.items()}}

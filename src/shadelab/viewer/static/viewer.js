@@ -51,26 +51,52 @@ function paramFields(side) {
         o.value = o.textContent = c;
         field.appendChild(o);
       }
+    } else if (p.words) {
+      // an integer or a word (k=auto): a text field offering both
+      field = document.createElement("input");
+      field.type = "text";
+      field.size = 5;
+      const list = document.createElement("datalist");
+      list.id = "values-" + side + "-" + p.name;
+      for (let v = p.min; v <= p.max; v++) list.appendChild(new Option(String(v)));
+      for (const w of p.words) list.appendChild(new Option(w));
+      field.setAttribute("list", list.id);
+      label.appendChild(list);
     } else {
       field = document.createElement("input");
       field.type = "number";
       field.min = p.min;
       field.max = p.max;
-      field.step = 1;
+      field.step = p.type === "float" ? "any" : 1;
     }
     field.value = p.default;
     field.dataset.param = p.name;
-    field.addEventListener("input", () => { field.classList.remove("bad"); ask(false); });
+    if (p.only_with) field.dataset.onlyWith = JSON.stringify(p.only_with);
+    field.addEventListener("input", () => { field.classList.remove("bad"); showApplicable(side); ask(false); });
     label.appendChild(field);
     box.appendChild(label);
   }
+  showApplicable(side);
+}
+
+function applies(field, fields) {
+  // a parameter declared only with another's value (budget only with k=auto)
+  if (!field.dataset.onlyWith) return true;
+  return Object.entries(JSON.parse(field.dataset.onlyWith)).every(
+    ([name, value]) => fields.some((f) => f.dataset.param === name && f.value.trim() === String(value)));
+}
+
+function showApplicable(side) {
+  const fields = Array.from($("params-" + side).querySelectorAll("[data-param]"));
+  for (const f of fields) f.parentElement.hidden = !applies(f, fields);
 }
 
 function specOf(side) {
   const name = $("method-" + side).value;
-  const fields = $("params-" + side).querySelectorAll("[data-param]");
+  const all = Array.from($("params-" + side).querySelectorAll("[data-param]"));
+  const fields = all.filter((f) => applies(f, all));
   if (!fields.length) return name;
-  return name + ":" + Array.from(fields, (f) => f.dataset.param + "=" + f.value.trim()).join(",");
+  return name + ":" + fields.map((f) => f.dataset.param + "=" + f.value.trim()).join(",");
 }
 
 // ---------------------------------------------------------------- requests

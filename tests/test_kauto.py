@@ -1,0 +1,174 @@
+"""`binary:k=auto,budget=B` (spans/bound.py): the error bound holds against float64 over random spans,
+angles and lengths; the kernels' choice keeps every span within the budget, in both tail rules and both
+layouts; its counts are exact; bad budgets are refused with one line."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from shadelab.errors import MethodSpecError
+from shadelab.ops import count_many
+from shadelab.ops.counting import default_inputs
+from shadelab.spans.binary import auto_counts
+from shadelab.spans.bound import budget_limit, choose_all, curvature_max64, k_cap, segment_bound
+from shadelab.spans.registry import parse_method
+
+from test_binary_soa import fill
+
+
+def _unit(v):
+    return v / np.linalg.norm(v, axis=-1, keepdims=True)
+
+
+def _angle(u, v):
+    """Angle between the rows of u and v (float64, radians)."""
+    return np.arctan2(np.linalg.norm(np.cross(u, v), axis=-1), np.sum(u * v, axis=-1))
+
+
+def _span(seed, angle, ratio, n):
+    """Span end vectors a, b = a + (n - 1) d: angle `angle` (degrees) between them, |b| / |a| = ratio."""
+    rng = np.random.default_rng(seed)
+    a = _unit(rng.normal(size=3)) * rng.uniform(0.2, 3.0)
+    axis = _unit(np.cross(a, rng.normal(size=3)))
+    t = math.radians(angle)
+    ua = _unit(a)
+    b = (ua * math.cos(t) + np.cross(axis, ua) * math.sin(t)) * np.linalg.norm(a) * ratio
+    return a, (b - a) / max(n - 1, 1)
+
+
+def _binary64(a, d, n, k, exact):
+    """binary's points in exact arithmetic (float64): segment ends Phong, interiors slerp between them."""
+    S, last = 1 << k, n - 1
+    out = np.empty((n, 3))
+    L0 = 0
+    while L0 < last:
+        size = S
+        if exact and L0 + S > last:
+            size = 1 << ((last - L0).bit_length() - 1)
+        A, B = _unit(a + L0 * d), _unit(a + (L0 + size) * d)
+        phi = _angle(A, B)
+        for i in range(0, min(size, last - L0) + 1):
+            t = i / size
+            w = (math.sin((1 - t) * phi) * A + math.sin(t * phi) * B) / math.sin(phi) if phi > 1e-12 else A
+            out[L0 + i] = _unit(w)
+        L0 += size
+    out[0] = _unit(a)
+    return out
+
+
+@settings(max_examples=300, deadline=None)
+@given(n=st.integers(3, 600), k=st.integers(1, 10), exact=st.booleans(), angle=st.floats(0.01, 150.0),
+       ratio=st.floats(0.3, 3.0), seed=st.integers(0, 2**16))
+def test_bound_holds_in_float64(n, k, exact, angle, ratio, seed):
+    """The error of bisection against exact Phong never exceeds S^2 / 8 max|psi''| (docs/methods.md)."""
+    a, d = _span(seed, angle, ratio, n)
+    if not exact:  # the extended segment reaches past the span: the bound is taken over 2 (n - 1)
+        k = min(k, k_cap(n, False))
+    X = (n - 1) if exact else 2 * (n - 1)
+    bound = segment_bound(1 << k, curvature_max64(a, d, X))
+    phong = _unit(a + np.arange(n)[:, None] * d)
+    err = _angle(_binary64(a, d, n, k, exact), phong).max()
+    assert err <= bound * (1 + 1e-9) + 1e-12, (err, bound)
+
+
+def test_bound_is_tight_where_it_matters():
+    """Not a vacuous bound: on a span of equal end lengths (the cubic case) the worst pixel error is more
+    than a third of it."""
+    a, d = _span(1, 20.0, 1.0, 257)
+    M = curvature_max64(a, d, 256)
+    for k in (3, 5, 7):
+        err = _angle(_binary64(a, d, 257, k, True), _unit(a + np.arange(257)[:, None] * d)).max()
+        assert segment_bound(1 << k, M) / 3 < err <= segment_bound(1 << k, M)
+
+
+@settings(max_examples=40, deadline=None)
+@given(n=st.integers(1, 300), exact=st.booleans(), soa=st.booleans(), angle=st.floats(0.0, 120.0),
+       ratio=st.floats(0.5, 2.0), seed=st.integers(0, 2**16), budget=st.sampled_from([0.01, 0.1, 1.0, 5.0]))
+def test_kernels_stay_within_the_budget(n, exact, soa, angle, ratio, seed, budget):
+    """The compiled kernels' pixels against float64 Phong: within the budget (+ float32 rounding)."""
+    a, d = _span(seed, angle, ratio, n)
+    spec = (f"binary:k=auto,budget={budget},tail={'exact' if exact else 'extend'}"
+            + (",layout=soa" if soa else ""))
+    out = fill(spec, [n], a[None], d[None])
+    phong = _unit(a.astype(np.float32).astype(np.float64)
+                  + np.arange(n)[:, None] * d.astype(np.float32).astype(np.float64))
+    got = out[:3, 0, :n].T.astype(np.float64)
+    assert np.degrees(_angle(got, phong).max()) <= budget + 2e-3
+
+
+def _choose(spec, ns, A0, DA, nvec=1):
+    ms = parse_method(spec)
+    ks = np.zeros(len(ns), np.int64)
+    C = A0.shape[1]
+    choose_all(len(ns), np.asarray(ns, np.int64), np.ascontiguousarray(A0, np.float32),
+               np.ascontiguousarray(DA, np.float32), nvec, ms.params["tail"] == "exact",
+               budget_limit(ms.params["budget"]), np.zeros(C, np.float32), np.zeros(C, np.float32), ks)
+    return ks
+
+
+def test_k_follows_the_density_of_the_grid():
+    """The same end vectors over more pixels get a larger k; a smaller budget a smaller one."""
+    a, d = _span(3, 10.0, 1.0, 2)
+    ks = [int(_choose("binary:k=auto,tail=exact", [n], a[None], (d / (n - 1))[None])[0]) for n in (17, 65, 257, 1025)]
+    assert ks == sorted(ks) and ks[-1] > ks[0], ks
+    lo = _choose("binary:k=auto,budget=0.01,tail=exact", [257], a[None], (d / 256)[None])[0]
+    assert lo < ks[2]
+
+
+def test_the_largest_bound_of_the_vectors_decides():
+    """N, L, V: k is the smallest of the three vectors' own choices."""
+    rng = np.random.default_rng(5)
+    n = 129
+    parts = [_span(int(s), float(t), 1.0, n) for s, t in zip(rng.integers(0, 1000, 3), (2.0, 40.0, 10.0))]
+    A0 = np.concatenate([p[0] for p in parts])[None]
+    DA = np.concatenate([p[1] for p in parts])[None]
+    own = [int(_choose("binary:k=auto", [n], p[0][None], p[1][None])[0]) for p in parts]
+    assert int(_choose("binary:k=auto", [n], A0, DA, nvec=3)[0]) == min(own) < max(own)
+
+
+def test_auto_counts_are_exact():
+    """The counted kernels against the closed form at the k the kernel chooses (N), spans 1..300."""
+    specs = ("binary:k=auto", "binary:k=auto,tail=exact", "binary:k=auto,budget=0.01",
+             "binary:k=auto,budget=5,divisor=shared")
+    Xs = list(range(1, 40)) + [64, 65, 100, 129, 300]
+    jobs = [(s, X, "N") for s in specs for X in Xs]
+    res = count_many(jobs, stages=("interpolate", "normalize"))
+    seen = set()
+    for (s, X, _), r in zip(jobs, res):
+        ms = parse_method(s)
+        exact = ms.params["tail"] == "exact"
+        a0, da = default_inputs(X, 1)
+        kk = int(_choose(s, [X], a0[None, :3], da[None, :3])[0])
+        seen.add(kk)
+        ip, nm = auto_counts(X, ms.params, kk, k_cap(X, exact))
+        for stage, f in (("interpolate", ip), ("normalize", nm)):
+            assert {o: v for o, v in f.items() if v} == {o: v for o, v in r[stage].items() if v}, (s, X, stage)
+    assert len(seen) >= 4  # the workloads reach several k
+
+
+@pytest.mark.parametrize("spec, needle", [
+    ("binary:k=auto,budget=0", "budget must be a number in (0, 90], got 0"),
+    ("binary:k=auto,budget=-1", "budget must be a number in (0, 90]"),
+    ("binary:k=auto,budget=nan", "budget must be a number in (0, 90], got nan"),
+    ("binary:k=auto,budget=91", "budget must be a number in (0, 90], got 91"),
+    ("binary:k=auto,budget=lots", "budget must be a number"),
+    ("binary:k=2,budget=0.5", "budget applies only with k=auto; with k=2 it has no effect"),
+    ("binary:budget=0.5", "budget applies only with k=auto"),
+    ("binary:k=automatic", "k must be an integer or auto"),
+])
+def test_bad_budgets_are_one_line(spec, needle):
+    with pytest.raises(MethodSpecError, match=None) as e:
+        parse_method(spec)
+    assert needle in str(e.value) and "\n" not in str(e.value)
+
+
+def test_spec_strings_round_trip():
+    for text in ("binary:k=auto", "binary:k=auto,budget=0.37,tail=exact,layout=soa", "binary:k=3"):
+        s = parse_method(text)
+        assert parse_method(str(s)) == s
+    assert "budget" not in str(parse_method("binary:k=3"))
+    assert parse_method("binary:k=3").params["budget"] is None
