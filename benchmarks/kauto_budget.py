@@ -5,7 +5,8 @@ Every mesh file under the shared meshes, framed by `shadelab.scene.framing` (a p
 viewer: N, L and V interpolated), rendered with phong and with binary:k=auto at each budget; the largest
 |difference| of the 8-bit images (`shadelab.compare`'s level_max) and the largest normal angle error.
 
-    python benchmarks/kauto_budget.py [--sizes 256,512,1024] [--budgets 0.05,0.1,0.2,0.5,1] [-o results/kauto_budget]
+    python benchmarks/kauto_budget.py [--sizes 256,512,1024,2048] [--budgets 0.05,0.1,0.2,0.5,1]
+                                      [-o benchmarks/results/kauto_budget]
 
 Writes OUT.json (every figure) and OUT.txt (the table and the choice). The images do not depend on the
 machine, so neither does the choice.
@@ -35,18 +36,22 @@ def shared_scenes(size: int):
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--sizes", default="256,512,1024")
+    ap.add_argument("--sizes", default="256,512,1024,2048")
     ap.add_argument("--budgets", default="0.05,0.1,0.2,0.5,1")
     ap.add_argument("-o", "--out", default=str(Path(__file__).parent / "results" / "kauto_budget"))
     a = ap.parse_args()
     sizes = [int(s) for s in a.sizes.split(",")]
     budgets = [float(b) for b in a.budgets.split(",")]
-    rows = []
+    rows, fixed = [], []
     t0 = time.time()
     for size in sizes:
         for name, mesh, sc in shared_scenes(size):
             with Renderer(sc, mesh=mesh) as r:
                 ref = r.render("phong")
+                for spec in ["binary:k=2"] + [f"binary:k={k},tail=exact" for k in range(1, 7)]:
+                    c = shadelab.compare(r.render(spec), ref)
+                    fixed.append({"mesh": name, "size": size, "spec": spec, "level_max": c["level_max"],
+                                  "angle_max_deg": c["angle_max_deg"]})
                 for tail in ("extend", "exact"):
                     for b in budgets:
                         spec = f"binary:k=auto,budget={b},tail={tail}"
@@ -71,11 +76,29 @@ def main() -> None:
                          for b in budgets]
                 if any(cells):
                     lines.append(f"| {name} | {size} | {tail} | " + " | ".join(cells) + " |")
-    lines += ["", f"budgets with level_max <= 1 everywhere: {ok}", f"chosen default budget: {choice}"]
+    lines += ["", f"budgets with level_max <= 1 everywhere: {ok}", f"chosen default budget: {choice}", "",
+              f"beside them (levels / deg): binary:k=2 (the paper's tail) and the best fixed k (tail=exact: the "
+              f"largest k whose angle error is <= k=auto's at the chosen budget, tail=exact)", "",
+              "| mesh | size | k=auto (exact), chosen B | binary:k=2 | best fixed k |", "|---|---|---|---|---|"]
+    for size in sizes:
+        for name in dict.fromkeys(r["mesh"] for r in rows):
+            au = next((r for r in rows if (r["mesh"], r["size"], r["tail"], r["budget"]) ==
+                       (name, size, "exact", choice)), None)
+            if au is None:
+                continue
+            k2 = next(r for r in fixed if (r["mesh"], r["size"], r["spec"]) == (name, size, "binary:k=2"))
+            ok_k = [r for r in fixed if (r["mesh"], r["size"]) == (name, size) and r["spec"] != "binary:k=2"
+                    and r["angle_max_deg"] <= au["angle_max_deg"]]
+            best = ok_k[-1] if ok_k else None
+            lines.append(f"| {name} | {size} | {au['level_max']} / {au['angle_max_deg']:.3f} | "
+                         f"{k2['level_max']} / {k2['angle_max_deg']:.3f} | "
+                         + (f"{best['spec']}: {best['level_max']} / {best['angle_max_deg']:.3f} |" if best else
+                            "none |"))
     Path(a.out + ".txt").write_text("\n".join(lines) + "\n")
     Path(a.out + ".json").write_text(json.dumps({"sizes": sizes, "budgets": budgets, "rows": rows,
-                                                 "within_1_level": ok, "choice": choice}, indent=1))
-    print("\n".join(lines[-2:]))
+                                                 "within_1_level": ok, "choice": choice, "fixed": fixed},
+                                                indent=1))
+    print("\n".join(lines))
 
 
 if __name__ == "__main__":

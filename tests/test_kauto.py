@@ -172,3 +172,97 @@ def test_spec_strings_round_trip():
         assert parse_method(str(s)) == s
     assert "budget" not in str(parse_method("binary:k=3"))
     assert parse_method("binary:k=3").params["budget"] is None
+
+
+def test_every_shared_mesh_within_the_budget(shared_meshes):
+    """Every shared mesh (framed: N, L, V interpolated) at 256..2048 px, k=auto at two budgets (one per tail
+    rule): the largest normal-angle error against phong is within the budget. One renderer per mesh and
+    size, its frames drawn into the same buffers."""
+    import shadelab
+    from shadelab.mesh import load_mesh_file
+    from shadelab.renderer import Renderer
+    from shadelab.scene import Scene
+    from shadelab.scene.framing import framed_scene_dict
+    from shadelab.spans.binary import DEFAULT_BUDGET
+    from shadelab.sweep.plan import find_meshes
+
+    paths = find_meshes([str(shared_meshes)])
+    assert len(paths) >= 8
+    worst = {}
+    for path in paths:
+        mesh = load_mesh_file(path, "auto")
+        for size in (256, 512, 1024, 2048):
+            sc = Scene.from_dict(framed_scene_dict(path, size, size, mesh.bounds()))
+            with Renderer(sc, mesh=mesh) as r:
+                ref = r.render("phong")
+                for spec, budget in ((f"binary:k=auto", DEFAULT_BUDGET), ("binary:k=auto,budget=1,tail=exact", 1.0)):
+                    c = shadelab.compare(r.render(spec), ref)
+                    worst[path.parent.name, size, spec] = c["angle_max_deg"]
+                    assert c["angle_max_deg"] <= budget, (path.name, size, spec, c["angle_max_deg"])
+    assert max(worst.values()) > 0  # the frames differ from phong: the comparison measured something
+
+
+def _run_cli(*args, cwd=None):
+    import subprocess
+    import sys
+
+    return subprocess.run([sys.executable, "-m", "shadelab", *map(str, args)], capture_output=True, text=True,
+                          cwd=cwd, timeout=600)
+
+
+@pytest.mark.parametrize("args, needle", [
+    (["render", "-m", "binary:k=auto,budget=0"], "binary: budget must be a number in (0, 90], got 0"),
+    (["render", "-m", "binary:k=auto,budget=nan"], "budget must be a number in (0, 90], got nan"),
+    (["render", "-m", "binary:k=3,budget=0.5"], "budget applies only with k=auto"),
+    (["compare", "--methods", "phong,binary:k=auto,budget=-2"], "budget must be a number"),
+    (["animate", "-m", "phong,binary:k=auto,budget=95"], "got 95"),
+    (["ops", "-m", "binary:k=auto,budget=0"], "budget must be a number"),
+])
+def test_cli_bad_budget_exit_2_with_one_line(args, needle, tmp_path):
+    r = _run_cli(*args, "-o" if args[0] in ("render", "compare", "animate") else "--json",
+                 *((tmp_path / ("x.png" if args[0] == "render" else "x.mp4" if args[0] == "animate" else "c"),)
+                   if args[0] != "ops" else ()), cwd=tmp_path)
+    assert r.returncode == 2, (r.stdout, r.stderr)
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("shadelab: error: ") and needle in lines[0], r.stderr
+
+
+def test_ops_reports_counts_and_the_histogram_of_k():
+    """`shadelab ops -m binary:k=auto` on the seeded workload: counts from the run and the k chosen."""
+    import json as _json
+
+    from shadelab.ops.claims import k_histogram
+
+    r = _run_cli("ops", "-m", "binary:k=auto", "-m", "binary:k=2", "--triangle-pixels", "400", "--json")
+    assert r.returncode == 0, r.stderr
+    rows = _json.loads(r.stdout)
+    auto = [x for x in rows if x["method"] == "binary:k=auto"]
+    assert auto and all(x["k_histogram"] == {str(k): v for k, v in k_histogram(
+        "binary:k=auto", "N", pixels=400).items()} for x in auto)
+    assert sum(auto[0]["k_histogram"].values()) > 1000 and len(auto[0]["k_histogram"]) >= 2
+    assert not any("k_histogram" in x for x in rows if x["method"] == "binary:k=2")
+    t = _run_cli("ops", "-m", "binary:k=auto", "--triangle-pixels", "400")
+    assert t.returncode == 0 and "k chosen per span (spans): k=" in t.stdout, t.stdout
+
+
+def test_compare_and_animate_take_k_auto(tmp_path):
+    """compare (metrics.json) and animate (its temporal error) with k=auto beside phong."""
+    import json as _json
+
+    import shadelab
+    from shadelab.report import compare_methods
+
+    scene = shadelab.default_scene().with_image_size(96, 96)
+    cmp = compare_methods(scene, "phong,binary:k=auto,binary:k=auto,budget=2,tail=exact", reference="phong",
+                          progress=False)
+    cmp.to_html(tmp_path / "c")
+    data = _json.loads((tmp_path / "c" / "metrics.json").read_text())
+    specs = list(data["methods"])
+    auto = [s for s in specs if s.startswith("binary:k=auto")]
+    assert len(auto) == 2 and any("budget=2.0" in s for s in auto)
+    for s in auto:
+        assert data["methods"][s]["angle_max_deg"] <= (2.0 if "budget=2.0" in s else 0.1)
+    anim = shadelab.animate(scene, "phong,binary:k=auto", frames=6, motion="light", degrees=60)
+    m = anim.metrics["methods"] if "methods" in anim.metrics else anim.metrics
+    key = next(k for k in m if str(k).startswith("binary:k=auto"))
+    assert m[key]["temporal_mean"] is not None and m[key]["pops"] == 0

@@ -149,14 +149,16 @@ def test_registry_entries():
         assert info.kind == Kind.UNIT and info.inputs == Inputs.VECTORS
         assert info.summary and info.id >= 0
     s = parse_method("binary")
-    assert s.params == {"k": 2, "tail": "extend", "divisor": "per-point", "layout": "scalar"}
-    assert list(s.iparams) == [2, 0, 0, 0]
+    assert s.params == {"k": 2, "tail": "extend", "divisor": "per-point", "layout": "scalar", "budget": None}
+    assert list(s.iparams) == [2, 0, 0, 0, 0]
     s = parse_method("binary:k=5,tail=exact,divisor=shared")
-    assert list(s.iparams) == [5, 1, 1, 0] and str(s) == "binary:k=5,tail=exact,divisor=shared,layout=scalar"
+    assert list(s.iparams) == [5, 1, 1, 0, 0] and str(s) == "binary:k=5,tail=exact,divisor=shared,layout=scalar"
     s = parse_method("binary:layout=soa,k=3")
-    assert list(s.iparams) == [3, 0, 0, 1] and str(s) == "binary:k=3,tail=extend,divisor=per-point,layout=soa"
-    assert list(parse_method("equal-angle").iparams) == [0, 0, 0, 0]
-    assert list(parse_method("equal-angle:k=3").iparams) == [3, 0, 0, 0]
+    assert list(s.iparams) == [3, 0, 0, 1, 0] and str(s) == "binary:k=3,tail=extend,divisor=per-point,layout=soa"
+    s = parse_method("binary:k=auto,budget=0.25")  # k=auto as its code 0, the budget in 1e-9 degrees
+    assert list(s.iparams) == [0, 0, 0, 0, 250_000_000] and str(s).endswith("layout=scalar,budget=0.25")
+    assert list(parse_method("equal-angle").iparams) == [0, 0, 0, 0, 0]
+    assert list(parse_method("equal-angle:k=3").iparams) == [3, 0, 0, 0, 0]
     for bad in ("binary:k=0", "binary:k=11", "binary:tail=clip", "binary:divisor=none", "equal-angle:k=11",
                 "slerp:k=1"):
         with pytest.raises(MethodSpecError):

@@ -134,8 +134,12 @@ def test_cli_paper_json():
     claims = json.loads(r.output)
     text = " ".join(c["claim"] for c in claims)
     for needle in ("3 mul, 2 add, 1 sqrt, 3 div", "4 add, 3 div, 1 sqrt", "3(2^k − 2)", "three times",
-                   "8 %"):
+                   "8 %", "chosen from the density of the pixel grid"):
         assert needle in text, needle
+    dens = next(c for c in claims if "density of the pixel grid" in c["claim"])
+    for P in (25, 100, 400, 1600, 6400):  # every density, its k, error, segment ends and times from the run
+        assert f"{P} px (spans" in dens["measured"]
+    assert "mean k" in dens["measured"] and "ns/px vs" in dens["measured"] and "phong-scalar at" in dens["measured"]
     for c in claims:
         assert set(c) >= {"claim", "paper", "measured", "verdict", "note"}
         assert all(c[k] not in (None, "") for k in ("claim", "paper", "measured", "verdict", "note")), c

@@ -19,11 +19,16 @@ from shadelab.spans.registry import METHODS, Inputs, Kind, Method, methods_table
 
 
 def _specs_at_limits(m):
-    """Every method's spec at each parameter's bounds (ints: lo and hi; choices: each)."""
+    """Every method's spec at each parameter's bounds (ints: lo, hi and their words; choices: each;
+    floats: hi and a thousandth of it), a parameter declared only with another's value only with it."""
     specs = [{}]
     for p in m.params:
-        vals = (p.lo, p.hi) if p.kind == "int" else p.choices
-        specs = [{**s, p.name: v} for s in specs for v in vals]
+        vals = ((p.lo, p.hi) + tuple(w for w, _ in p.words) if p.kind == "int" else
+                (p.hi, p.hi / 1000) if p.kind == "float" else p.choices)
+        specs = [{**s, p.name: v} for s in specs for v in vals] + (
+            [s for s in specs if s.get(p.only_with[0]) != p.only_with[1]] if p.only_with else [])
+        if p.only_with:
+            specs = [s for s in specs if p.name not in s or s.get(p.only_with[0]) == p.only_with[1]]
     return [m.name + (":" + ",".join(f"{k}={v}" for k, v in s.items()) if s else "") for s in specs]
 
 

@@ -32,8 +32,9 @@ from shadelab.sweep.summary import pareto_front
 from conftest import chromium, mesh_path
 
 SIZE = 48
-METHODS = "gouraud,binary:k=2"
-SPECS = ["gouraud", "binary:k=2,tail=extend,divisor=per-point,layout=scalar"]
+METHODS = "gouraud,binary:k=2;binary:k=auto,budget=0.5"
+SPECS = ["gouraud", "binary:k=2,tail=extend,divisor=per-point,layout=scalar",
+         "binary:k=auto,tail=extend,divisor=per-point,layout=scalar,budget=0.5"]
 BROKEN = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 7\n"  # a face past the last vertex
 
 
@@ -239,6 +240,10 @@ def test_sweep_writes_every_row_and_an_error_row_for_the_broken_mesh(swept, mesh
         assert r["faces"] == {"cube.obj": 12, "sphere-cylcoords-1k.obj": 960}[r["mesh_name"]]
         assert r["shadelab_version"] == shadelab.__version__ and len(r["mesh_hash"]) == 64
     assert next(r for r in good if r["method"] == SPECS[1])["param_k"] == 2
+    assert next(r for r in good if r["method"] == SPECS[1])["param_budget"] is None
+    auto = next(r for r in good if r["method"] == SPECS[2])
+    assert auto["param_budget"] == 0.5 and auto["param_k"] is None  # k=auto: the method column says it
+    assert auto["angle_max_deg"] <= 0.5
 
 
 def test_sweep_values_equal_shadelab_compare_run_directly(swept):
@@ -278,6 +283,13 @@ def test_report_from_a_results_table(swept, tmp_path):
     assert html.count("data:image/png;base64,") == 3
     for f in ("error-vs-k.png", "speed-vs-error.png", "worst-meshes.png"):
         assert (tmp_path / "rep" / f).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    # k=auto is a point of speed against error, so a candidate of the Pareto front, and keeps its budget
+    from shadelab.sweep.summary import median_error, summarize
+
+    stats = summarize(store.read_results(out))
+    row = next(r for r in stats.summary if r["method"] == SPECS[2])
+    assert row["ns_per_pixel"] > 0 and median_error(stats, SPECS[2]) is not None
+    assert stats.params[SPECS[2]]["budget"] == 0.5
     with pytest.raises(ShadelabError, match="--metric"):
         write_report(out, tmp_path / "rep2", metric="psnr")
 
@@ -437,6 +449,8 @@ def test_cli_sweep_report(swept, tmp_path):
     (["sweep", "{tmp}/nothing"], "no meshes found: {tmp}/nothing: no such file, folder or pattern"),
     (["sweep", "{cube}", "-m", "phong,bogus"], "method: unknown method 'bogus'"),
     (["sweep", "{cube}", "--reference", "binary:k=99"], "binary: k must be in"),
+    (["sweep", "{cube}", "-m", "phong;binary:k=auto,budget=0"], "binary: budget must be a number in (0, 90], got 0"),
+    (["sweep", "{cube}", "-m", "binary:k=2,budget=1"], "budget applies only with k=auto"),
     (["sweep", "{cube}", "--sizes", "256,big"], "--sizes: 'big' is not an integer"),
     (["sweep", "{cube}", "--views", "0"], "--views: must be an integer in 1..10000, got 0"),
     (["sweep", "{cube}", "--workers", "2", "--scheduler", "tcp://127.0.0.1:1"], "give one of them"),

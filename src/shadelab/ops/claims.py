@@ -284,7 +284,76 @@ def paper_claims(measure: bool = True) -> list[dict]:
     else:
         out.append({"claim": "the approach is meant for high-performance graphics", "paper": "faster than Phong",
                     "measured": "not measured (--no-measure)", "verdict": "not measured", "note": counts_txt})
+    out.append(density_claim(measure))
     return out
+
+
+#: triangle sizes (px) of the density claim: each 4x the last, i.e. the same mesh at twice the resolution
+DENSITY_PIXELS = (25, 100, 400, 1600, 6400)
+
+
+def density_claim(measure: bool = True) -> dict:
+    """"k = 1, 2, ..., chosen from the density of the pixel grid": binary:k=auto on the seeded workloads of
+    triangles of more and more pixels (the same normal turn per span: a finer grid), against the fixed k
+    (tail=exact) of equal largest error; times by the normalization suite's harness where measured."""
+    from ..spans.bound import chosen_k, segment_ends, span_error_deg
+    from ..workload import span_vectors, triangle_spans
+    from .measure import time_methods
+
+    auto = "binary:k=auto,tail=exact"
+    fixed = [f"binary:k={k},tail=exact" for k in range(1, 11)]
+    parts, holds, rows = [], True, []
+    for P in DENSITY_PIXELS:
+        L, _ = triangle_spans(WORKLOAD_TRIANGLES // 5, pixels=P, seed=0)
+        a0, da = span_vectors(L, 1, seed=0)
+        ks = chosen_k(auto, L, a0, da, 1)
+        err = {s: span_error_deg(s, L, a0, da) for s in [auto] + fixed}
+        equal = [s for s in fixed if err[s] <= err[auto]]
+        best = equal[-1] if equal else None  # the largest such k: the fewest segment ends
+        ends = {s: segment_ends(L, ks if s == auto else np.full(len(L), int(s.split("k=")[1].split(",")[0])), True)
+                / L.sum() for s in [auto] + ([best] if best else [])}
+        row = {"P": P, "mean_span": float(L.mean()), "mean_k": float(ks.mean()), "err": err[auto],
+               "best": best, "ends": ends}
+        if measure:
+            specs = ["phong-scalar", auto] + ([best] if best else [])
+            tm = time_methods(specs, L, nvec=1, shade=False, rounds=5, inputs=(a0, da))
+            row["ns"] = {sp: tm[sp]["ns_per_px"] for sp in specs}
+        rows.append(row)
+    for prev, r in zip(rows, rows[1:]):
+        holds &= r["mean_k"] >= prev["mean_k"]
+    fewer = [r["P"] for r in rows if r["best"] and r["ends"][auto] < r["ends"][r["best"]]]
+    holds &= all(r["P"] in fewer for r in rows if r["P"] >= 400)
+    for r in rows:
+        b = r["best"]
+        t = (f"; {r['ns'][auto]:.2f} ns/px vs " + (f"k={_k(b)} {r['ns'][b]:.2f}, " if b else "")
+             + f"phong-scalar {r['ns']['phong-scalar']:.2f}") if measure else ""
+        parts.append(f"{r['P']} px (spans {r['mean_span']:.1f}): mean k {r['mean_k']:.2f}, max error "
+                     f"{r['err']:.3f}°, segment ends/px {r['ends'][auto]:.3f}"
+                     + (f" vs k={_k(b)}'s {r['ends'][b]:.3f}" if b else " (no fixed k as accurate)") + t)
+    if measure:
+        beats = [r["P"] for r in rows if r["ns"][auto] < r["ns"]["phong-scalar"]]
+        where = (f"faster than phong-scalar at {', '.join(map(str, beats))} px" if beats else
+                 "faster than phong-scalar at no size") + (
+            f", not at {', '.join(str(r['P']) for r in rows if r['P'] not in beats)} px"
+            if len(beats) < len(rows) else "")
+        faster = [r["P"] for r in rows if r["best"] and r["ns"][auto] < r["ns"][r["best"]]]
+        where += "; faster than the fixed k of equal error at " + (", ".join(map(str, faster)) or "no") + " px"
+    else:
+        where = "times not measured (--no-measure)"
+    return {"claim": "k = 1, 2, ... chosen from the density of the pixel grid (binary:k=auto, tail=exact, "
+                     "default budget)",
+            "paper": "k chosen from the density of the pixel grid",
+            "measured": "; ".join(parts) + "; " + where,
+            "verdict": "holds" if holds else "does not hold",
+            "note": "seeded triangles of 25..6400 px (each 4x: the grid twice as fine), spans turning 0.5-20°, "
+                    "N; k per span from the error bound (docs/methods.md); 'equal error': the largest fixed k "
+                    "whose largest angle error against float64 Phong is no larger than k=auto's. Holds when "
+                    "the mean k rises with the density and, from 400 px on, k=auto normalises fewer segment "
+                    "ends per pixel than that fixed k"}
+
+
+def _k(spec: str) -> str:
+    return spec.split("k=")[1].split(",")[0]
 
 
 def _short(spec: str) -> str:

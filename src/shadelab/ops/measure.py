@@ -15,12 +15,15 @@ import numpy as np
 
 
 def time_methods(specs, lengths, nvec: int = 1, shade: bool = False, rounds: int = 7, min_s: float = 0.01,
-                 seed: int = 0) -> dict:
-    """{spec: {"ns_per_px": median, "rounds": [...]}} for each spec, plus "pixels" and "spans"."""
+                 seed: int = 0, inputs=None) -> dict:
+    """{spec: {"ns_per_px": median, "rounds": [...]}} for each spec, plus "pixels" and "spans".
+    `inputs`: (a0, da) of the spans (e.g. recorded from a frame) instead of the seeded vectors."""
     from ..bench.spanbatch import SpanBatch
     from ..spans.registry import parse_method
 
     batch = SpanBatch("ops", np.asarray(lengths, np.int64), nvec, seed=seed)
+    if inputs is not None:
+        batch.a0, batch.da = (np.ascontiguousarray(x, np.float32).reshape(batch.a0.shape) for x in inputs)
     parsed = {s: parse_method(s) for s in specs}
     inner = {}
     for s, ms in parsed.items():  # compile + calibrate

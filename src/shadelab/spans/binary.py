@@ -37,12 +37,11 @@ from .counts import NORMALIZE3, SCALE3, STEP3, add, ops, zero
 from .batch import load_span
 from .binary_soa import soa_batch
 from .bound import K_MAX, budget_limit, choose_k
+from .budget import DEFAULT_BUDGET
 from .registry import FLOAT_UNIT, Inputs, Kind, Method, Param, register, slots
 from .scalar import normalize3, phong_points, span_vector, step3, store3
 from .segments import plan_segment, scale3
 
-#: binary:k=auto's budget when none is given, in degrees (how it was chosen: docs/methods.md, k=auto)
-DEFAULT_BUDGET = 0.1
 STABLE_D1SQ = np.float32(0.0625)  # d_1 < 0.25
 DEGEN_D1SQ = np.float32(1e-6)     # |A + B| < 1e-3
 

@@ -180,3 +180,31 @@ def segment_ends(ns: np.ndarray, ks: np.ndarray, exact: bool) -> int:
         else:
             total += 1 + -(-last // S)
     return total
+
+
+def span_error_deg(spec, lengths, a0, da) -> float:
+    """The largest angle (degrees) between `spec`'s compiled output (the first vector, N) and float64
+    Phong over spans of `lengths` with inputs a0, da (placed side by side in one row)."""
+    from .._jit import MethodTag
+    from .batch import Scratch, SpanBatch
+    from .dispatch import fill_spans
+    from .registry import METHODS, parse_method
+
+    ms = parse_method(spec)
+    n = np.asarray(lengths, np.int64)
+    xs = np.concatenate([[0], np.cumsum(n)[:-1]]).astype(np.int64)
+    total = int(n.sum())
+    out = np.zeros((3, 1, total + 8), np.float32)
+    pad = max(m.scratch for m in METHODS.values())
+    tmp = np.zeros((3, 1, int(n.max()) + pad + 2), np.float32)
+    A0 = np.ascontiguousarray(a0[:, :3], np.float32)
+    DA = np.ascontiguousarray(da[:, :3], np.float32)
+    fill_spans(MethodTag(ms.info.id), ms.iparams, SpanBatch(len(n), n, xs, np.zeros(len(n), np.int64), A0, DA),
+               1, out, Scratch(tmp, np.zeros(3, np.float32), np.zeros(3, np.float32)))
+    i = np.arange(total) - np.repeat(xs, n)
+    s = np.repeat(np.arange(len(n)), n)
+    ref = A0[s].astype(np.float64) + i[:, None] * DA[s].astype(np.float64)
+    ref /= np.linalg.norm(ref, axis=1, keepdims=True)
+    got = out[:, 0, :total].T.astype(np.float64)
+    ang = np.arctan2(np.linalg.norm(np.cross(got, ref), axis=1), np.sum(got * ref, axis=1))
+    return float(np.degrees(ang.max()))
