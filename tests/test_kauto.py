@@ -211,20 +211,19 @@ def _run_cli(*args, cwd=None):
 
 
 @pytest.mark.parametrize("args, needle", [
-    (["render", "-m", "binary:k=auto,budget=0"], "binary: budget must be a number in (0, 90], got 0"),
-    (["render", "-m", "binary:k=auto,budget=nan"], "budget must be a number in (0, 90], got nan"),
-    (["render", "-m", "binary:k=3,budget=0.5"], "budget applies only with k=auto"),
-    (["compare", "--methods", "phong,binary:k=auto,budget=-2"], "budget must be a number"),
-    (["animate", "-m", "phong,binary:k=auto,budget=95"], "got 95"),
+    (["render", "-m", "binary:k=auto,budget=0", "-o", "x.png"], "binary: budget must be a number in (0, 90], got 0"),
+    (["render", "-m", "binary:k=auto,budget=nan", "-o", "x.png"], "budget must be a number in (0, 90], got nan"),
+    (["render", "-m", "binary:k=3,budget=0.5", "-o", "x.png"], "budget applies only with k=auto"),
+    (["compare", "--methods", "phong,binary:k=auto,budget=-2", "-o", "cmp"], "budget must be a number"),
+    (["animate", "-m", "phong,binary:k=auto,budget=95", "-o", "x.mp4"], "got 95"),
     (["ops", "-m", "binary:k=auto,budget=0"], "budget must be a number"),
 ])
 def test_cli_bad_budget_exit_2_with_one_line(args, needle, tmp_path):
-    r = _run_cli(*args, "-o" if args[0] in ("render", "compare", "animate") else "--json",
-                 *((tmp_path / ("x.png" if args[0] == "render" else "x.mp4" if args[0] == "animate" else "c"),)
-                   if args[0] != "ops" else ()), cwd=tmp_path)
+    r = _run_cli(*args, cwd=tmp_path)
     assert r.returncode == 2, (r.stdout, r.stderr)
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("shadelab: error: ") and needle in lines[0], r.stderr
+    assert not list(tmp_path.iterdir())  # refused before anything was written
 
 
 def test_ops_reports_counts_and_the_histogram_of_k():
@@ -259,9 +258,9 @@ def test_compare_and_animate_take_k_auto(tmp_path):
     data = _json.loads((tmp_path / "c" / "metrics.json").read_text())
     specs = list(data["methods"])
     auto = [s for s in specs if s.startswith("binary:k=auto")]
-    assert len(auto) == 2 and any("budget=2.0" in s for s in auto)
+    assert len(auto) == 2 and any("budget=2" in s for s in auto)
     for s in auto:
-        assert data["methods"][s]["angle_max_deg"] <= (2.0 if "budget=2.0" in s else 0.1)
+        assert data["methods"][s]["angle_max_deg"] <= (2.0 if "budget=2" in s else 0.1)
     anim = shadelab.animate(scene, "phong,binary:k=auto", frames=6, motion="light", degrees=60)
     m = anim.metrics["methods"] if "methods" in anim.metrics else anim.metrics
     key = next(k for k in m if str(k).startswith("binary:k=auto"))

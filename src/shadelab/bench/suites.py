@@ -46,6 +46,8 @@ def default_normalization_methods(quick: bool = False) -> list[str]:
             continue
         grid: list[dict] = [{}]
         for p in info.params:
+            if p.only_with is not None:  # binary's budget: k=auto only, which the grid's k do not hold
+                continue
             if p.kind == "int":
                 vals = NORMALIZATION_K.get(name, (p.default,)) if p.name == "k" else (p.default,)
                 vals = [v for v in vals if (p.lo is None or v >= p.lo) and (p.hi is None or v <= p.hi)]

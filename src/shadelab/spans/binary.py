@@ -305,15 +305,26 @@ def _fill_k(n, a0, da, c, out, row, x0, tmp, k, tail, shared):
 
 
 @kernel(stage="normalize")
-def _auto_batch(count, ns, xs, rows, A0, DA, nvec, out, tmp, a0, da, tail, shared, lim):
-    """k=auto, layout=scalar: per span, k from the error bound of all its vectors (`bound.choose_k`),
-    then every vector filled at that k."""
+def _auto_batch(count, ns, xs, rows, A0, DA, nvec, out, tmp, a0, da, tail, shared, lim, redo):
+    """k=auto, layout=scalar: per span, k from the error bound of all its vectors (`bound.choose_k`), then
+    every vector filled at that k: k <= 2 by the straight-line path of `_small_batch` (inlined), a larger
+    k by the general path (called). The spans of k <= 2 that need a fallback are listed in `redo` (as
+    `_small_batch` does); returns how many."""
+    m = 0
     for s in range(count):
         load_span(A0, DA, s, a0, da)
         n = ns[s]
         kk = choose_k(n, a0, da, nvec, tail, lim)
-        for j in range(nvec):
-            _fill_k(n, a0, da, 3 * j, out, rows[s], xs[s], tmp, kk, tail, shared)
+        bad = False
+        if kk <= 2:
+            for j in range(nvec):
+                bad |= _fill(n, a0, da, 3 * j, out, rows[s], xs[s], a0, kk, tail, shared, False)
+        else:
+            for j in range(nvec):
+                _fill_k(n, a0, da, 3 * j, out, rows[s], xs[s], tmp, kk, tail, shared)
+        redo[m] = np.float32(s)  # branch-free: kept only where bad
+        m += 1 if bad else 0
+    return m
 
 
 @kernel(stage="normalize")
@@ -354,8 +365,15 @@ def binary_batch(b, nvec, out, scratch, params):
         if params[LAYOUT_AT] == SOA:
             _auto_soa(b, nvec, out, tmp, params[TAIL_AT] == EXACT, params[DIVISOR_AT] == SHARED, lim)
         else:
-            _auto_batch(count, ns, xs, rows, A0, DA, nvec, out, tmp, a0, da, params[TAIL_AT] == EXACT,
-                        params[DIVISOR_AT] == SHARED, lim)
+            tail, shared = params[TAIL_AT] == EXACT, params[DIVISOR_AT] == SHARED
+            redo = tmp[tmp.shape[0] - 1, 0]
+            m = _auto_batch(count, ns, xs, rows, A0, DA, nvec, out, tmp, a0, da, tail, shared, lim, redo)
+            for i in range(m):
+                s = int(redo[i])
+                load_span(A0, DA, s, a0, da)
+                kk = choose_k(ns[s], a0, da, nvec, tail, lim)
+                for j in range(nvec):
+                    _fill_k(ns[s], a0, da, 3 * j, out, rows[s], xs[s], tmp, kk, tail, shared)
     elif params[LAYOUT_AT] == SOA:
         soa_batch(b, nvec, out, tmp, k, params[TAIL_AT] == EXACT, params[DIVISOR_AT] == SHARED, STABLE_D1SQ,
                   DEGEN_D1SQ)
