@@ -321,8 +321,9 @@ def density_claim(measure: bool = True) -> dict:
         rows.append(row)
     for prev, r in zip(rows, rows[1:]):
         holds &= r["mean_k"] >= prev["mean_k"]
-    fewer = [r["P"] for r in rows if r["best"] and r["ends"][auto] < r["ends"][r["best"]]]
-    holds &= all(r["P"] in fewer for r in rows if r["P"] >= 400)
+    # no fixed k as accurate, or one that is but normalises more segment ends per pixel
+    better = [r["P"] for r in rows if not r["best"] or r["ends"][auto] < r["ends"][r["best"]]]
+    holds &= all(r["P"] in better for r in rows if r["P"] >= 400)
     for r in rows:
         b = r["best"]
         t = (f"; {r['ns'][auto]:.2f} ns/px vs " + (f"k={_k(b)} {r['ns'][b]:.2f}, " if b else "")
@@ -348,8 +349,8 @@ def density_claim(measure: bool = True) -> dict:
             "note": "seeded triangles of 25..6400 px (each 4x: the grid twice as fine), spans turning 0.5-20°, "
                     "N; k per span from the error bound (docs/methods.md); 'equal error': the largest fixed k "
                     "whose largest angle error against float64 Phong is no larger than k=auto's. Holds when "
-                    "the mean k rises with the density and, from 400 px on, k=auto normalises fewer segment "
-                    "ends per pixel than that fixed k"}
+                    "the mean k rises with the density and, from 400 px on, no fixed k is as accurate or k=auto "
+                    "normalises fewer segment ends per pixel than it"}
 
 
 def _k(spec: str) -> str:
