@@ -333,10 +333,9 @@ def density_claim(measure: bool = True) -> dict:
                      + (f" vs k={_k(b)}'s {r['ends'][b]:.3f}" if b else " (no fixed k as accurate)") + t)
     if measure:
         beats = [r["P"] for r in rows if r["ns"][auto] < r["ns"]["phong-scalar"]]
-        where = (f"faster than phong-scalar at {', '.join(map(str, beats))} px" if beats else
-                 "faster than phong-scalar at no size") + (
+        where = (f"faster than phong-scalar at {', '.join(map(str, beats))} px" + (
             f", not at {', '.join(str(r['P']) for r in rows if r['P'] not in beats)} px"
-            if len(beats) < len(rows) else "")
+            if len(beats) < len(rows) else "")) if beats else "faster than phong-scalar at no size"
         faster = [r["P"] for r in rows if r["best"] and r["ns"][auto] < r["ns"][r["best"]]]
         where += "; faster than the fixed k of equal error at " + (", ".join(map(str, faster)) or "no") + " px"
     else:
