@@ -94,9 +94,10 @@ def method_label(spec: str) -> str:
         s = parse_method(spec)
     except MethodSpecError:
         return spec
-    # the first parameter always (`binary:k=2`, `equal-angle:k=0`), the others where not the default
+    # the first parameter always (`binary:k=2`, `equal-angle:k=0`), the others where not the default (and
+    # where they apply: binary's budget only with k=auto)
     given = [f"{p.name}={s.params[p.name]}" for i, p in enumerate(s.info.params)
-             if i == 0 or s.params[p.name] != p.default]
+             if i == 0 or (s.params[p.name] != p.default and s.params[p.name] is not None)]
     return s.name + (":" + ", ".join(given) if given else "")
 
 
