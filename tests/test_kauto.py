@@ -265,3 +265,19 @@ def test_compare_and_animate_take_k_auto(tmp_path):
     m = anim.metrics["methods"] if "methods" in anim.metrics else anim.metrics
     key = next(k for k in m if str(k).startswith("binary:k=auto"))
     assert m[key]["temporal_mean"] is not None and m[key]["pops"] == 0
+
+
+def test_binary_reads_its_parameters_by_name():
+    """The kernels' positions come from the declaration (registry.slots): every name at its place, a
+    reordered declaration gives the reordered positions, an unknown name is refused."""
+    from shadelab.spans import binary
+    from shadelab.spans.registry import slots
+
+    names = ("k", "tail", "divisor", "layout", "budget")
+    at = (binary.K_AT, binary.TAIL_AT, binary.DIVISOR_AT, binary.LAYOUT_AT, binary.BUDGET_AT)
+    assert tuple(binary.PARAMS[i].name for i in at) == names
+    rev = binary.PARAMS[::-1]
+    assert tuple(rev[i].name for i in slots(rev, *names)) == names
+    assert binary.TAIL.choices[binary.EXACT] == "exact" and binary.LAYOUT.choices[binary.SOA] == "soa"
+    with pytest.raises(MethodSpecError, match="no parameter nope"):
+        slots(binary.PARAMS, "nope")
