@@ -29,10 +29,11 @@ from starlette.websockets import WebSocket
 from ..errors import ShadelabError
 from ..spans.registry import methods_table
 from .encode import CMAPS, MIME, colorbar_png
-from .frames import REFERENCE, FrameSource
+from .frames import FrameSource
 from .opcounts import OpsCounter, scene_vectors
-from .request import DEFAULT_SCALE, FORMATS, MAX_SIDE, VIEWS, RequestError, parse_view
-from .socket import ViewerSocket, error_message, render_encoded
+from .request import RequestError, parse_view
+from .socket import ViewerSocket
+from .stream import client_info, error_message, render_encoded
 
 STATIC_DIR = Path(__file__).parent / "static"
 #: The page loads only its own files; frames arrive as blobs over its own socket.
@@ -60,9 +61,7 @@ def create_app(source: FrameSource, *, allowed_hosts=None, counter: OpsCounter |
         return JSONResponse(methods_table())
 
     async def scene(request: Request):
-        return JSONResponse({**source.info(), "max_side": MAX_SIDE, "views": list(VIEWS),
-                             "formats": list(FORMATS), "reference": REFERENCE, "default_scale": DEFAULT_SCALE,
-                             "cmaps": CMAPS, "ops_vectors": counter.vectors})
+        return JSONResponse(client_info(source, counter))
 
     async def colorbar(request: Request):
         view = request.path_params["view"]
