@@ -61,12 +61,15 @@ def _frame(client, **params) -> tuple[np.ndarray, object]:
 def test_page_and_its_files_are_served(client):
     r = client.get("/")
     assert r.status_code == 200 and r.headers["content-type"].startswith("text/html")
-    assert '<script src="/static/viewer.js"' in r.text and "default-src 'self'" in r.headers["content-security-policy"]
-    js = client.get("/static/viewer.js")
+    assert '<script type="module" src="/static/page.js"' in r.text
+    assert "default-src 'self'" in r.headers["content-security-policy"]
+    js = client.get("/static/page.js")
     assert js.status_code == 200 and "new WebSocket" in js.text and "http" not in js.text.split("location")[0]
-    assert client.get("/static/viewer.css").status_code == 200
+    core = client.get("/static/viewer.js")  # the viewer itself, shared with the notebook widget
+    assert core.status_code == 200 and "export function mountViewer" in core.text
+    assert client.get("/static/viewer.css").status_code == 200 and client.get("/static/page.css").status_code == 200
     # offline: the page names no other origin
-    for text in (r.text, js.text):
+    for text in (r.text, js.text, core.text):
         assert not re.search(r"(src|href)=\"(https?:)?//", text)
 
 
@@ -496,11 +499,11 @@ def test_command_busy_port_exits_2():
 
 
 def _canvas(page) -> str:
-    return page.evaluate("document.getElementById('view').toDataURL()")
+    return page.evaluate("document.querySelector('.sl-view').toDataURL()")
 
 
 def _frames(page) -> int:
-    return int(page.evaluate("document.body.dataset.frames"))
+    return int(page.evaluate("document.querySelector('.shadelab-viewer').dataset.frames"))
 
 
 def test_page_in_chromium_orbits_and_switches_methods(server):
@@ -518,12 +521,12 @@ def test_page_in_chromium_orbits_and_switches_methods(server):
             errors = []
             page.on("pageerror", lambda e: errors.append(str(e)))
             page.goto(url)
-            page.wait_for_function("Number(document.body.dataset.frames) >= 1", timeout=60_000)
-            stats0, image0 = page.inner_text("#stats"), _canvas(page)
+            page.wait_for_function("Number(document.querySelector('.shadelab-viewer').dataset.frames) >= 1", timeout=60_000)
+            stats0, image0 = page.inner_text(".sl-stats"), _canvas(page)
             assert stats0.startswith("phong: ") and "px shaded" in stats0
 
             # drag to orbit: low-resolution frames while dragging, then the full one
-            box = page.locator("#view").bounding_box()
+            box = page.locator(".sl-view").bounding_box()
             x, y = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
             n = _frames(page)
             page.mouse.move(x, y)
@@ -532,29 +535,29 @@ def test_page_in_chromium_orbits_and_switches_methods(server):
                 page.mouse.move(x + 12 * i, y + 4 * i)
                 page.wait_for_timeout(30)
             page.mouse.up()
-            page.wait_for_function(f"Number(document.body.dataset.frames) > {n}", timeout=30_000)
-            page.wait_for_function("document.getElementById('stats').innerText.includes('160×120')",
+            page.wait_for_function(f"Number(document.querySelector('.shadelab-viewer').dataset.frames) > {n}", timeout=30_000)
+            page.wait_for_function("document.querySelector('.sl-stats').innerText.includes('160×120')",
                                    timeout=30_000)
-            image1, stats1 = _canvas(page), page.inner_text("#stats")
+            image1, stats1 = _canvas(page), page.inner_text(".sl-stats")
             assert image1 != image0 and stats1 != stats0
 
             # switch the method: the image and the stats line change
-            page.select_option("#method-a", "gouraud")
-            page.wait_for_function("document.getElementById('stats').innerText.startsWith('gouraud')",
+            page.select_option(".sl-method-a", "gouraud")
+            page.wait_for_function("document.querySelector('.sl-stats').innerText.startsWith('gouraud')",
                                    timeout=60_000)
             page.wait_for_timeout(200)
-            assert _canvas(page) != image1 and page.inner_text("#stats") != stats1
+            assert _canvas(page) != image1 and page.inner_text(".sl-stats") != stats1
 
             # the error view shows its colour bar; a bad parameter is reported and the next request works
             page.check('input[value="error"]')
-            page.wait_for_function("!document.getElementById('colorbar').hidden", timeout=30_000)
-            assert "levels" in page.inner_text("#colorbar")
-            page.select_option("#method-a", "binary")
-            page.fill("#params-a input[data-param='k']", "99")
-            page.wait_for_function("!document.getElementById('error').hidden", timeout=30_000)
-            assert "k must be in" in page.inner_text("#error")
-            page.fill("#params-a input[data-param='k']", "3")
-            page.wait_for_function("document.getElementById('stats').innerText.startsWith('binary:k=3')",
+            page.wait_for_function("!document.querySelector('.sl-colorbar').hidden", timeout=30_000)
+            assert "levels" in page.inner_text(".sl-colorbar")
+            page.select_option(".sl-method-a", "binary")
+            page.fill(".sl-params-a input[data-param='k']", "99")
+            page.wait_for_function("!document.querySelector('.sl-error').hidden", timeout=30_000)
+            assert "k must be in" in page.inner_text(".sl-error")
+            page.fill(".sl-params-a input[data-param='k']", "3")
+            page.wait_for_function("document.querySelector('.sl-stats').innerText.startsWith('binary:k=3')",
                                    timeout=60_000)
             assert not errors, errors
         finally:

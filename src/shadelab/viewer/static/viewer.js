@@ -1,5 +1,7 @@
-// shadelab view: the page. Sends view requests over the socket (/ws), draws the frames it gets back.
-// Protocol: see shadelab/viewer/socket.py. No dependencies, no build step.
+// shadelab's viewer: the controls, the drawing and the mouse, for any transport. The page (page.js, over
+// the WebSocket /ws) and the notebook widget (widget.js, over the widget's comm) mount it on an element of
+// their own; it sends view requests through `transport.send` and draws the frames it is handed.
+// Protocol: see shadelab/viewer/stream.py. No dependencies, no build step.
 "use strict";
 
 const DRAG_DEG_PER_PX = 0.4;   // orbit speed
@@ -9,18 +11,73 @@ const ZOOM = [0.3, 8];         // distance limits, as multiples of the scene's o
 const SCALES = {error: [1, 2, 4, 8, 16, 32, 64, 128, 255], angle: [0.1, 0.25, 0.5, 1, 2, 4, 8, 16, 45, 180]};
 const UNIT = {error: "levels", angle: "°"};
 
-const $ = (id) => document.getElementById(id);
+
+let mounted = 0;  // viewers on this page: each names its radio group of its own
+
+// The viewer's markup, the same on the page and in the widget; elements are found by their sl- class.
+const MARKUP = `
+<header>
+  <strong class="sl-title">shadelab</strong>
+  <span class="sl-scene-name"></span>
+  <fieldset class="method sl-side-a">
+    <label>method <select class="sl-method-a" aria-label="method"></select></label>
+    <span class="params sl-params-a"></span>
+  </fieldset>
+  <fieldset class="sl-views">
+    <label><input type="radio" value="shaded" checked> shaded</label>
+    <label><input type="radio" value="error"> colour error</label>
+    <label><input type="radio" value="angle"> angle error</label>
+    <label class="scale">scale <select class="sl-scale" aria-label="colour bar top"></select></label>
+  </fieldset>
+  <fieldset>
+    <label><input type="checkbox" class="sl-split"> split</label>
+  </fieldset>
+  <fieldset class="method sl-side-b" hidden>
+    <label>right <select class="sl-method-b" aria-label="right method"></select></label>
+    <span class="params sl-params-b"></span>
+  </fieldset>
+  <fieldset>
+    <label>format <select class="sl-format" aria-label="image format"></select></label>
+    <button type="button" class="sl-reset" title="back to the scene's own camera (or double-click the image)">reset</button>
+  </fieldset>
+</header>
+<main>
+  <div class="sl-stage">
+    <canvas class="sl-view" width="512" height="512" aria-label="rendered frame"></canvas>
+    <div class="side-label left sl-label-a"></div>
+    <div class="side-label right sl-label-b" hidden></div>
+  </div>
+  <div class="sl-colorbar" hidden>
+    <span class="sl-cb-min">0</span><img class="sl-cb-img" alt="colour bar"><span class="sl-cb-max"></span>
+    <span class="sl-cb-ref"></span>
+  </div>
+  <div class="sl-stats" aria-live="polite">connecting…</div>
+  <div class="sl-error" role="alert" hidden></div>
+  <p class="help">drag to orbit · wheel to zoom · double-click to reset · in split mode, drag the line</p>
+</main>`;
+
+// Mount a viewer in `root` (its content is replaced). transport: {send(request) -> false when not
+// connected, colorbarSrc(view) -> the colour bar image's URL, saved(request)?: called when the frame of a
+// full-size request arrives}. Returns {start(methods, scene), ask(low), set(values, ask), status(text),
+// frame(meta, blob), ops(msg), error(msg), root}.
+export function mountViewer(root, transport) {
+root.classList.add("shadelab-viewer");
+root.innerHTML = MARKUP;
+root.dataset.frames = "0";
+const group = "sl-view-" + (++mounted);
+for (const r of root.querySelectorAll('.sl-views input[type="radio"]')) r.name = group;
+const $ = (name) => root.querySelector(".sl-" + name);
 const canvas = $("view");
 const ctx = canvas.getContext("2d");
 
 const state = {
-  methods: {}, scene: null, ws: null, nextId: 1, sentAt: 0,
+  methods: {}, scene: null, nextId: 1, sentAt: 0,
   azimuth: 0, elevation: 0, distance: null,
   view: "shaded", split: false, splitX: 0.5, format: "png",
   images: {a: null, b: null},   // {bitmap, meta} per slot: the latest decoded frames
-  pending: null,                // the stats message whose image is the next binary message
   decoding: Promise.resolve(), // decodes run in arrival order
   ops: {},                      // "method|span" -> ops message
+  sent: new Map(),              // id -> full-size request whose frame has not arrived (transport.saved)
   drag: null, refineTimer: null, shown: 0, shownAt: [],
 };
 
@@ -76,7 +133,7 @@ function specOf(side) {
 // ---------------------------------------------------------------- requests
 
 function ask(low) {
-  if (!state.ws || state.ws.readyState !== WebSocket.OPEN || !state.scene) return;
+  if (!state.scene) return;
   const s = state.scene;
   const f = low ? DRAG_FACTOR : 1;
   const msg = {
@@ -88,7 +145,11 @@ function ask(low) {
   const scale = $("scale").value;
   if (state.view !== "shaded" && scale !== "default") msg.scale = scale === "auto" ? "auto" : Number(scale);
   state.sentAt = performance.now();
-  state.ws.send(JSON.stringify(msg));
+  if (!transport.send(msg)) return;
+  if (!low) {
+    state.sent.set(msg.id, msg);
+    if (state.sent.size > 64) state.sent.delete(state.sent.keys().next().value);
+  }
 }
 
 function refineSoon() {
@@ -96,36 +157,25 @@ function refineSoon() {
   state.refineTimer = setTimeout(() => ask(false), REFINE_MS);
 }
 
-// ---------------------------------------------------------------- socket
+// ---------------------------------------------------------------- frames in
 
-function connect() {
-  const ws = new WebSocket((location.protocol === "https:" ? "wss://" : "ws://") + location.host + "/ws");
-  ws.binaryType = "blob";
-  state.ws = ws;
-  ws.onopen = () => { $("stats").textContent = "waiting for the first frame…"; ask(false); };
-  ws.onclose = () => {
-    $("stats").textContent = "disconnected from the server; retrying…";
-    setTimeout(connect, 2000);
-  };
-  ws.onmessage = (ev) => {
-    if (typeof ev.data !== "string") { onImage(ev.data); return; }
-    const msg = JSON.parse(ev.data);
-    if (msg.type === "frame") state.pending = msg;
-    else if (msg.type === "ops") { state.ops[msg.method + "|" + msg.span_px] = msg; showStats(); }
-    else if (msg.type === "error") showError(msg);
-  };
-}
-
-function onImage(blob) {
-  const meta = state.pending;
-  state.pending = null;
-  if (!meta) return;
+function onFrame(meta, blob) {
+  const req = state.sent.get(meta.id);
+  if (req && meta.slot === "a") {
+    for (const id of state.sent.keys()) { if (id <= meta.id) state.sent.delete(id); }
+    if (transport.saved) transport.saved(req);
+  }
   state.decoding = state.decoding.then(() => createImageBitmap(blob)).then((bitmap) => {
     const old = state.images[meta.slot];
     if (old) old.bitmap.close();
     state.images[meta.slot] = {bitmap, meta};
     if (meta.slot === "b" || meta.frames === 1) draw();
   }).catch((e) => showError({error: "could not decode a frame: " + e}));
+}
+
+function onOps(msg) {
+  state.ops[msg.method + "|" + msg.span_px] = msg;
+  showStats();
 }
 
 function showError(msg) {
@@ -175,7 +225,7 @@ function draw() {
   state.shownAt.push(now);
   while (state.shownAt.length && state.shownAt[0] < now - 1000) state.shownAt.shift();
   state.shown += 1;
-  document.body.dataset.frames = String(state.shown);
+  root.dataset.frames = String(state.shown);
   showStats();
 }
 
@@ -183,7 +233,7 @@ function showColorbar(meta) {
   const bar = $("colorbar");
   bar.hidden = !meta.scale;
   if (!meta.scale) return;
-  const src = "/api/colorbar/" + meta.view + ".png";
+  const src = transport.colorbarSrc(meta.view);
   if ($("cb-img").getAttribute("src") !== src) $("cb-img").src = src;
   $("cb-max").textContent = formatNumber(meta.scale.vmax) + " " + meta.scale.unit + (meta.scale.auto ? " (auto)" : "");
   $("cb-ref").textContent = "against " + state.scene.reference + "; grey: not covered";
@@ -302,7 +352,7 @@ function fillScales() {
 function wireControls() {
   $("method-a").addEventListener("change", () => { paramFields("a"); ask(false); });
   $("method-b").addEventListener("change", () => { paramFields("b"); ask(false); });
-  for (const r of document.querySelectorAll('input[name="view"]')) {
+  for (const r of root.querySelectorAll('.sl-views input[type="radio"]')) {
     r.addEventListener("change", () => { state.view = r.value; fillScales(); ask(false); });
   }
   $("scale").addEventListener("change", () => ask(false));
@@ -315,15 +365,45 @@ function wireControls() {
   $("format").addEventListener("change", () => { state.format = $("format").value; ask(false); });
 }
 
-async function start() {
-  const [methods, scene] = await Promise.all([fetch("/api/methods").then((r) => r.json()),
-    fetch("/api/scene").then((r) => r.json())]);
+// A method spec (as the registry prints it) into a side's selector and parameter fields.
+function showSpec(side, spec) {
+  const [name, rest] = spec.split(":", 2);
+  if (!(name in state.methods)) return;
+  if ($("method-" + side).value !== name) { $("method-" + side).value = name; paramFields(side); }
+  for (const kv of (rest || "").split(",").filter(Boolean)) {
+    const [k, v] = kv.split("=", 2);
+    const field = $("params-" + side).querySelector(`[data-param="${k}"]`);
+    if (field) { field.value = v; field.classList.remove("bad"); }
+  }
+}
+
+// Values set from outside (the widget's Python side): the controls follow; with `andAsk`, a request too.
+function set(values, andAsk = false) {
+  if ("method" in values) showSpec("a", values.method);
+  if ("split" in values) {
+    state.split = !!values.split;
+    $("split").checked = state.split;
+    $("side-b").hidden = !state.split;
+    if (state.split) showSpec("b", values.split); else state.images.b = null;
+  }
+  if ("view" in values && values.view !== state.view) {
+    state.view = values.view;
+    for (const r of root.querySelectorAll('.sl-views input[type="radio"]')) r.checked = r.value === state.view;
+    fillScales();
+  }
+  for (const k of ["azimuth", "elevation", "distance"]) if (k in values && values[k] != null) state[k] = values[k];
+  if ("width" in values) state.scene.width = values.width;
+  if ("height" in values) state.scene.height = values.height;
+  if (andAsk) ask(false);
+}
+
+function start(methods, scene) {
   for (const m of methods) state.methods[m.name] = m;
   state.scene = scene;
   state.distance = scene.distance;
   $("scene-name").textContent = `${scene.mesh} · ${scene.triangles} triangles`;
-  fillMethodSelect($("method-a"), scene.reference);
-  fillMethodSelect($("method-b"), "binary" in state.methods ? "binary" : scene.reference);
+  fillMethodSelect($("method-a"), scene.reference in state.methods ? scene.reference : methods[0].name);
+  fillMethodSelect($("method-b"), "binary" in state.methods ? "binary" : methods[methods.length - 1].name);
   paramFields("a");
   paramFields("b");
   for (const f of scene.formats) {
@@ -335,7 +415,9 @@ async function start() {
   wireControls();
   canvas.width = scene.width;
   canvas.height = scene.height;
-  connect();
 }
 
-start().catch((e) => showError({error: "could not start the viewer: " + e}));
+function status(text) { $("stats").textContent = text; }
+
+return {start, ask, set, status, frame: onFrame, ops: onOps, error: showError, root};
+}
