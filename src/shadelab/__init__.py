@@ -30,6 +30,7 @@ _LAZY = {
     "report": ("report", None), "animation": ("animation", None), "bench": ("bench", None),
     "backends": ("backends", None),
     "workload": ("workload", None), "spans": ("spans", None),
+    "widget": ("viewer.widget", "widget"),  # needs the notebook extra (anywidget)
 }
 
 

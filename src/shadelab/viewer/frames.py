@@ -66,9 +66,11 @@ class ViewFrame:
 class FrameSource:
     """Frames of one scene for view requests; `render(request)` is safe to call from any thread."""
 
-    def __init__(self, scene, *, threads: int | None = None):
-        self.renderer = Renderer(scene, threads=threads)
+    def __init__(self, scene, *, threads: int | None = None, mesh=None):
+        self.renderer = Renderer(scene, threads=threads, mesh=mesh)
         self.scene = self.renderer.scene
+        sm = self.scene.mesh
+        self.mesh_name = mesh.name if mesh is not None else sm.primitive or (sm.path.name if sm.path else "")
         cam = self.scene.camera
         self.distance = float(np.linalg.norm(np.subtract(cam.eye, cam.target)))
         self._buffers: OrderedDict[tuple[int, int], dict[str, Frame]] = OrderedDict()
@@ -89,7 +91,7 @@ class FrameSource:
         sc = self.scene
         return {"width": sc.image.width, "height": sc.image.height, "distance": self.distance,
                 "far": sc.camera.far, "triangles": int(self.renderer.mesh.faces.shape[0]),
-                "mesh": sc.mesh.primitive or (sc.mesh.path.name if sc.mesh.path else "")}
+                "mesh": self.mesh_name}
 
     def scene_for(self, req: ViewRequest):
         """The server's scene with the request's camera (orbited from the scene's own) and size."""
@@ -122,6 +124,12 @@ class FrameSource:
                     frame = buffers["frame"] = self.renderer.render(spec, scene=sc, out=buffers.get("frame"))
                 frames.append(self._view(slot, frame, ref, req))
         return frames
+
+    def frame(self, req: ViewRequest) -> Frame:
+        """The request's first method as a Frame of its own (not drawn into the reused buffers)."""
+        sc = self.scene_for(req)
+        with self._lock:
+            return self.renderer.render(req.method, scene=sc)
 
     def _buffers_for(self, w: int, h: int) -> dict[str, Frame]:
         key = (w, h)
