@@ -65,9 +65,9 @@ def _scene_and_mesh(scene_or_mesh, size):
         scene = Scene.from_dict({**framed_scene_dict("-", w or 512, h or 512, mesh.bounds()),
                                  "mesh": {"primitive": "sphere"}})
     elif isinstance(scene_or_mesh, (str, Path)) and Path(scene_or_mesh).suffix.lower() in MESH_EXTENSIONS:
-        from ..mesh import load_mesh
+        from ..mesh import load_mesh_file
 
-        mesh = load_mesh(Path(scene_or_mesh))
+        mesh = load_mesh_file(Path(scene_or_mesh))  # MeshError names the file
         scene = Scene.from_dict(framed_scene_dict(Path(scene_or_mesh).resolve(), w or 512, h or 512,
                                                   mesh.bounds()))
         mesh = None  # the scene names the file: the renderer loads it as any scene's mesh
