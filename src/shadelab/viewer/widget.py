@@ -16,6 +16,7 @@ shows the one-line message and goes on. When the kernel dies, the widget says it
 from __future__ import annotations
 
 import asyncio
+import atexit
 import base64
 import functools
 import itertools
@@ -42,9 +43,25 @@ VIEW_TRAITS = ("method", "split", "view", "azimuth", "elevation", "distance", "w
 
 @functools.cache
 def _loop() -> asyncio.AbstractEventLoop:
-    """The event loop every widget's stream runs on, in a daemon thread of its own."""
+    """The event loop every widget's stream runs on, in a daemon thread of its own (its streams are
+    cancelled when the interpreter exits)."""
     loop = asyncio.new_event_loop()
     threading.Thread(target=loop.run_forever, name="shadelab-widget", daemon=True).start()
+
+    async def cancel_all():
+        tasks = [t for t in asyncio.all_tasks() if t is not asyncio.current_task()]
+        for t in tasks:
+            t.cancel()
+        await asyncio.gather(*tasks, return_exceptions=True)
+
+    def stop():
+        try:
+            asyncio.run_coroutine_threadsafe(cancel_all(), loop).result(timeout=2)
+        except Exception:  # noqa: BLE001 - exiting anyway
+            pass
+        loop.call_soon_threadsafe(loop.stop)
+
+    atexit.register(stop)
     return loop
 
 
