@@ -121,9 +121,8 @@ class ViewerWidget(anywidget.AnyWidget):
         self._ids = itertools.count(1)
         self._closed = False
         info = client_info(source, self._counter)
-        colorbars = {v: "data:image/png;base64," + base64.b64encode(colorbar_png(v)).decode() for v in CMAPS}
         super().__init__(method=method, width=info["width"], height=info["height"], distance=info["distance"],
-                         _methods=methods, _scene=info, _colorbars=colorbars, **kwargs)
+                         _methods=methods, _scene=info, **kwargs)
         self._loop = _loop()
         self._stream: FrameStream = asyncio.run_coroutine_threadsafe(self._make_stream(), self._loop).result()
         self.on_msg(self._on_custom)
@@ -137,10 +136,14 @@ class ViewerWidget(anywidget.AnyWidget):
         return stream
 
     def _warm(self, req) -> None:
+        """Load the first frame's kernels, then make the colour bars (they import matplotlib: a cell's
+        half second on 2 cores, which the first frame need not wait for)."""
         try:
             self._source.render(req)
         except Exception:  # noqa: BLE001 - the front end's own first request reports it
             pass
+        self._colorbars = {v: "data:image/png;base64," + base64.b64encode(colorbar_png(v)).decode()
+                           for v in CMAPS}
 
     async def _send_frame(self, message: dict, image: bytes | None) -> None:
         """One message to the front end: a frame's stats with its image as a binary buffer."""

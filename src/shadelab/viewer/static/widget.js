@@ -16,7 +16,7 @@ export default {
         model.send({type: "request", request});
         return true;
       },
-      colorbarSrc: (view) => model.get("_colorbars")[view],
+      colorbarSrc: (view) => model.get("_colorbars")[view] || "",  // made just after the first frame
       saved: (req) => {  // the user's view, once drawn, into the traits (Python reads it back)
         const values = {};
         for (const k of SAVED) values[k] = k === "split" ? (req.split || "") : req[k];
