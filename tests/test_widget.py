@@ -50,8 +50,9 @@ def test_widget_offers_the_methods_asked_for_and_the_scene(w):
     assert [m["name"] for m in w._methods] == ["phong", "gouraud", "binary"]
     assert w.method == "phong" and (w.width, w.height) == (SIZE, SIZE) and w.view == "shaded"
     assert w._scene["triangles"] > 0 and w._scene["reference"] == "phong" and w.distance == w._scene["distance"]
+    Front(w).request(id=0)  # the colour bars are made once the first frame has gone
     t0 = time.monotonic()
-    while not w._colorbars and time.monotonic() - t0 < 60:  # made after the first frame's kernels load
+    while not w._colorbars and time.monotonic() - t0 < 60:
         time.sleep(0.05)
     assert set(w._colorbars) == {"error", "angle"} and w._colorbars["error"].startswith("data:image/png;base64,")
     # the front end is the viewer's own page logic, mounted by the widget's module

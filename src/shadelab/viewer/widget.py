@@ -120,6 +120,7 @@ class ViewerWidget(anywidget.AnyWidget):
         self._from_front = False
         self._ids = itertools.count(1)
         self._closed = False
+        self._colorbars_asked = False
         info = client_info(source, self._counter)
         super().__init__(method=method, width=info["width"], height=info["height"], distance=info["distance"],
                          _methods=methods, _scene=info, **kwargs)
@@ -136,18 +137,23 @@ class ViewerWidget(anywidget.AnyWidget):
         return stream
 
     def _warm(self, req) -> None:
-        """Load the first frame's kernels, then make the colour bars (they import matplotlib: a cell's
-        half second on 2 cores, which the first frame need not wait for)."""
         try:
             self._source.render(req)
         except Exception:  # noqa: BLE001 - the front end's own first request reports it
             pass
+
+    def _make_colorbars(self) -> None:
+        """The error views' colour bars, made after the first frame has gone: they import matplotlib (half a
+        second on 2 cores), which the first frame need not wait for."""
         self._colorbars = {v: "data:image/png;base64," + base64.b64encode(colorbar_png(v)).decode()
                            for v in CMAPS}
 
     async def _send_frame(self, message: dict, image: bytes | None) -> None:
         """One message to the front end: a frame's stats with its image as a binary buffer."""
         self.send(message, buffers=None if image is None else [image])
+        if not self._colorbars_asked and message.get("type") in ("frame", "error"):
+            self._colorbars_asked = True
+            self._source.executor.submit(self._make_colorbars)
 
     # ------------------------------------------------------------------ the front end's messages
 
