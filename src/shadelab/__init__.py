@@ -6,6 +6,7 @@
     shadelab.compare(frame, shadelab.render("examples/bunny.json", "phong"))   # accuracy figures
     shadelab.compare_methods(scene, ["gouraud", "phong", "binary:k=2"]).to_html("report/")
     shadelab.animate(scene, "gouraud,phong,binary:k=2", frames=72).save("turntable.mp4")
+    shadelab.widget(scene, methods=["phong", "binary"])   # in a notebook: the live viewer (the notebook extra)
 
 Importing shadelab compiles nothing and imports neither numba nor trimesh: every name below is loaded on
 first use.
