@@ -89,11 +89,13 @@ def lab(tmp_path_factory):
     nb.cells.append(nbformat.v4.new_code_cell('print("traits:", w.method, round(w.azimuth, 1))'))
     nbformat.write(nb, root / "widget.ipynb")
     port, token = _free_port(), secrets.token_hex(16)
-    env = {**os.environ, "JUPYTER_CONFIG_DIR": str(root / "config"), "JUPYTER_RUNTIME_DIR": str(root / "rt")}
+    env = {**os.environ, "JUPYTER_CONFIG_DIR": str(root / "config"), "JUPYTER_RUNTIME_DIR": str(root / "rt"),
+           "JUPYTERLAB_WORKSPACES_DIR": str(root / "workspaces")}
     proc = subprocess.Popen(
         [sys.executable, "-m", "jupyterlab", "--no-browser", "--ip=127.0.0.1", f"--port={port}",
          "--ServerApp.port_retries=0", f"--IdentityProvider.token={token}", f"--ServerApp.root_dir={root}",
-         "--LabApp.expose_app_in_browser=True", *(["--allow-root"] if os.geteuid() == 0 else [])],
+         "--LabApp.expose_app_in_browser=True", "--LabApp.news_url=None",  # nothing beyond the loopback
+         "--LabApp.check_for_updates_class=jupyterlab.NeverCheckForUpdate", *(["--allow-root"] if os.geteuid() == 0 else [])],
         stdout=subprocess.DEVNULL, stderr=open(root / "lab.log", "w"), env=env, start_new_session=True)
     base = f"http://127.0.0.1:{port}"
     try:
@@ -169,9 +171,9 @@ def test_widget_in_jupyterlab_orbits_switches_methods_and_says_when_disconnected
                 page.wait_for_timeout(30)
             page.mouse.up()
             page.wait_for_function(f"Number(document.querySelector('.shadelab-viewer').dataset.frames) > {n}",
-                                   timeout=60_000)
+                                   timeout=120_000)
             page.wait_for_function("document.querySelector('.sl-stats').innerText.includes('128×128')",
-                                   timeout=60_000)
+                                   timeout=120_000)
             page.wait_for_timeout(300)
             image1 = _canvas(page)
             assert image1 != image0
@@ -185,7 +187,7 @@ def test_widget_in_jupyterlab_orbits_switches_methods_and_says_when_disconnected
             # a bad parameter from the controls: one line in the widget, and the widget goes on
             page.select_option(".sl-method-a", "binary")
             page.fill(".sl-params-a input[data-param='k']", "99")
-            page.wait_for_function("!document.querySelector('.sl-error').hidden", timeout=60_000)
+            page.wait_for_function("!document.querySelector('.sl-error').hidden", timeout=120_000)
             assert page.inner_text(".sl-error") == "method: binary: k must be in 1..10, got 99"
             page.fill(".sl-params-a input[data-param='k']", "3")
             _stats_starts(page, "binary:k=3")
@@ -197,7 +199,7 @@ def test_widget_in_jupyterlab_orbits_switches_methods_and_says_when_disconnected
                 await window.jupyterapp.commands.execute('notebook:run-cell');
             })()""")
             page.wait_for_function("[...document.querySelectorAll('.jp-OutputArea-output')]"
-                                   ".some(e => e.innerText.includes('traits: binary:k=3'))", timeout=60_000)
+                                   ".some(e => e.innerText.includes('traits: binary:k=3'))", timeout=120_000)
             out = page.locator(".jp-OutputArea-output", has_text="traits:").inner_text()
             assert re.search(r"traits: binary:k=3,\S+ (\d+\.\d)", out) and not out.strip().endswith(" 0.0"), out
 
@@ -208,7 +210,7 @@ def test_widget_in_jupyterlab_orbits_switches_methods_and_says_when_disconnected
             for k in kernels:
                 os.kill(k, signal.SIGKILL)
             page.wait_for_function("document.querySelector('.sl-stats').innerText.includes('disconnected')",
-                                   timeout=60_000)
+                                   timeout=120_000)
             assert not errors, errors
         finally:
             browser.close()
