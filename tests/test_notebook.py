@@ -128,7 +128,7 @@ def _frames(page) -> int:
 
 
 def _stats_starts(page, text: str, timeout=120_000) -> None:
-    page.wait_for_function(f"(document.querySelector('.shadelab-viewer .sl-stats')?.innerText || '')"
+    page.wait_for_function(f"(document.querySelector('.shadelab-viewer .sl-stats')?.textContent || '')"
                            f".startsWith({json.dumps(text)})", timeout=timeout)
 
 
@@ -157,10 +157,11 @@ def test_widget_in_jupyterlab_orbits_switches_methods_and_says_when_disconnected
             page.wait_for_function("Number(document.querySelector('.shadelab-viewer')?.dataset.frames) >= 1",
                                    timeout=240_000)
             _stats_starts(page, "phong: ")
-            stats0, image0 = page.inner_text(".sl-stats"), _canvas(page)
+            stats0, image0 = page.text_content(".sl-stats"), _canvas(page)
             assert "128×128" in stats0 and "px shaded" in stats0
 
             # drag to orbit: the image changes
+            page.locator(".sl-view").scroll_into_view_if_needed()
             box = page.locator(".sl-view").bounding_box()
             x, y = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
             n = _frames(page)
@@ -172,7 +173,7 @@ def test_widget_in_jupyterlab_orbits_switches_methods_and_says_when_disconnected
             page.mouse.up()
             page.wait_for_function(f"Number(document.querySelector('.shadelab-viewer').dataset.frames) > {n}",
                                    timeout=120_000)
-            page.wait_for_function("document.querySelector('.sl-stats').innerText.includes('128×128')",
+            page.wait_for_function("document.querySelector('.sl-stats').textContent.includes('128×128')",
                                    timeout=120_000)
             page.wait_for_timeout(300)
             image1 = _canvas(page)
@@ -188,7 +189,7 @@ def test_widget_in_jupyterlab_orbits_switches_methods_and_says_when_disconnected
             page.select_option(".sl-method-a", "binary")
             page.fill(".sl-params-a input[data-param='k']", "99")
             page.wait_for_function("!document.querySelector('.sl-error').hidden", timeout=120_000)
-            assert page.inner_text(".sl-error") == "method: binary: k must be in 1..10, got 99"
+            assert page.text_content(".sl-error") == "method: binary: k must be in 1..10, got 99"
             page.fill(".sl-params-a input[data-param='k']", "3")
             _stats_starts(page, "binary:k=3")
 
@@ -198,9 +199,13 @@ def test_widget_in_jupyterlab_orbits_switches_methods_and_says_when_disconnected
                 nb.activeCellIndex = nb.widgets.length - 1;
                 await window.jupyterapp.commands.execute('notebook:run-cell');
             })()""")
-            page.wait_for_function("[...document.querySelectorAll('.jp-OutputArea-output')]"
-                                   ".some(e => e.innerText.includes('traits: binary:k=3'))", timeout=120_000)
-            out = page.locator(".jp-OutputArea-output", has_text="traits:").inner_text()
+            last_output = ("(() => { const nb = window.jupyterapp.shell.currentWidget.content;"
+                           " return JSON.stringify(nb.widgets[nb.widgets.length - 1].model.toJSON().outputs); })()")
+            t0, out = time.monotonic(), ""
+            while "traits: binary:k=3" not in out and time.monotonic() - t0 < 120:
+                page.wait_for_timeout(200)
+                out = "".join(o.get("text", "") for o in json.loads(page.evaluate(last_output)))
+            assert "traits: binary:k=3" in out, out
             assert re.search(r"traits: binary:k=3,\S+ (\d+\.\d)", out) and not out.strip().endswith(" 0.0"), out
 
             # the kernel dies: the widget says it is disconnected
@@ -209,7 +214,7 @@ def test_widget_in_jupyterlab_orbits_switches_methods_and_says_when_disconnected
             assert kernels, "no kernel process under JupyterLab"
             for k in kernels:
                 os.kill(k, signal.SIGKILL)
-            page.wait_for_function("document.querySelector('.sl-stats').innerText.includes('disconnected')",
+            page.wait_for_function("document.querySelector('.sl-stats').textContent.includes('disconnected')",
                                    timeout=120_000)
             assert not errors, errors
         finally:

@@ -123,12 +123,24 @@ def test_front_end_requests_latest_wins(w):
     assert sum(c["replaced"] for c, _ in front.got if c.get("type") == "frame") == 8 - len(ids)
 
 
-def test_what_the_front_end_saves_sends_no_frame(w):
+def test_what_the_front_end_saves_sets_the_traits_and_sends_nothing_back(w):
     front = Front(w)
-    w.set_state({"azimuth": 77.0, "method": "gouraud"})  # the view the user dragged to, once drawn
-    assert w.azimuth == 77.0 and w.method == "gouraud"
-    time.sleep(0.5)
-    assert not [c for c, _ in front.got if c.get("type") == "frame"]
+    synced = []
+    w._send = lambda msg, buffers=None: synced.append(msg)  # the state updates ipywidgets would send
+    try:
+        # the view the user dragged to, once drawn
+        w._on_custom(w, {"type": "saved", "view": {"azimuth": 77.0, "method": "gouraud", "width": 5}}, [])
+        assert w.azimuth == 77.0 and w.method == "gouraud" and w.width == SIZE  # the size stays Python's
+        w._on_custom(w, {"type": "saved", "view": {"azimuth": 10.0, "method": "nosuch"}}, [])
+        assert w.azimuth == 77.0 and w.method == "gouraud"  # a bad one changes nothing
+        time.sleep(0.5)
+        assert not [c for c, _ in front.got if c.get("type") == "frame"] and not synced, synced
+        w.azimuth = 5.0  # from Python: synced to the front end, and its frame sent
+        assert any(m.get("state", {}).get("azimuth") == 5.0 for m in synced), synced
+        front.wait(lambda c: c.get("type") == "frame" and c["id"].startswith("py"))
+    finally:
+        del w._send
+        w.azimuth = 0.0
 
 
 def test_split_and_error_views_reach_the_front_end(w):

@@ -39,6 +39,8 @@ from .stream import FrameStream, client_info
 STATIC = Path(__file__).parent / "static"
 #: the traits a view request is made of (width and height are the widget's size; drag frames ask half)
 VIEW_TRAITS = ("method", "split", "view", "azimuth", "elevation", "distance", "width", "height")
+#: the traits the front end reports back once a view it asked for is drawn (the size is Python's)
+SAVED_TRAITS = VIEW_TRAITS[:6]
 
 
 @functools.cache
@@ -162,12 +164,25 @@ class ViewerWidget(anywidget.AnyWidget):
             return
         if content.get("type") == "request":
             self._loop.call_soon_threadsafe(self._stream.submit, content.get("request"))
+        elif content.get("type") == "saved" and isinstance(content.get("view"), dict):
+            self._saved(content["view"])
 
-    def set_state(self, sync_data):
-        """State the front end saved (the view the user chose, once drawn): no frame is sent back."""
+    def _saved(self, view: dict) -> None:
+        """The view the user chose, once drawn, into the traits: no frame is sent back, and the values are
+        not synced back either (ipywidgets' property lock, as for state a front end sets), so a stale
+        echo cannot reset the controls or race a newer value the way a model sync from the page can."""
+        values = {k: view[k] for k in SAVED_TRAITS if k in view}
         self._from_front = True
         try:
-            super().set_state(sync_data)
+            req = {**self._request(), **values}
+            if not req.get("split"):
+                req.pop("split", None)
+            parse_view(req, max_distance=self._source.far)  # all or nothing: a bad one changes no trait
+            with self._lock_property(**values), self.hold_trait_notifications():
+                for k, v in values.items():
+                    setattr(self, k, v)
+        except (ValueError, traitlets.TraitError):  # not what the page sends: the traits stay as they were
+            pass
         finally:
             self._from_front = False
 

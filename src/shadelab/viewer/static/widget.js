@@ -1,7 +1,8 @@
 // shadelab.widget: the viewer (viewer.js, whose text comes first in this module) in a notebook, on
 // anywidget. Requests go to the kernel as custom messages; a frame comes back as one message, its stats
 // with the encoded image as a binary buffer. The view, method and size are the model's traits, so Python can
-// set them (the kernel then sends that frame) and read what the user did (saved once its frame arrived).
+// set them (the kernel then sends that frame) and read what the user did (sent as a "saved" message once its
+// frame arrived; the kernel sets the traits without syncing them back).
 const SAVED = ["method", "split", "view", "azimuth", "elevation", "distance"];
 const MIME = {png: "image/png", jpeg: "image/jpeg", webp: "image/webp"};
 
@@ -9,7 +10,7 @@ export default {
   render({model, el}) {
     const root = document.createElement("div");
     el.appendChild(root);
-    let alive = true, own = false;
+    let alive = true;
     const viewer = mountViewer(root, {
       send: (request) => {
         if (!alive) return false;
@@ -17,11 +18,10 @@ export default {
         return true;
       },
       colorbarSrc: (view) => model.get("_colorbars")[view] || "",  // made just after the first frame
-      saved: (req) => {  // the user's view, once drawn, into the traits (Python reads it back)
-        const values = {};
-        for (const k of SAVED) values[k] = k === "split" ? (req.split || "") : req[k];
-        own = true;
-        try { model.set(values); model.save_changes(); } finally { own = false; }
+      saved: (req) => {  // the user's view, once drawn, into the kernel's traits (Python reads it back)
+        const view = {};
+        for (const k of SAVED) view[k] = k === "split" ? (req.split || "") : req[k];
+        if (alive) model.send({type: "saved", view});
       },
     });
     const onMessage = (msg, buffers) => {
@@ -30,7 +30,6 @@ export default {
       else if (msg.type === "error") viewer.error(msg);
     };
     const onChange = () => {  // set from Python: the controls follow (the kernel sends the frame itself)
-      if (own) return;
       const values = {};
       for (const k of [...SAVED, "width", "height"]) values[k] = model.get(k);
       viewer.set(values);
