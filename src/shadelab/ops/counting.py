@@ -224,7 +224,7 @@ def run_pipeline(spec, n, vectors="N", a0=None, da=None, stages=("interpolate", 
     from ..shading.lighting import lighting_for, normalize_range, standard_scene
     from ..shading.stage import OVERSHOOT, StageScratch, no_runs, shade_row
     from ..spans.batch import Scratch, SpanBatch
-    from ..spans.registry import METHODS, Kind, parse_method
+    from ..spans.registry import METHODS, Inputs, Kind, parse_method
 
     ms = parse_method(spec)
     light = lighting_for(standard_scene(vectors))
@@ -238,9 +238,12 @@ def run_pipeline(spec, n, vectors="N", a0=None, da=None, stages=("interpolate", 
         else:
             a0, da = default_inputs(n, nvec)
     C = 3 if colour else 3 * nvec
+    if ms.info.inputs == Inputs.POSITION and len(a0) == C:  # truth: a point of the unit sphere, q = 1
+        a0 = np.concatenate([a0, np.array([0.6, 0.0, 0.8, 1.0], np.float32)])
+        da = np.concatenate([da, np.array([-0.001, 0.002, 0.0005, 0.0], np.float32)])
     conv = counted_array if counted else (lambda a, shape=None: np.zeros(shape, np.float32) if a is None
                                           else np.ascontiguousarray(a, np.float32))
-    pad = max(4, C)
+    pad = max(4, C, len(a0))
     a0p = np.zeros((1, pad), np.float32)
     dap = np.zeros((1, pad), np.float32)
     a0p[0, :len(a0)] = a0

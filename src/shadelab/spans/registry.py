@@ -34,6 +34,7 @@ class Inputs(IntEnum):
     VECTORS = 0  # N, L per point light, V for a local viewer (x 1/w with perspective)
     COLOR = 1    # Gouraud vertex colour x q, and q (q = 1/w with perspective, 1 with affine)
     FACE = 2     # the face's flat colour (constant over the span)
+    POSITION = 3  # VECTORS, then the model-space position x q and q (the analytic `truth` method)
 
 
 #: Parameters the kernels receive per method, as int64 (ints as they are, choices as their index).
@@ -80,6 +81,9 @@ class Method:
              of X pixels (`spans.counts` helpers), checked against the counted kernels in the tests;
     scratch: extra pixels past a span's end the method may use in its scratch `tmp`, for its largest
              parameters (the kernels size `tmp` from the largest over the registry);
+    scene_params: for a method whose kernels need values of the scene (truth: the analytic surface),
+             `(scene, values) -> int64 kernel parameters`; scene None gives the values the kernels run
+             with where there is no scene (operation counts); SceneError where a scene cannot have them;
     id:      the method's number in the kernels (set by `register`).
     """
 
@@ -92,6 +96,7 @@ class Method:
     batch: Callable | None = field(default=None, compare=False, repr=False)
     counts: Callable | None = field(default=None, compare=False, repr=False)
     scratch: int = 0
+    scene_params: Callable | None = field(default=None, compare=False, repr=False)
     id: int = -1
 
     @property
@@ -117,7 +122,15 @@ class MethodSpec:
 
     @property
     def iparams(self) -> np.ndarray:
+        if self.info.scene_params is not None:
+            return self.info.scene_params(None, self.params)
         return self.info.encode(self.params)
+
+    def params_for(self, scene) -> np.ndarray:
+        """The kernels' parameters for rendering `scene` (SceneError where the method cannot draw it)."""
+        if self.info.scene_params is not None:
+            return self.info.scene_params(scene, self.params)
+        return self.iparams
 
     def __str__(self) -> str:
         if not self.info.params:

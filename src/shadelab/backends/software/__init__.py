@@ -56,6 +56,8 @@ def _geometry(scene, dm, inputs) -> ScreenGeometry:
     wv = world_vertices(scene, dm)
     light = lighting_for(scene)
     vert_color = light_points(scene, light, wv.P, wv.N) if inputs == Inputs.COLOR else None
+    if inputs == Inputs.POSITION:  # truth: the model-space position rides in the colour's place
+        vert_color = np.ascontiguousarray(dm.positions, np.float32)
     if inputs == Inputs.FACE:
         centroid, fn = face_points(wv.P, wv.faces)
         face_color = light_points(scene, light, centroid, fn)
@@ -106,6 +108,7 @@ class SoftwareBackend:
         info = spec.info
         W, H = scene.image.width, scene.image.height
         threads = self.threads if threads is None else threads
+        iparams = spec.params_for(scene)  # SceneError first where the method cannot draw this scene
         with thread_count(threads) as nthreads:  # the setup kernels are parallel too: one count for all
             t0 = time.perf_counter()
             geo = _geometry(scene, draw_mesh(mesh), info.inputs)
@@ -118,7 +121,7 @@ class SoftwareBackend:
             bp = BandParams(W, H, BAND_H, np.asarray(bg, np.float32), scratch_pad(), band_order(nb, nthreads))
             t_setup = time.perf_counter() - t0
             t0 = time.perf_counter()
-            render_bands(MethodTag(info.id), spec.iparams, geo, tsetup, bins, lighting_for(scene), bp,
+            render_bands(MethodTag(info.id), iparams, geo, tsetup, bins, lighting_for(scene), bp,
                          Targets(color, normal, depth, mask, ext, drawn))
             t_raster = time.perf_counter() - t0
         stats = FrameStats(
