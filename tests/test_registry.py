@@ -30,10 +30,12 @@ def _specs_at_limits(m):
 @pytest.mark.parametrize("name", list(METHODS))
 def test_every_method_is_routed(name):
     sc = shadelab.default_scene().with_image_size(40, 32)
+    if METHODS[name].scene_params is not None:  # truth: an analytic primitive
+        sc = sc.with_changes(mesh={"primitive": "torus"}, camera={"eye": [0, 1.5, 2.5], "target": [0, 0, 0]})
     f = shadelab.render(sc, name)
     assert f.method == str(parse_method(name)) and f.mask.sum() > 150
     assert (f.color[f.mask] != np.asarray(sc.image.background, np.float32)).any(axis=-1).mean() > 0.9
-    if METHODS[name].inputs == Inputs.VECTORS:
+    if METHODS[name].inputs in (Inputs.VECTORS, Inputs.POSITION):
         assert np.abs(np.linalg.norm(f.normal[f.mask], axis=-1) - 1).max() < 1e-3
 
 

@@ -120,11 +120,13 @@ def compile_method(name: str) -> float:
 
     t0 = time.perf_counter()
     sc = warm_scene()
+    if METHODS[name].scene_params is not None:  # truth draws only an analytic primitive
+        sc = sc.with_changes(mesh={"primitive": "torus"})
     with Renderer(sc) as r:
         f = r.render(name)
         r.render(name, out=f)
         r.render(name, scene=sc.with_changes(interpolation="affine", viewer="infinite"), out=f)
-    if METHODS[name].inputs == Inputs.VECTORS:  # the normalization benchmark's driver
+    if METHODS[name].inputs == Inputs.VECTORS:  # the normalization benchmark's driver (not truth's)
         import numpy as np
 
         b = SpanBatch("warm", np.array([1, 5, 40, 200], np.int64), 1)

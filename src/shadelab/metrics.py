@@ -103,8 +103,13 @@ def _same_size(a: Frame, b: Frame) -> None:
         raise ShadelabError(f"compare: frame sizes differ: {a.width}x{a.height} vs {b.width}x{b.height}")
 
 
-def compare(frame: Frame, reference: Frame) -> dict:
-    """Errors of `frame` against `reference` (frames of the same size); see the module doc."""
+def compare(frame: Frame, reference: "Frame | str", *, scene=None, mesh=None) -> dict:
+    """Errors of `frame` against `reference` (frames of the same size); see the module doc.
+
+    `reference` may also be a method spec ("truth", "phong"): it is then rendered for `scene` (the scene
+    `frame` was rendered from; `mesh` its loaded mesh, else the scene's), one frame more."""
+    if isinstance(reference, str):
+        reference = render_reference(reference, frame, scene, mesh)
     _same_size(frame, reference)
     both = frame.mask & reference.mask
     npx = int(both.sum())
@@ -118,3 +123,18 @@ def compare(frame: Frame, reference: Frame) -> dict:
         out.update(angle_max_deg=float(ang.max()), angle_mean_deg=float(ang.mean()),
                    angle_p99_deg=float(np.percentile(ang, 99)))
     return out
+
+
+def render_reference(spec: str, frame: Frame, scene, mesh=None) -> Frame:
+    """The reference frame named by `spec` for `frame`'s scene (see `compare`)."""
+    from .renderer import Renderer, as_scene
+
+    if scene is None:
+        raise ShadelabError(f"compare: reference {spec!r} is a method: give scene= (the scene the frame was "
+                            f"rendered from) to render it")
+    sc = as_scene(scene)
+    if (sc.image.width, sc.image.height) != (frame.width, frame.height):
+        raise ShadelabError(f"compare: the scene draws {sc.image.width}x{sc.image.height}, the frame is "
+                            f"{frame.width}x{frame.height}")
+    with Renderer(sc, mesh=mesh) as r:
+        return r.render(spec)

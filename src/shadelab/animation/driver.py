@@ -38,6 +38,7 @@ def animate(scene=None, methods: Iterable[str] | str | None = ANIMATE_METHODS, f
     from ..renderer import Renderer, as_scene
     from ..report.driver import distinct_methods
     from ..spans.registry import parse_method
+    from ..analytic import turns_into_itself
     from .encode import AnimationWriter, animation_format
 
     frames, degrees, fps, motion = check_params(frames, degrees, fps, motion)
@@ -49,10 +50,15 @@ def animate(scene=None, methods: Iterable[str] | str | None = ANIMATE_METHODS, f
         animation_format(output)
     sc = as_scene(scene)
     layout = StripLayout(tiled, sc.image.width, sc.image.height, reference=ref_key, error=error)
-    temporal = motion == "light"
+    ref_spec = parse_method(reference)
+    ref_spec.params_for(sc)  # SceneError first where the reference cannot draw this scene (truth)
+    # light motion: every pixel shows the same surface point; object motion against truth too, where the
+    # analytic surface turns into itself (the mesh moves over it: Kuijk & Blake's moving object)
+    temporal = motion == "light" or (motion == "object" and ref_spec.name == "truth" and turns_into_itself(sc))
     if not temporal:
         notes.append(f"temporal error not measured: under {motion} motion a pixel shows other surface points "
-                     f"from frame to frame (it is measured on light motion)")
+                     f"from frame to frame (it is measured on light motion, and on object motion against "
+                     f"truth for a sphere or torus turning about its axis)")
     angles = frame_angles(frames, degrees)
     errors = {k: TemporalError(temporal) for k in tiled}
     kept = strip = None

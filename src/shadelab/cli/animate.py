@@ -1,5 +1,5 @@
 """`shadelab animate`: a turntable of several methods side by side, encoded as MP4, WebP or GIF, with
-each method's temporal error against phong."""
+each method's temporal error against phong (or `--reference truth`)."""
 from __future__ import annotations
 
 import json
@@ -26,7 +26,9 @@ def animate(
     fps: float = typer.Option(24.0, "--fps", help="Frames per second of the file."),
     width: Optional[int] = typer.Option(None, "--width", help="Override image.width (of each tile)."),
     height: Optional[int] = typer.Option(None, "--height", help="Override image.height (of each tile)."),
-    error: bool = typer.Option(False, "--error", help="Add a row of error heat maps against phong."),
+    error: bool = typer.Option(False, "--error", help="Add a row of error heat maps against the reference."),
+    reference: str = typer.Option("phong", "--reference", help="Method every other is measured against: phong, "
+                                  "or truth (the analytic surface of a sphere or torus scene)."),
     output: Path = typer.Option(Path("shadelab.mp4"), "-o", "--output",
                                 help="Animation to write: .mp4, .webp or .gif (its folder must exist)."),
     metrics_json: Optional[Path] = typer.Option(None, "--metrics-json",
@@ -52,9 +54,10 @@ def animate(
         fail("--methods: no method given")
     for s in specs:
         parse_method(s)
+    parse_method(reference)
     sc = load_cli_scene(scene, width, height)
     anim = run(sc, specs, frames=frames, motion=motion, degrees=degrees, fps=fps, error=error, threads=threads,
-               keep_frames=False, output=output)
+               keep_frames=False, output=output, reference=reference)
 
     for note in anim.notes:
         typer.echo(f"note: {note}", err=True)

@@ -26,6 +26,8 @@ def compare_methods(scene=None, methods: Iterable[str] | str | None = None, refe
     if not any(k == ref_key for k, _ in order):
         order.insert(0, (ref_key, parse_method(reference)))
     sc = as_scene(scene)
+    for _, p in order:  # SceneError before anything renders where a method cannot draw the scene (truth)
+        p.params_for(sc)
 
     frames: dict[str, Frame] = {}
     with Renderer(sc, mesh=mesh, threads=threads) as r, Progress(len(order) + 1, "rendering", progress) as bar:

@@ -14,26 +14,27 @@ scale, which makes an ellipsoid of the sphere, gets that surface's normal), writ
 and lit by the shading stage as every other method's. L and V are interpolated as Phong does. So the truth
 frame is one frame of the renderer's own pass: same coverage, same depth, same lighting.
 
-The primitive (which surface, R) and the normal matrix come from the scene (`scene_params`): as float64
-values behind the kernels' int64 parameters (`encode_surface`), read back with `params.view(np.float64)`.
-Without a scene (the operation counter, the registry's bound checks) the bundle is the unit sphere's.
-Only the built-in `sphere` and `torus` have an analytic surface: any other mesh is a SceneError naming why.
+The primitive (which surface, R) and the normal matrix come from the scene (`shadelab.analytic.scene_params`):
+as float64 values behind the kernels' int64 parameters (`encode_surface`), read back with
+`params.view(np.float64)`. Without a scene (the operation counter, the registry's bound checks) the bundle is
+the unit sphere's. Only the built-in `sphere` and `torus` have an analytic surface: any other mesh is a
+SceneError naming why. (The scene side lives in `shadelab.analytic`, outside the kernel modules, so that
+editing it does not invalidate the compiled kernels' cache.)
 """
 from __future__ import annotations
 
 import numpy as np
 
 from .._jit import ONE, ZERO, kernel
-from ..errors import SceneError
+from ..analytic import scene_params
 from .batch import load_span
 from .counts import ops
 from .registry import MAX_PARAMS, Inputs, Kind, Method, register
 from .scalar import lerp_at, raw_at, span_vector, store3
 
-SPHERE, TORUS = 0.0, 1.0
+SPHERE, TORUS = 0.0, 1.0  # the bundle's surface codes
 #: float64 slots after the method's MAX_PARAMS integer parameters: surface, R, normal matrix (row-major)
 BUNDLE = 2 + 9
-ANALYTIC = ("sphere", "torus")
 
 
 def encode_surface(surface: str, major_radius: float, normal_matrix) -> np.ndarray:
@@ -44,42 +45,6 @@ def encode_surface(surface: str, major_radius: float, normal_matrix) -> np.ndarr
     f[MAX_PARAMS + 1] = major_radius
     f[MAX_PARAMS + 2:] = np.asarray(normal_matrix, np.float64).reshape(9)
     return f.view(np.int64).copy()
-
-
-def analytic_surface(scene) -> tuple[str, float]:
-    """(surface, R) of the scene's mesh: ("sphere", 0) or ("torus", major_radius); SceneError otherwise."""
-    mesh = scene.mesh
-    if mesh.primitive not in ANALYTIC:
-        what = f"the primitive {mesh.primitive!r}" if mesh.primitive else f"the mesh file {mesh.path.name}"
-        raise SceneError(f"reference truth: {what} is not an analytic primitive (truth needs mesh "
-                         f"{{\"primitive\": \"sphere\"}} or {{\"primitive\": \"torus\"}})")
-    return mesh.primitive, float(mesh.params.get("major_radius") or 0.0) if mesh.primitive == "torus" else 0.0
-
-
-def scene_params(scene, values: dict) -> np.ndarray:
-    """`truth`'s kernel parameters for `scene` (Method.scene_params); SceneError where it has no surface.
-    No scene: the unit sphere, untransformed."""
-    from .. import camera as cam
-
-    if scene is None:
-        return encode_surface("sphere", 0.0, np.eye(3))
-    surface, R = analytic_surface(scene)
-    t = scene.transform
-    return encode_surface(surface, R, cam.normal_matrix(cam.model_matrix(t.scale, t.rotate_deg, t.translate)))
-
-
-def true_normals(surface: str, major_radius: float, P: np.ndarray) -> np.ndarray:
-    """(n, 3) unit model-space normals of the analytic surface at points P (n, 3), in float64: the kernel's
-    formula, for tests and checks (a point on the torus's axis gets (0, ±1, 0))."""
-    P = np.asarray(P, np.float64)
-    d = P.copy()
-    if surface == "torus":
-        rho = np.hypot(P[:, 0], P[:, 2])
-        s = np.divide(major_radius, rho, out=np.zeros_like(rho), where=rho > 0)
-        d[:, 0] -= s * P[:, 0]
-        d[:, 2] -= s * P[:, 2]
-        d[rho == 0, 0] = d[rho == 0, 2] = 0.0
-    return d / np.linalg.norm(d, axis=1, keepdims=True)
 
 
 @kernel(stage="normalize", inline="always")

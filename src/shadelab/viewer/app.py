@@ -61,7 +61,8 @@ def create_app(source: FrameSource, *, allowed_hosts=None, counter: OpsCounter |
 
     async def scene(request: Request):
         return JSONResponse({**source.info(), "max_side": MAX_SIDE, "views": list(VIEWS),
-                             "formats": list(FORMATS), "reference": REFERENCE, "default_scale": DEFAULT_SCALE,
+                             "formats": list(FORMATS), "reference": REFERENCE, "references": source.references,
+                             "default_scale": DEFAULT_SCALE,
                              "cmaps": CMAPS, "ops_vectors": counter.vectors})
 
     async def colorbar(request: Request):

@@ -81,6 +81,24 @@ class FrameSource:
         self.renderer.close()
 
     @property
+    def references(self) -> list[str]:
+        """The references the error views may use: phong, and truth where the scene is a sphere or torus."""
+        from ..analytic import ANALYTIC
+
+        return [REFERENCE] + (["truth"] if self.scene.mesh.primitive in ANALYTIC else [])
+
+    def references_check(self, reference: str) -> None:
+        """RequestError naming why the scene cannot have `reference` (truth on a mesh that is no primitive)."""
+        from ..errors import SceneError
+        from ..analytic import analytic_surface
+        from .request import RequestError
+
+        try:
+            analytic_surface(self.scene)
+        except SceneError as exc:
+            raise RequestError("reference", str(exc).removeprefix("reference truth: ")) from None
+
+    @property
     def far(self) -> float:
         return self.scene.camera.far
 
@@ -112,11 +130,13 @@ class FrameSource:
             buffers = self._buffers_for(sc.image.width, sc.image.height)
             ref = None
             if req.view != "shaded":
-                ref = buffers["reference"] = self.renderer.render(REFERENCE, scene=sc,
+                if req.reference not in self.references:
+                    self.references_check(req.reference)
+                ref = buffers["reference"] = self.renderer.render(req.reference, scene=sc,
                                                                   out=buffers.get("reference"))
             frames = []
             for slot, spec in zip("ab", req.methods):
-                if ref is not None and str(spec) == REFERENCE:
+                if ref is not None and str(spec) == req.reference:
                     frame = ref
                 else:
                     frame = buffers["frame"] = self.renderer.render(spec, scene=sc, out=buffers.get("frame"))

@@ -11,7 +11,8 @@ Keys (all optional; a missing one takes the scene's own camera and size):
   elevation  degrees up from the scene's own camera (the camera never goes over the pole);
   distance   eye-to-target distance in scene units (default the scene's), below the camera's far plane;
   width, height  image size, 1..MAX_SIDE each;
-  view       shaded | error (8-bit colour error against phong) | angle (normal angle error against phong);
+  view       shaded | error (8-bit colour error against the reference) | angle (normal angle error against it);
+  reference  phong (default) | truth (the analytic surface's normal; only when the scene is a sphere or torus);
   scale      the top of the error colour bar (levels or degrees; default per view), or `auto` (the frame's max);
   format     png | jpeg | webp;
   id         any JSON number or string, echoed back with the frames (WebSocket only).
@@ -27,13 +28,14 @@ from ..spans.registry import MethodSpec, parse_method
 #: The largest image side a client may ask for (the buffers of a 4096 x 4096 frame are about 0.5 GiB).
 MAX_SIDE = 4096
 VIEWS = ("shaded", "error", "angle")
+REFERENCES = ("phong", "truth")
 FORMATS = ("png", "jpeg", "webp")
 #: The error views' default colour-bar tops: 16 levels, 4 degrees (the heat maps of `shadelab compare`
 #: scale to each frame's maximum instead; `scale=auto` does that here).
 DEFAULT_SCALE = {"error": 16.0, "angle": 4.0}
 MAX_SCALE = {"error": 255.0, "angle": 180.0}
 KEYS = ("method", "split", "azimuth", "elevation", "distance", "width", "height", "view", "scale", "format",
-        "id")
+        "id", "reference")
 
 
 class RequestError(ShadelabError):
@@ -59,6 +61,7 @@ class ViewRequest:
     scale: float | None = None  # None: auto (the frame's largest error)
     format: str = "png"
     id: object = None
+    reference: str = "phong"
 
     @property
     def methods(self) -> tuple[MethodSpec, ...]:
@@ -146,4 +149,5 @@ def parse_view(values, *, max_distance: float = math.inf) -> ViewRequest:
         distance=distance,
         width=None if get("width") is None else _side("width", get("width")),
         height=None if get("height") is None else _side("height", get("height")),
-        view=view, scale=scale, format=_choice("format", get("format", "png"), FORMATS), id=rid)
+        view=view, scale=scale, format=_choice("format", get("format", "png"), FORMATS), id=rid,
+        reference=_choice("reference", get("reference", "phong"), REFERENCES))

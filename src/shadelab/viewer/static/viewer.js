@@ -87,6 +87,7 @@ function ask(low) {
   if (state.split) msg.split = specOf("b");
   const scale = $("scale").value;
   if (state.view !== "shaded" && scale !== "default") msg.scale = scale === "auto" ? "auto" : Number(scale);
+  if (state.view !== "shaded" && $("reference").value !== "phong") msg.reference = $("reference").value;
   state.sentAt = performance.now();
   state.ws.send(JSON.stringify(msg));
 }
@@ -288,6 +289,8 @@ function fillScales() {
   sel.replaceChildren();
   const label = sel.closest("label");
   label.hidden = state.view === "shaded";
+  // the reference choice: phong, and truth where the scene is an analytic primitive (sphere, torus)
+  $("reference").closest("label").hidden = state.view === "shaded" || state.scene.references.length < 2;
   if (state.view === "shaded") return;
   const def = state.scene.default_scale[state.view];
   for (const [value, text] of [["default", `${formatNumber(def)} ${UNIT[state.view]}`], ["auto", "auto"],
@@ -306,6 +309,7 @@ function wireControls() {
     r.addEventListener("change", () => { state.view = r.value; fillScales(); ask(false); });
   }
   $("scale").addEventListener("change", () => ask(false));
+  $("reference").addEventListener("change", () => ask(false));
   $("split").addEventListener("change", () => {
     state.split = $("split").checked;
     $("side-b").hidden = !state.split;
@@ -320,6 +324,11 @@ async function start() {
     fetch("/api/scene").then((r) => r.json())]);
   for (const m of methods) state.methods[m.name] = m;
   state.scene = scene;
+  for (const name of scene.references) {
+    const o = document.createElement("option");
+    o.value = o.textContent = name;
+    $("reference").appendChild(o);
+  }
   state.distance = scene.distance;
   $("scene-name").textContent = `${scene.mesh} · ${scene.triangles} triangles`;
   fillMethodSelect($("method-a"), scene.reference);
