@@ -18,7 +18,8 @@ def _terminate(signum, frame):
 
 @command()
 def sweep(
-    meshes: List[str] = typer.Argument(..., help="Mesh files, folders (searched recursively) or glob patterns."),
+    meshes: List[str] = typer.Argument(..., help="Mesh files, folders (searched recursively), glob patterns "
+                                       "or built-in primitives (primitive:torus,segments=96)."),
     methods: Optional[str] = typer.Option(
         None, "--methods", "-m",
         help="Method list: " + METHOD_LIST_HELP + ". Default: " + ", ".join(DEFAULT_METHODS) + "."),

@@ -257,7 +257,64 @@ def paper_claims(measure: bool = True) -> list[dict]:
     else:
         out.append({"claim": "the approach is meant for high-performance graphics", "paper": "faster than Phong",
                     "measured": "not measured (--no-measure)", "verdict": "not measured", "note": counts_txt})
-    return out
+    return out + literature_claims()
+
+
+#: A case counts as "fewer" (or "more") artifacts when the angular methods' temporal error is below (above)
+#: phong's by more than this fraction; within it the two are the same.
+SAME_WITHIN = 0.05
+
+
+def literature_claims() -> list[dict]:
+    """Claims of the literature the paper builds on, held against the committed run of
+    benchmarks/truth_study.py (its figures ship as shadelab/data/truth_study.json): Kuijk & Blake (1989)."""
+    import json
+    from importlib import resources
+
+    claim = "angular interpolation gives fewer artifacts on moving objects than linear"
+    row = {"claim": claim + " (the literature's: Kuijk & Blake 1989)",
+           "paper": "Kuijk & Blake 1989, cited by the paper: fewer artifacts on moving objects (not measured there)"}
+    try:
+        study = json.loads(resources.files("shadelab").joinpath("data/truth_study.json").read_text())
+    except (FileNotFoundError, OSError):
+        return [{**row, "measured": "not measured: no run of benchmarks/truth_study.py",
+                 "verdict": "not measured", "note": "python benchmarks/truth_study.py writes the figures"}]
+    cases, angular, linear = study["cases"], study["angular"], study["linear"]
+
+    def ratios(key_lin, get_ang):
+        return {m: [get_ang(c, m) / c[key_lin] for c in cases if c[key_lin]] for m in angular}
+
+    obj = ratios("linear_temporal_mean", lambda c, m: c["angular"][m]["temporal_mean"])
+    light = ratios("light_linear_temporal_mean", lambda c, m: c["light_angular"][m])
+    fewer, more = [], []
+    for c in cases:
+        r = [c["angular"][m]["temporal_mean"] / c["linear_temporal_mean"] for m in angular]
+        if all(v < 1 - SAME_WITHIN for v in r):
+            fewer.append(f"{c['mesh']} at {c['size']}²")
+        elif all(v > 1 + SAME_WITHIN for v in r):
+            more.append(f"{c['mesh']} at {c['size']}²")
+
+    def span(rs):
+        return f"{min(rs):.3f}–{max(rs):.3f}" if rs else "–"
+
+    om, lm = study["object_motion"], study["light_motion"]
+    measured = ("temporal error against truth (mean levels, pixel-frames), angular / linear: under object "
+                f"motion ({om['frames']} frames over {om['degrees']:g}°) "
+                + ", ".join(f"{m} / {linear} {span(obj[m])}" for m in angular)
+                + f"; under light motion ({lm['frames']} frames over {lm['degrees']:g}°) "
+                + ", ".join(f"{m} / {linear} {span(light[m])}" for m in angular)
+                + f"; over {len(cases)} cases (sphere and torus, 3 tessellations, 2 sizes)")
+    n = len(cases)
+    if len(fewer) == n:
+        verdict = "holds"
+    elif not fewer:
+        verdict = (f"does not hold (more artifacts in {len(more)} of {n} cases, the same in the others)" if more
+                   else f"does not hold (the same as linear, within {SAME_WITHIN:.0%}, in every case)")
+    else:
+        verdict = "holds where " + ", ".join(fewer)
+    return [{**row, "measured": measured, "verdict": verdict,
+             "note": f"a case counts when both angular methods ({', '.join(angular)}) are more than "
+                     f"{SAME_WITHIN:.0%} below {linear}; the run: {study['source']}; the analysis: docs/methods.md"}]
 
 
 def _short(spec: str) -> str:

@@ -22,7 +22,7 @@ class Task:
     """One unit of work for a worker: one mesh seen from one direction at one size, with every method
     that still has no row (the reference is always rendered, to compare against)."""
 
-    mesh: str                              # absolute path (workers may run in another folder)
+    mesh: str                              # absolute path (workers may run in another folder), or primitive:...
     views: int
     view: int
     direction: tuple[float, float, float]  # from the bounding box's centre towards the eye
@@ -39,11 +39,37 @@ def is_mesh_file(p: Path) -> bool:
     return p.is_file() and p.suffix.lower() in MESH_EXTENSIONS
 
 
+#: A sweep argument naming a built-in primitive: `primitive:torus,segments=96` (the scene file's keys).
+PRIMITIVE = "primitive:"
+
+
+def parse_primitive(arg: str) -> tuple[str, dict]:
+    """(name, params) of a `primitive:NAME[,key=value,...]` argument, checked as a scene file's mesh is;
+    the values are numbers. ShadelabError naming the argument otherwise."""
+    from ..scene.values import primitive_params
+
+    name, *items = arg[len(PRIMITIVE):].split(",")
+    params: dict = {}
+    for item in items:
+        key, eq, val = item.partition("=")
+        try:
+            params[key.strip()] = float(val) if "." in val or "e" in val.lower() else int(val)
+        except ValueError:
+            raise ShadelabError(f"{arg}: expected key=number, got {item!r}") from None
+        if not eq:
+            raise ShadelabError(f"{arg}: expected key=number, got {item!r}")
+    try:
+        return name.strip(), primitive_params(name.strip(), params, key=arg)
+    except ShadelabError as exc:
+        raise ShadelabError(str(exc)) from None
+
+
 def find_meshes(args) -> list[Path]:
     """Mesh files named by `args`: files (taken as they are, whatever their extension: a file that does
     not load becomes an error row), folders (every mesh file below them, recursively) and glob patterns
     (`**` recursive). Absolute, resolved, without repeats, sorted. An argument that names nothing, or a
-    folder that holds no mesh file, is a ShadelabError."""
+    folder that holds no mesh file, is a ShadelabError. `primitive:NAME[,key=value,...]` names a built-in
+    primitive (sphere, torus, teapot: the analytic ones are what `--reference truth` needs), kept as written."""
     found: set[Path] = set()
     if isinstance(args, (str, Path)):
         args = [args]
@@ -53,7 +79,10 @@ def find_meshes(args) -> list[Path]:
     exts = ", ".join(MESH_EXTENSIONS)
     for arg in args:
         p = Path(arg).expanduser()
-        if p.is_dir():
+        if arg.startswith(PRIMITIVE):
+            parse_primitive(arg)
+            found.add(Path(arg))
+        elif p.is_dir():
             inside = [q for q in p.rglob("*") if is_mesh_file(q)]
             if not inside:
                 raise ShadelabError(f"no meshes found: folder {arg} holds no mesh file ({exts})")

@@ -14,7 +14,7 @@ import sys
 import threading
 import time
 
-from .plan import Task
+from .plan import PRIMITIVE, Task, parse_primitive
 
 #: numba's workqueue threading layer must not be entered by two threads at once: a worker started with
 #: several threads runs its tasks one at a time (the sweep's own workers have one thread each).
@@ -35,7 +35,11 @@ def view_scene(mesh_path: str, mesh, size: int, direction):
     from ..scene import Scene
     from ..scene.framing import framed_scene_dict
 
-    return Scene.from_dict(framed_scene_dict(mesh_path, size, size, mesh.bounds(), direction))
+    d = framed_scene_dict(mesh_path, size, size, mesh.bounds(), direction)
+    if mesh_path.startswith(PRIMITIVE):
+        name, params = parse_primitive(mesh_path)
+        d["mesh"] = {"primitive": name, **params}
+    return Scene.from_dict(d)
 
 
 def worker_identity() -> dict:
@@ -82,8 +86,16 @@ def measure(task: Task, base: dict) -> list[dict]:
     from .schema import method_columns
 
     t0, cpu0 = time.perf_counter(), time.process_time()
-    base["mesh_hash"] = file_sha256(task.mesh)
-    mesh = load_mesh_file(task.mesh)
+    primitive = task.mesh.startswith(PRIMITIVE)
+    if primitive:  # a built-in primitive: its argument is its identity
+        from ..mesh import make_primitive
+
+        name, params = parse_primitive(task.mesh)
+        base["mesh_hash"] = hashlib.sha256(task.mesh.encode()).hexdigest()
+        mesh = make_primitive(name, params)
+    else:
+        base["mesh_hash"] = file_sha256(task.mesh)
+        mesh = load_mesh_file(task.mesh)
     base["load_ms"] = (time.perf_counter() - t0) * 1e3
     base["faces"] = int(mesh.faces.shape[0])
     scene = view_scene(task.mesh, mesh, task.size, task.direction)
