@@ -114,6 +114,8 @@ def claim_figures(cases: list[dict]) -> list[dict]:
                      "linear_temporal_mean": lin["temporal_mean"], "linear_pops": lin["pops"],
                      "angular": {m: {"temporal_mean": c["object"][m]["temporal_mean"], "pops": c["object"][m]["pops"]}
                                  for m in ANGULAR},
+                     "gouraud_temporal_mean": c["object"]["gouraud"]["temporal_mean"],
+                     "light_gouraud_temporal_mean": c["light"]["gouraud"]["temporal_mean"],
                      "light_linear_temporal_mean": c["light"][LINEAR]["temporal_mean"],
                      "light_angular": {m: c["light"][m]["temporal_mean"] for m in ANGULAR}})
     return rows
@@ -157,7 +159,12 @@ def main() -> int:
     ap.add_argument("--md", type=Path, default=None, help="default: benchmarks/results/truth_study.md")
     ap.add_argument("--claim-json", type=Path, default=None,
                     help="default: src/shadelab/data/truth_study.json (what ops --paper reads)")
+    ap.add_argument("--from", dest="source", type=Path, default=None,
+                    help="rebuild the tables and the claim file from this run's JSON (nothing rendered)")
     args = ap.parse_args()
+    if args.source is not None:
+        res = json.loads(args.source.read_text())
+        return write(args, res, quick=False)
     from shadelab.bench.machine import machine_info
 
     methods, notes = methods_available()
@@ -179,15 +186,21 @@ def main() -> int:
            "machine_info": info, "seconds": time.perf_counter() - t0, "methods": methods, "notes": notes,
            "object_motion": {"frames": OBJECT_FRAMES, "degrees": OBJECT_DEGREES},
            "light_motion": {"frames": LIGHT_FRAMES, "degrees": LIGHT_DEGREES}, "cases": cases}
+    return write(args, res, quick=args.quick)
+
+
+def write(args, res: dict, quick: bool) -> int:
+    """The JSON, the tables and the claim file of run `res` (to the defaults unless quick or told)."""
+    cases = res["cases"]
     claim = {"source": "benchmarks/truth_study.py (committed run: benchmarks/results/truth_study.json)",
-             "object_motion": res["object_motion"], "light_motion": res["light_motion"],
+             "machine": res["machine"], "object_motion": res["object_motion"], "light_motion": res["light_motion"],
              "angular": list(ANGULAR), "linear": LINEAR, "cases": claim_figures(cases)}
     outs = [(args.json, json.dumps(res, indent=1) + "\n"), (args.md, markdown(res)),
             (args.claim_json, json.dumps(claim, indent=1) + "\n")]
     defaults = [ROOT / "benchmarks/results/truth_study.json", ROOT / "benchmarks/results/truth_study.md",
                 ROOT / "src/shadelab/data/truth_study.json"]
     for (path, text), default in zip(outs, defaults):
-        if path is None and not args.quick:
+        if path is None and not quick:
             path = default
         if path is not None:
             path.write_text(text)

@@ -62,13 +62,14 @@ _BOUNDS = textwrap.dedent("""
         for n in (1, 2, 3, 5, 17, 40):
             C = 9
             one = np.ones(1, np.int64)
-            A0 = np.full((1, 9), 0.5, np.float32); DA = np.full((1, 9), 0.01, np.float32)
+            # 9 vector components, then truth's position x q and q (Inputs.POSITION: 3 * nvec + 4)
+            A0 = np.full((1, 13), 0.5, np.float32); DA = np.full((1, 13), 0.01, np.float32)
             A0[0, 3] = 1.0  # gouraud's q
             out = np.zeros((C, 1, n + OVERSHOOT), np.float32)   # exactly what the band kernel gives
             tmp = np.zeros((C, 1, n + pad + 2), np.float32)
             try:
                 fill_spans(MethodTag(ms.info.id), ms.iparams, SpanBatch(1, one * n, one * 0, one * 0, A0, DA), 3,
-                           out, Scratch(tmp, np.zeros(9, np.float32), np.zeros(9, np.float32)))
+                           out, Scratch(tmp, np.zeros(13, np.float32), np.zeros(13, np.float32)))
             except IndexError as e:
                 bad.append(f"{spec} n={n}: {e}")
     json.dump(bad, sys.stdout)

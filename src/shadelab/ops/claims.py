@@ -312,9 +312,13 @@ def literature_claims() -> list[dict]:
                    else f"does not hold (the same as linear, within {SAME_WITHIN:.0%}, in every case)")
     else:
         verdict = "holds where " + ", ".join(fewer)
+    gour = [c["gouraud_temporal_mean"] / c["linear_temporal_mean"] for c in cases if c["linear_temporal_mean"]]
     return [{**row, "measured": measured, "verdict": verdict,
              "note": f"a case counts when both angular methods ({', '.join(angular)}) are more than "
-                     f"{SAME_WITHIN:.0%} below {linear}; the run: {study['source']}; the analysis: docs/methods.md"}]
+                     f"{SAME_WITHIN:.0%} below {linear}. The crawl comes from the mesh (its vertex normals, its "
+                     f"triangles) and is the same whichever way the normals are interpolated between them; "
+                     f"Gouraud's linear colour interpolation crawls {span(gour)}× as much as {linear} under the "
+                     f"same object motion. The run: {study['source']}; the analysis: docs/methods.md"}]
 
 
 def _short(spec: str) -> str:
