@@ -252,3 +252,31 @@ def test_viewer_error_views_against_truth_on_a_primitive_only():
     finally:
         torus.close()
         teapot.close()
+
+
+def test_ops_paper_row_for_kuijk_and_blake_comes_from_the_committed_run():
+    import copy
+    from importlib import resources
+
+    from shadelab.ops.claims import literature_claims
+
+    (row,) = literature_claims()
+    assert "Kuijk & Blake 1989" in row["claim"] and row["verdict"].startswith("does not hold")
+    study = json.loads(resources.files("shadelab").joinpath("data/truth_study.json").read_text())
+    committed = json.loads(open("benchmarks/results/truth_study.json").read())
+    assert len(study["cases"]) == len(committed["cases"]) == 12  # sphere, torus x 3 levels x 2 sizes
+    for c, full in zip(study["cases"], committed["cases"]):
+        assert c["linear_temporal_mean"] == full["object"]["phong"]["temporal_mean"]
+        assert c["angular"]["slerp"]["temporal_mean"] == full["object"]["slerp"]["temporal_mean"]
+    lo = min(c["angular"]["slerp"]["temporal_mean"] / c["linear_temporal_mean"] for c in study["cases"])
+    assert f"slerp / phong {lo:.3f}" in row["measured"]
+    # the verdict follows the figures: angular halved everywhere holds, in one case only "holds where"
+    better = copy.deepcopy(study)
+    for c in better["cases"]:
+        for m in c["angular"].values():
+            m["temporal_mean"] = c["linear_temporal_mean"] / 2
+    assert literature_claims(better)[0]["verdict"] == "holds"
+    one = copy.deepcopy(study)
+    for m in one["cases"][0]["angular"].values():
+        m["temporal_mean"] = one["cases"][0]["linear_temporal_mean"] / 2
+    assert literature_claims(one)[0]["verdict"] == f"holds where {study['cases'][0]['mesh']} at 256²"

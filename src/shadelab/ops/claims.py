@@ -265,9 +265,10 @@ def paper_claims(measure: bool = True) -> list[dict]:
 SAME_WITHIN = 0.05
 
 
-def literature_claims() -> list[dict]:
+def literature_claims(study: dict | None = None) -> list[dict]:
     """Claims of the literature the paper builds on, held against the committed run of
-    benchmarks/truth_study.py (its figures ship as shadelab/data/truth_study.json): Kuijk & Blake (1989)."""
+    benchmarks/truth_study.py (its figures ship as shadelab/data/truth_study.json; `study` stands in for
+    them): Kuijk & Blake (1989)."""
     import json
     from importlib import resources
 
@@ -275,7 +276,8 @@ def literature_claims() -> list[dict]:
     row = {"claim": claim + " (the literature's: Kuijk & Blake 1989)",
            "paper": "Kuijk & Blake 1989, cited by the paper: fewer artifacts on moving objects (not measured there)"}
     try:
-        study = json.loads(resources.files("shadelab").joinpath("data/truth_study.json").read_text())
+        if study is None:
+            study = json.loads(resources.files("shadelab").joinpath("data/truth_study.json").read_text())
     except (FileNotFoundError, OSError):
         return [{**row, "measured": "not measured: no run of benchmarks/truth_study.py",
                  "verdict": "not measured", "note": "python benchmarks/truth_study.py writes the figures"}]
