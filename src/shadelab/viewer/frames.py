@@ -1,9 +1,10 @@
 """The viewer's frames: one `Renderer` for the server's fixed scene, each view drawn into reused buffers.
 
 A view request (`viewer.request`) turns into the scene's camera orbited about its target, an image size,
-and one or two methods; the error views render phong at the same camera as their reference and colour
+and one or two methods; the error views render the request's reference (phong, or truth where the scene is
+an analytic sphere or torus) at the same camera and colour
 `metrics.level_map` / `metrics.angle_map_deg` (the one comparison) like the report's heat maps. Frames are
-drawn with `out=` into one buffer per image size and role (the method's frame, phong's reference), so an
+drawn with `out=` into one buffer per image size and role (the method's frame, the reference), so an
 orbit allocates nothing per frame; the two most recent sizes are kept (the page's drag and full sizes).
 Rendering is serialised by a lock (the numba kernels already use every core), and the server renders in
 one thread of its own (`executor`), so the kernels' OpenMP thread team is made once, not once per worker
@@ -53,7 +54,7 @@ class ViewFrame:
     method: str
     image: np.ndarray | None  # (H, W, 3) uint8, a copy (the render buffers are reused)
     stats: FrameStats       # the method's frame
-    reference_ms: float | None = None  # phong's reference frame, for the error views
+    reference_ms: float | None = None  # the reference frame (phong or truth), for the error views
     scale: dict | None = None          # {"vmax", "unit", "cmap"} for the error views
     note: str | None = None
     server_ms: float | None = None     # the request's render, colouring and encoding, all its frames
