@@ -139,7 +139,8 @@ def test_cli_paper_json():
     for c in claims:
         assert set(c) >= {"claim", "paper", "measured", "verdict", "note"}
         assert all(c[k] not in (None, "") for k in ("claim", "paper", "measured", "verdict", "note")), c
-        assert c["verdict"] in ("holds", "does not hold", "holds under stated op costs")
+        assert c["verdict"] in ("holds", "does not hold", "holds under stated op costs") \
+            or c["verdict"].startswith("holds where "), c  # the literature's row: "holds where <cases>"
     by = {c["claim"][:20]: c for c in claims}
     assert any("3(2^k − 2)" in c["claim"] and c["verdict"] == "holds" for c in claims), by
     # the time claim twice, each side against its own kind, every k = 2 rule of the layout tried

@@ -261,7 +261,8 @@ def test_ops_paper_row_for_kuijk_and_blake_comes_from_the_committed_run():
     from shadelab.ops.claims import literature_claims
 
     (row,) = literature_claims()
-    assert "Kuijk & Blake 1989" in row["claim"] and row["verdict"].startswith("does not hold")
+    assert "Kuijk & Blake 1989" in row["claim"] and row["verdict"] == "does not hold"
+    assert "fewer in 0, more in 0, the same (within 5%) in 12 of 12" in row["measured"]
     study = json.loads(resources.files("shadelab").joinpath("data/truth_study.json").read_text())
     committed = json.loads(open("benchmarks/results/truth_study.json").read())
     assert len(study["cases"]) == len(committed["cases"]) == 12  # sphere, torus x 3 levels x 2 sizes

@@ -307,13 +307,9 @@ def literature_claims(study: dict | None = None) -> list[dict]:
                 + ", ".join(f"{m} / {linear} {span(light[m])}" for m in angular)
                 + f"; over {len(cases)} cases (sphere and torus, 3 tessellations, 2 sizes)")
     n = len(cases)
-    if len(fewer) == n:
-        verdict = "holds"
-    elif not fewer:
-        verdict = (f"does not hold (more artifacts in {len(more)} of {n} cases, the same in the others)" if more
-                   else f"does not hold (the same as linear, within {SAME_WITHIN:.0%}, in every case)")
-    else:
-        verdict = "holds where " + ", ".join(fewer)
+    verdict = "holds" if len(fewer) == n else "holds where " + ", ".join(fewer) if fewer else "does not hold"
+    measured += (f"; fewer in {len(fewer)}, more in {len(more)}, the same (within {SAME_WITHIN:.0%}) in "
+                 f"{n - len(fewer) - len(more)} of {n}")
     gour = [c["gouraud_temporal_mean"] / c["linear_temporal_mean"] for c in cases if c["linear_temporal_mean"]]
     return [{**row, "measured": measured, "verdict": verdict,
              "note": f"a case counts when both angular methods ({', '.join(angular)}) are more than "
