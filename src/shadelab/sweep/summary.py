@@ -37,7 +37,9 @@ SUMMARY = (
     ("frac_over_8", "mean", "> 8 levels", "{:.3%}", "mean fraction of pixels more than 8 levels off"),
     ("psnr_db", "min", "PSNR min dB", "{:.2f}", "worst PSNR of a row (inf: identical everywhere)"),
     ("warm_ms", "approximate_median", "frame ms (median)", "{:.2f}", "median warm frame time"),
-    ("ns_per_pixel", "approximate_median", "ns / px (median)", "{:.1f}", "median warm frame time per shaded pixel"),
+    ("ns_per_pixel", "approximate_median", "frame ns / px (median)", "{:.1f}", "median warm frame time per shaded pixel"),
+    ("method_ns_per_pixel", "approximate_median", "method ns / px (median)", "{:.1f}",
+     "median of the method's own thread time (fill, normalise, light) per shaded pixel, inside the frame"),
 )
 
 
@@ -55,6 +57,7 @@ class SweepStats:
     per_mesh: dict[str, dict[str, float]] = field(default_factory=dict)  # method -> mesh label -> worst
     params: dict[str, dict] = field(default_factory=dict)                # method -> name and parameters
     failures: list[dict] = field(default_factory=list)                   # mesh, error, rows
+    empty: list[dict] = field(default_factory=list)      # mesh, view, size, methods: views showing nothing
     pareto: list[str] = field(default_factory=list)
 
 
@@ -147,14 +150,23 @@ def summarize(table: "pa.Table", metric: str = DEFAULT_METRIC) -> SweepStats:
         g = bad.group_by(["mesh", "error"], use_threads=False).aggregate([("method", "count")]).to_pylist()
         failures = [{"mesh": labels[r["mesh"]], "error": r["error"], "rows": r["method_count"]} for r in g]
 
+    empty = []
+    if ok.num_rows:  # by pixels_shaded, not the `empty` column: results written before it have none
+        blank = ok.filter(pc.equal(ok.column("pixels_shaded"), 0))
+        if blank.num_rows:
+            g = blank.group_by(["mesh", "view", "size"], use_threads=False).aggregate([("method", "count")])
+            empty = sorted(({"mesh": labels[r["mesh"]], "view": r["view"], "size": r["size"],
+                             "methods": r["method_count"]} for r in g.to_pylist()),
+                           key=lambda r: (r["mesh"], r["size"], r["view"]))
+
     stats = SweepStats(
         metric=metric, rows=table.num_rows, failed_rows=bad.num_rows, meshes=list(labels.values()),
         methods=methods, sizes=sorted(set(column(table, "size").tolist())),
         views=sorted(set(column(table, "views").tolist())),
         references=unique_in_order(column(table, "reference").tolist()), summary=summary, per_mesh=per_mesh,
-        params=params, failures=failures)
-    stats.pareto = pareto_front({r["method"]: (r["ns_per_pixel"], median_error(stats, r["method"]))
-                                 for r in summary if r["ns_per_pixel"] is not None
+        params=params, failures=failures, empty=empty)
+    stats.pareto = pareto_front({r["method"]: (r["method_ns_per_pixel"], median_error(stats, r["method"]))
+                                 for r in summary if r.get("method_ns_per_pixel") is not None
                                  and median_error(stats, r["method"]) is not None})
     return stats
 
