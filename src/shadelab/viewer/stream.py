@@ -30,7 +30,8 @@ Send = Callable[[dict, "bytes | None"], Awaitable[None]]
 def client_info(source: FrameSource, counter: OpsCounter) -> dict:
     """What a client starts from: the scene's own view (size, distance, far plane) and the request limits."""
     return {**source.info(), "max_side": MAX_SIDE, "views": list(VIEWS), "formats": list(FORMATS),
-            "reference": REFERENCE, "default_scale": DEFAULT_SCALE, "cmaps": CMAPS, "ops_vectors": counter.vectors}
+            "reference": REFERENCE, "references": source.references, "default_scale": DEFAULT_SCALE,
+            "cmaps": CMAPS, "ops_vectors": counter.vectors}
 
 
 def encoded_frames(source: FrameSource, req: ViewRequest) -> list[tuple[ViewFrame, bytes, float]]:

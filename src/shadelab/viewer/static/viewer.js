@@ -28,6 +28,7 @@ const MARKUP = `
     <label><input type="radio" value="error"> colour error</label>
     <label><input type="radio" value="angle"> angle error</label>
     <label class="scale">scale <select class="sl-scale" aria-label="colour bar top"></select></label>
+    <label class="reference" hidden>against <select class="sl-reference" aria-label="reference"></select></label>
   </fieldset>
   <fieldset>
     <label><input type="checkbox" class="sl-split"> split</label>
@@ -170,6 +171,7 @@ function ask(low) {
   if (state.split) msg.split = specOf("b");
   const scale = $("scale").value;
   if (state.view !== "shaded" && scale !== "default") msg.scale = scale === "auto" ? "auto" : Number(scale);
+  if (state.view !== "shaded" && $("reference").value !== "phong") msg.reference = $("reference").value;
   state.sentAt = performance.now();
   if (!transport.send(msg)) return;
   if (!low) {
@@ -367,6 +369,8 @@ function fillScales() {
   sel.replaceChildren();
   const label = sel.closest("label");
   label.hidden = state.view === "shaded";
+  // the reference choice: phong, and truth where the scene is an analytic primitive (sphere, torus)
+  $("reference").closest("label").hidden = state.view === "shaded" || state.scene.references.length < 2;
   if (state.view === "shaded") return;
   const def = state.scene.default_scale[state.view];
   for (const [value, text] of [["default", `${formatNumber(def)} ${UNIT[state.view]}`], ["auto", "auto"],
@@ -385,6 +389,7 @@ function wireControls() {
     r.addEventListener("change", () => { state.view = r.value; fillScales(); ask(false); });
   }
   $("scale").addEventListener("change", () => ask(false));
+  $("reference").addEventListener("change", () => ask(false));
   $("split").addEventListener("change", () => {
     state.split = $("split").checked;
     $("side-b").hidden = !state.split;
@@ -430,6 +435,11 @@ function set(values, andAsk = false) {
 function start(methods, scene) {
   for (const m of methods) state.methods[m.name] = m;
   state.scene = scene;
+  for (const name of scene.references) {
+    const o = document.createElement("option");
+    o.value = o.textContent = name;
+    $("reference").appendChild(o);
+  }
   state.distance = scene.distance;
   $("scene-name").textContent = `${scene.mesh} · ${scene.triangles} triangles`;
   fillMethodSelect($("method-a"), scene.reference in state.methods ? scene.reference : methods[0].name);
