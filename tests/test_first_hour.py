@@ -229,7 +229,10 @@ def test_a_wrong_type_is_an_error_naming_the_argument(call, error, needle):
 def test_compare_names_the_reference_when_it_is_the_wrong_type():
     f = shadelab.render({"version": 1, "mesh": {"primitive": "sphere", "subdivisions": 1},
                          "camera": {"eye": [0, 0, 3], "target": [0, 0, 0]}, "image": {"width": 8, "height": 8}})
-    with pytest.raises(shadelab.ShadelabError, match=r"compare: reference must be a Frame \(.*\), got str"):
+    with pytest.raises(shadelab.ShadelabError, match=r"compare: reference must be a Frame \(.*\), got int"):
+        shadelab.compare(f, 42)
+    # a method name is a reference too, rendered for the frame's scene: without the scene, one line says so
+    with pytest.raises(shadelab.ShadelabError, match=r"compare: reference 'phong' is a method: give scene="):
         shadelab.compare(f, "phong")
 
 

@@ -299,12 +299,12 @@ def test_report_from_a_results_table(swept, tmp_path):
 
 
 def _stats_of(methods: dict):
-    """A SweepStats for the plots: method spec -> (ns per pixel, per-mesh worst errors)."""
+    """A SweepStats for the plots: method spec -> (the method's own ns per pixel, per-mesh worst errors)."""
     from shadelab.spans.registry import parse_method
     from shadelab.sweep.summary import SweepStats, pareto_front
 
     params = {m: {"name": parse_method(m).name, **parse_method(m).params} for m in methods}
-    summary = [{"method": m, "ns_per_pixel": ns} for m, (ns, _) in methods.items()]
+    summary = [{"method": m, "ns_per_pixel": 3 * ns, "method_ns_per_pixel": ns} for m, (ns, _) in methods.items()]
     st = SweepStats(metric="level_max", rows=1, failed_rows=0, meshes=["a", "b"], methods=list(methods),
                     sizes=[48], views=[1], references=["phong"], summary=summary,
                     per_mesh={m: dict(zip("ab", errs)) for m, (_, errs) in methods.items()}, params=params)
