@@ -32,7 +32,7 @@ def main(argv=None) -> int:
     from shadelab.backends.software import SoftwareBackend
     from shadelab.bench.machine import machine_info
     from shadelab.bench.runner import Case, Group, measure_group, timed
-    from shadelab.bench.spanbatch import SpanBatch
+    from shadelab.bench.spanbatch import SeededSpans
     from shadelab.bench.suites import BatchSpec, batch_lengths, load_scenes
     from shadelab.clock import STAGES
     from shadelab.mesh.order import draw_mesh
@@ -68,7 +68,7 @@ def main(argv=None) -> int:
     in_frame = measure_group(Group("in-frame", bs.name, [frame_case(m, backends["timers on"], m) for m in methods],
                                    ("phong",)), a.rounds, rng)
     stages = {m: {k: getattr(last[m].thread_seconds, k) * 1e3 for k in ("setup", *STAGES)} for m in methods}
-    batch = SpanBatch("short_small", batch_lengths(BatchSpec("short_small", "short", 32768), 0), 3, seed=3)
+    batch = SeededSpans("short_small", batch_lengths(BatchSpec("short_small", "short", 32768), 0), 3, seed=3)
     suite = measure_group(Group("suite", "short_small N+L+V +shade", [
         Case(m, m, timed(lambda m=m: batch.run(parse_method(m), True)), "ns/px", 1e9 / batch.pixels, 0.015)
         for m in ("phong", "phong-scalar")], ("phong",)), a.rounds, rng)

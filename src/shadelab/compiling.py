@@ -135,7 +135,7 @@ def warm_scene():
 
 def compile_method(name: str) -> float:
     """Compile (or load from the cache) everything a frame of method `name` needs; seconds taken."""
-    from .bench.spanbatch import SpanBatch
+    from .bench.spanbatch import SeededSpans
     from .renderer import Renderer
     from .spans.registry import METHODS, Inputs, parse_method
 
@@ -148,7 +148,7 @@ def compile_method(name: str) -> float:
     if METHODS[name].inputs == Inputs.VECTORS:  # the normalization benchmark's driver
         import numpy as np
 
-        b = SpanBatch("warm", np.array([1, 5, 40, 200], np.int64), 1)
+        b = SeededSpans("warm", np.array([1, 5, 40, 200], np.int64), 1)
         b.run(parse_method(name), True)
         b.run(parse_method(name), False)
     mark_compiled(name)

@@ -7,7 +7,7 @@ of shape (3*nvec, 1, block). Without `shade` it stops after the normalisation: t
 no pixels. The kernel returns a checksum (one value per block) and writes caller-visible arrays, so none
 of the work is dead code.
 
-`SpanBatch` holds the inputs (lengths, block offsets, a0, da from `shadelab.workload`) and the scratch; the
+`SeededSpans` holds the inputs (lengths, block offsets, a0, da from `shadelab.workload`) and the scratch; the
 lighting comes from `shading.lighting.standard_scene`, the scene the operation counter uses too.
 """
 from __future__ import annotations
@@ -84,7 +84,7 @@ def stage_scratch(C: int, width: int, na: int, longest: int) -> StageScratch:
                         np.zeros((3, width), np.float32), np.zeros((4, width), np.float32), False)
 
 
-class SpanBatch:
+class SeededSpans:
     """A seeded batch of spans with their end vectors, plus the block buffers a run needs."""
 
     def __init__(self, name: str, lengths: np.ndarray, nvec: int, seed: int = 0, block: int = BLOCK):

@@ -128,14 +128,14 @@ def batch_lengths(b: BatchSpec, seed: int, pool_triangles: int = 2048) -> np.nda
 def normalization_groups(methods: list[str], quick: bool, seed: int = 0):
     """Yields (group, cleanup) lazily, so only one batch's arrays are alive at a time."""
     from ..spans.registry import parse_method
-    from .spanbatch import SpanBatch
+    from .spanbatch import SeededSpans
 
     specs = [parse_method(m) for m in methods]
     min_sample = 0.002 if quick else 0.015
     for b in batch_specs(quick):
         lengths = batch_lengths(b, seed)
         for nvec in (1, 3):
-            batch = SpanBatch(b.name, lengths, nvec, seed=seed + nvec)
+            batch = SeededSpans(b.name, lengths, nvec, seed=seed + nvec)
             for shade in (False, True):
                 what = ("N" if nvec == 1 else "N+L+V") + (" +shade" if shade else "")
                 cases = []

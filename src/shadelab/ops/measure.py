@@ -17,10 +17,10 @@ import numpy as np
 def time_methods(specs, lengths, nvec: int = 1, shade: bool = False, rounds: int = 7, min_s: float = 0.01,
                  seed: int = 0) -> dict:
     """{spec: {"ns_per_px": median, "rounds": [...]}} for each spec, plus "pixels" and "spans"."""
-    from ..bench.spanbatch import SpanBatch
+    from ..bench.spanbatch import SeededSpans
     from ..spans.registry import parse_method
 
-    batch = SpanBatch("ops", np.asarray(lengths, np.int64), nvec, seed=seed)
+    batch = SeededSpans("ops", np.asarray(lengths, np.int64), nvec, seed=seed)
     parsed = {s: parse_method(s) for s in specs}
     inner = {}
     for s, ms in parsed.items():  # compile + calibrate

@@ -11,7 +11,7 @@ from .._jit import kernel
 from ..camera import SUBPIXEL
 
 SUB = SUBPIXEL
-HALF = SUBPIXEL // 2
+HALF_PIXEL = SUBPIXEL // 2
 
 
 @kernel(inline="always")
@@ -49,11 +49,11 @@ def row_span(e, j, width, px0, px1):
     Each edge bounds px through 256*A*px + K >= t. Narrow triangles (most of a dense mesh) test each
     pixel of the box with three incremental integer edge values; wider ones estimate each bound in
     float64 (an integer division costs ~40 cycles) and make it exact with integer multiply-compares."""
-    yc = SUB * j + HALF
+    yc = SUB * j + HALF_PIXEL
     if px1 - px0 < SCAN_MAX:
-        k0 = e[0, 0] * (SUB * px0 + HALF) + e[0, 1] * yc + e[0, 2] - e[0, 3]
-        k1 = e[1, 0] * (SUB * px0 + HALF) + e[1, 1] * yc + e[1, 2] - e[1, 3]
-        k2 = e[2, 0] * (SUB * px0 + HALF) + e[2, 1] * yc + e[2, 2] - e[2, 3]
+        k0 = e[0, 0] * (SUB * px0 + HALF_PIXEL) + e[0, 1] * yc + e[0, 2] - e[0, 3]
+        k1 = e[1, 0] * (SUB * px0 + HALF_PIXEL) + e[1, 1] * yc + e[1, 2] - e[1, 3]
+        k2 = e[2, 0] * (SUB * px0 + HALF_PIXEL) + e[2, 1] * yc + e[2, 2] - e[2, 3]
         s0, s1, s2 = SUB * e[0, 0], SUB * e[1, 0], SUB * e[2, 0]
         lo = px1 + 1
         hi = px0 - 1
@@ -70,7 +70,7 @@ def row_span(e, j, width, px0, px1):
     hi = px1
     for k in range(3):
         A = e[k, 0]
-        K = A * HALF + e[k, 1] * yc + e[k, 2]
+        K = A * HALF_PIXEL + e[k, 1] * yc + e[k, 2]
         t = e[k, 3]
         if A > 0:
             a = SUB * A
@@ -115,7 +115,7 @@ def edge_walk(e, k, j):
     additions and a compare per row, exactly the bounds `row_span` finds. A horizontal edge (A = 0) keeps
     P itself: the row is inside when P >= 0. Returns (f, rem, a, dq, dr) (for A = 0: (P, 0, 0, 256*B, 0))."""
     A = e[k, 0]
-    P = A * HALF + e[k, 1] * (SUB * j + HALF) + e[k, 2] - e[k, 3]
+    P = A * HALF_PIXEL + e[k, 1] * (SUB * j + HALF_PIXEL) + e[k, 2] - e[k, 3]
     d = SUB * e[k, 1]
     if A == 0:
         return P, np.int64(0), np.int64(0), d, np.int64(0)
@@ -155,8 +155,8 @@ def pixel_range(V, i0, i1, i2, size):
     Y for rows), clamped to 0..size-1."""
     vmin = min(V[i0], min(V[i1], V[i2]))
     vmax = max(V[i0], max(V[i1], V[i2]))
-    p0 = -((HALF - vmin) // SUB)  # ceil((vmin - 128) / 256)
-    p1 = (vmax - HALF) // SUB
+    p0 = -((HALF_PIXEL - vmin) // SUB)  # ceil((vmin - 128) / 256)
+    p1 = (vmax - HALF_PIXEL) // SUB
     if p0 < 0:
         p0 = 0
     if p1 > size - 1:
@@ -167,5 +167,5 @@ def pixel_range(V, i0, i1, i2, size):
 @kernel(inline="always")
 def bary_at(e, k, px, j, inv_area):
     """Barycentric weight of vertex k at the centre of pixel (px, j), and its change per pixel in x."""
-    num = e[k, 0] * (SUB * px + HALF) + e[k, 1] * (SUB * j + HALF) + e[k, 2]
+    num = e[k, 0] * (SUB * px + HALF_PIXEL) + e[k, 1] * (SUB * j + HALF_PIXEL) + e[k, 2]
     return num * inv_area, (SUB * e[k, 0]) * inv_area

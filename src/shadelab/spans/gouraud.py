@@ -22,6 +22,6 @@ def counts(X, p):
     return ops(add=4 * X, mul=7 * X, div=X), zero()
 
 
-METHOD = register(Method("gouraud", Kind.COLOR, Inputs.COLOR,
+METHOD = register(Method("gouraud", Kind.COLOR, Inputs.VERTEX_COLOR,
                          "lighting at the vertices, clamped there, colour interpolated (fixed-function GL)",
                          span=fill_gouraud, counts=counts))

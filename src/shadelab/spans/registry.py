@@ -32,7 +32,7 @@ class Inputs(IntEnum):
     """What the rasterizer hands a method at the first pixel of each span (and per pixel in x)."""
 
     VECTORS = 0  # N, L per point light, V for a local viewer (x 1/w with perspective)
-    COLOR = 1    # Gouraud vertex colour x q, and q (q = 1/w with perspective, 1 with affine)
+    VERTEX_COLOR = 1  # Gouraud vertex colour x q, and q (q = 1/w with perspective, 1 with affine)
     FACE = 2     # the face's flat colour (constant over the span)
 
 

@@ -57,7 +57,7 @@ def _geometry(scene, dm, inputs, light, width: int, height: int):
     colours lit here when the method's inputs are colours, and flat's face colours for the faces of the
     triangles that survive triangle setup (a pixel centre in their box; the rest cannot be drawn)."""
     wv = world_vertices(scene, dm)
-    vert_color = light_points(scene, light, wv.P, wv.N) if inputs == Inputs.COLOR else None
+    vert_color = light_points(scene, light, wv.P, wv.N) if inputs == Inputs.VERTEX_COLOR else None
     geo = ScreenGeometry(*screen_geometry(scene, wv, point_light_positions(scene), vert_color),
                          np.zeros((wv.faces.shape[0], 3), np.float32))
     tsetup = setup_triangles(geo.X, geo.Y, geo.tris, width, height)

@@ -33,7 +33,7 @@ from ...spans.dispatch import method_inputs, method_kind
 from ...spans.registry import Inputs, Kind
 
 VECTORS, FACE = int(Inputs.VECTORS), int(Inputs.FACE)
-COLOR_IN = int(Inputs.COLOR)
+VERTEX_COLOR = int(Inputs.VERTEX_COLOR)
 RAW, COLOR = int(Kind.RAW), int(Kind.COLOR)
 F0, F1 = np.float32(0.0), np.float32(1.0)
 
@@ -182,7 +182,7 @@ def render_band(method, params, band, geo, setup, bins, light, bp, out):
     nvec = light.nvec
     nout = 3 if kind == COLOR else 3 * nvec
     c0 = 0 if inputs == VECTORS else 3 * nvec
-    nin = nout if inputs == VECTORS else (4 if inputs == COLOR_IN else 3)
+    nin = nout if inputs == VECTORS else (4 if inputs == VERTEX_COLOR else 3)
     na = max(nin, 4)
     # every bundle's arrays as locals first: a field read in a loop costs a reference count per access
     # (and numba 0.68 loses writes made through `bundle.field[i] = v` inside a prange body)
