@@ -91,8 +91,9 @@ def run_benchmarks(suites=("normalization",), quick: bool = False, rounds: int |
             groups.append({"name": g.name, **g.meta})
         report["suites"]["normalization"] = {
             "unit": "ns/px", "methods": norm_methods, "groups": groups, "cases": res,
-            "note": "single thread; one span batch per group, run through spans.dispatch.fill_spans, "
-                    "normalize_range (KIND_RAW) and, with shade, shade_range, in blocks of ~2048 px"}
+            "note": "single thread; one span batch per group, run through shading.stage.shade_row (the "
+                    "method's fill, normalize_range for Kind.RAW methods and, with shade, shade_range), in "
+                    "blocks of ~2048 px"}
     if "frame" in suites:
         res = []
         for g in S.frame_groups(scenes, frame_methods, None):

@@ -27,7 +27,7 @@ from .band import BandParams, Bins, ScreenGeometry, Targets, band_order, render_
 
 _COMPILED: set[str] = set()  # methods this process has rendered (their kernels are compiled)
 SERIAL_SETUP_FACES = 65536  # meshes with fewer faces are set up on one thread (see render)
-BAND_H = 8  # rows per band: a band's G-buffer (9 planes x 8 rows x 1024 px) stays in L2
+BAND_H = 8  # rows per band (a thread takes one band at a time); its G-buffer is one row, reused row by row
 
 
 @contextmanager
