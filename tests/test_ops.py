@@ -170,12 +170,12 @@ def test_opcost_kernels_stay_scalar_after_shadelab_turned_slp_on(op):
     import numba
 
     import shadelab._jit  # noqa: F401  (sets numba.config.SLP_VECTORIZE = 1)
-    from shadelab.ops.opcost import _get
+    from shadelab.ops.opcost import opcost_kernel
 
     assert numba.config.SLP_VECTORIZE == 1
     for kind in ("lat", "tp"):
         for dtype, suffix in (("float32", "ps"), ("float64", "pd")):
-            f = _get(kind, op, dtype)
+            f = opcost_kernel(kind, op, dtype)
             asm = f.inspect_asm(f.signatures[0])
             name = {"add": "add", "mul": "mul", "div": "div", "sqrt": "sqrt"}[op]
             assert not re.search(rf"\bv?{name}{suffix}\b", asm), (kind, dtype, op)

@@ -18,10 +18,6 @@ import numpy as np
 
 from ..jsonutil import to_jsonable
 
-#: The temporal figures of each method, in the order tables show them.
-TEMPORAL_KEYS = ("temporal_mean", "temporal_p99", "temporal_max", "pops", "temporal_pixels")
-
-
 @dataclass
 class Animation:
     """methods:    the tiled method specs, in order (the reference is among them only when listed);

@@ -9,8 +9,6 @@ import typer
 
 from .app import command, fail
 
-COLS = ("add", "mul", "div", "sqrt", "trig", "pow", "cmp")
-
 
 #: Span pixels (summed over the methods) above which the methods are counted one by one, so the progress
 #: bar can say which one runs: counting runs the kernels uncompiled, ~50 s for the default methods at the
@@ -20,7 +18,7 @@ STEP_PIXELS = 20_000
 
 def _table_rows(methods, span, triangle_pixels, vectors):
     from ..errors import ShadelabError
-    from ..ops import STAGES, count_many
+    from ..ops import OPS, STAGES, count_many
     from ..progress import Progress
 
     rows = []
@@ -39,8 +37,8 @@ def _table_rows(methods, span, triangle_pixels, vectors):
                 for m, r in zip(methods, res):
                     for st in STAGES + ("total",):
                         row = {"method": m, "vectors": vectors, "span_pixels": span, "stage": st}
-                        row.update({op: r[st].get(op, 0) for op in COLS})
-                        row.update({f"{op}_per_px": r[st].get(op, 0) / span for op in COLS})
+                        row.update({op: r[st].get(op, 0) for op in OPS})
+                        row.update({f"{op}_per_px": r[st].get(op, 0) / span for op in OPS})
                         rows.append(row)
             else:
                 from ..ops.claims import workload_counts
@@ -52,8 +50,8 @@ def _table_rows(methods, span, triangle_pixels, vectors):
                     for st in STAGES + ("total",):
                         row = {"method": m, "vectors": vectors, "span_pixels": w["mean_span"], "stage": st,
                                "triangle_pixels": triangle_pixels, "pixels_per_triangle": w["pixels_per_triangle"]}
-                        row.update({op: w["per_triangle"][st].get(op, 0) for op in COLS})
-                        row.update({f"{op}_per_px": w["per_px"][st].get(op, 0) for op in COLS})
+                        row.update({op: w["per_triangle"][st].get(op, 0) for op in OPS})
+                        row.update({f"{op}_per_px": w["per_px"][st].get(op, 0) for op in OPS})
                         rows.append(row)
     except (ShadelabError, RuntimeError) as exc:
         fail(str(exc).splitlines()[0])
@@ -115,12 +113,13 @@ def ops(
 
 
 def _print_table(rows, span, triangle_pixels, vectors):
+    from ..ops import OPS
     from ..tables import console, method_label, num, table
 
     what = f"span of {span} px" if triangle_pixels is None else \
         f"seeded triangle of ~{triangle_pixels:g} px"
-    cols = [op for op in COLS if any(r[op] for r in rows)]  # an operation no method executes: no column
-    left_out = [op for op in COLS if op not in cols]
+    cols = [op for op in OPS if any(r[op] for r in rows)]  # an operation no method executes: no column
+    left_out = [op for op in OPS if op not in cols]
     t = table(f"operations per {what}, vectors {vectors}; under each count, per pixel in parentheses"
               + (f"; none of {', '.join(left_out)}" if left_out else ""))
     t.add_column("method, stage")

@@ -11,9 +11,9 @@ import subprocess
 import sys
 
 from ..errors import MethodSpecError
+from ..spans.counts import OPS
 from ..spans.registry import parse_method
 
-OPS = ("add", "mul", "div", "sqrt", "trig", "pow", "cmp")
 STAGES = ("interpolate", "normalize", "shade")
 MAX_SPAN = 1_000_000
 VECTORS = ("N", "NLV")
@@ -80,7 +80,7 @@ def _run_jobs(jobs: list, timeout: float = 600.0) -> list:
 
 def _with_total(counts: dict) -> dict:
     out = {s: {op: int(counts.get(s, {}).get(op, 0)) for op in OPS} for s in STAGES}
-    for s in STAGES:  # extra ops (neg, abs, escape, ...) kept where they occur
+    for s in STAGES:  # extra ops (abs, escape, ...) kept where they occur
         for op, v in counts.get(s, {}).items():
             if op not in OPS:
                 out[s][op] = int(v)

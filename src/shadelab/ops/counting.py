@@ -22,8 +22,6 @@ from collections import defaultdict
 
 import numpy as np
 
-OPS = ("add", "mul", "div", "sqrt", "trig", "pow", "cmp")
-
 #: counts[stage][op]
 COUNTS: dict = defaultdict(lambda: defaultdict(int))
 _STACK: list = []  # shadelab._jit.STAGE_STACK once imported (current stage = last entry)

@@ -21,9 +21,10 @@ import time
 import numba
 import numpy as np
 
+from ..spans.counts import ARITHMETIC
+
 ADD_LATENCY_CYCLES = 3.0
-OPS = ("add", "mul", "div", "sqrt")
-# cache off: these kernels must be compiled with LLVM's SLP vectoriser off (see _get), and numba's cache key
+# cache off: these kernels must be compiled with LLVM's SLP vectoriser off (opcost_kernel), and numba's cache key
 # does not record that setting; they are tiny, compiling all 16 takes about a second
 _opts = dict(fastmath=False, error_model="numpy", cache=False, nogil=True)
 
@@ -87,7 +88,9 @@ def _tp_kernel(op):
 _KERNELS: dict = {}
 
 
-def _get(kind, op, dtype):
+def opcost_kernel(kind, op, dtype):
+    """The compiled latency (`kind` "lat") or throughput ("tp") kernel of `op` in `dtype`, compiled once per
+    process; public so the tests can read its assembly."""
     key = (kind, op, dtype)
     if key not in _KERNELS:
         py = (_lat_kernel if kind == "lat" else _tp_kernel)(op)
@@ -127,9 +130,9 @@ def measure_opcosts(n: int = 4_000_000, repeats: int = 5) -> dict:
         if dtype == "float64":
             consts["mul"] = consts["div"] = T(1.000000001)
         lat, tp = {}, {}
-        for op in OPS:
-            lat[op] = _time(_get("lat", op, dtype), x, consts[op], n, repeats) / n * 1e9
-            tp[op] = _time(_get("tp", op, dtype), x, consts[op], n // 2, repeats) / (8 * (n // 2)) * 1e9
+        for op in ARITHMETIC:
+            lat[op] = _time(opcost_kernel("lat", op, dtype), x, consts[op], n, repeats) / n * 1e9
+            tp[op] = _time(opcost_kernel("tp", op, dtype), x, consts[op], n // 2, repeats) / (8 * (n // 2)) * 1e9
         lat["sqrt"] = max(lat["sqrt"] - lat["add"], 0.0)
         tp["sqrt"] = max(tp["sqrt"] - tp["add"], 0.0)
         ghz = ADD_LATENCY_CYCLES / lat["add"]

@@ -6,7 +6,10 @@ stage, and the tests hold every form against the counted kernels for X = 1..300.
 """
 from __future__ import annotations
 
+#: Every operation counted, in the order tables show them (the one list: counts, the counter, the CLI).
 OPS = ("add", "mul", "div", "sqrt", "trig", "pow", "cmp", "neg")
+#: The arithmetic whose cost `shadelab.ops.opcost` measures and the claims price.
+ARITHMETIC = OPS[:4]
 
 
 def zero() -> dict:

@@ -94,10 +94,6 @@ class Method:
     scratch: int = 0
     id: int = -1
 
-    @property
-    def interpolates_normals(self) -> bool:
-        return self.inputs == Inputs.VECTORS
-
     def encode(self, values: dict) -> np.ndarray:
         """Parameters as the int64 array the kernels read (ints as is, choices as their index)."""
         out = [p.choices.index(values[p.name]) if p.kind == "choice" else int(values[p.name]) for p in self.params]
