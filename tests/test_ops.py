@@ -180,3 +180,43 @@ def test_opcost_kernels_stay_scalar_after_shadelab_turned_slp_on(op):
             name = {"add": "add", "mul": "mul", "div": "div", "sqrt": "sqrt"}[op]
             assert not re.search(rf"\bv?{name}{suffix}\b", asm), (kind, dtype, op)
     assert numba.config.SLP_VECTORIZE == 1  # restored
+
+
+def test_claim_notes_and_verdicts_follow_the_counts(monkeypatch):
+    # every number and reading in a claim comes from the counts: give binary one more mul per pixel and
+    # the verdicts turn, the notes stop confirming the paper, and the figures follow
+    import copy
+
+    from shadelab.ops import claims
+
+    real = claims.count_many
+
+    def skewed(jobs, *a, **kw):
+        out = []
+        for (spec, X, _v), r in zip(jobs, real(jobs, *a, **kw)):
+            if spec.startswith("binary"):
+                r = copy.deepcopy(r)
+                r["normalize"]["mul"] += int(X)
+            out.append(r)
+        return out
+
+    monkeypatch.setattr(claims, "count_many", skewed)
+    ev = claims.Evidence(measure=False)
+    (point,) = claims.claim_binary_interior_point(ev)
+    assert point["verdict"] == "does not hold" and "1 mul per interior point" in point["measured"], point
+    (removed,) = claims.claim_mul_removed(ev)
+    assert removed["verdict"] == "does not hold" and "confirm" not in removed["note"], removed
+    assert "neither reading" in removed["note"] and "-2, 2, 10, 26, 58, 122 against" in removed["measured"]
+    (long,) = claims.claim_long_spans(ev)
+    assert "saves 2 of 12 mul and nothing else" in long["note"], long
+    monkeypatch.setattr(claims, "count_many", real)
+    (removed,) = claims.claim_mul_removed(claims.Evidence(measure=False))
+    assert removed["verdict"] == "holds" and "confirm the reading 3(2^k − 2)" in removed["note"]
+
+
+def test_a_claim_is_one_function_of_the_list():
+    from shadelab.ops import claims
+
+    rows = [row for claim in claims.CLAIMS[:4] for row in claim(claims.Evidence(measure=False))]
+    assert [r["verdict"] for r in rows] == ["holds"] * 4
+    assert len({c.__name__ for c in claims.CLAIMS}) == len(claims.CLAIMS)

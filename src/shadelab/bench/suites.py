@@ -125,8 +125,26 @@ def batch_lengths(b: BatchSpec, seed: int, pool_triangles: int = 2048) -> np.nda
     return np.concatenate(out)
 
 
+def span_batch_group(suite: str, name: str, batch, specs, shade: bool, min_sample_s: float,
+                     baselines=BASELINES, case_meta: dict | None = None) -> Group:
+    """The span methods `specs` (MethodSpecs) timed on `batch` (a `SeededSpans`), in ns per pixel: the one
+    way span methods are timed, for the normalization suite and for `shadelab ops --paper` alike."""
+    cases = []
+    for spec in specs:
+        label = str(spec)
+        unit_err = batch.check(spec)
+        cases.append(Case(
+            key=f"{suite}/{batch.name}/nvec{batch.nvec}/{'shade' if shade else 'unit'}/{label}",
+            label=label, fn=timed(lambda spec=spec, shade=shade, batch=batch: batch.run(spec, shade)),
+            unit="ns/px", scale=1e9 / batch.pixels, min_sample_s=min_sample_s,
+            meta={"method": label, "params": dict(spec.params), "batch": batch.name, **(case_meta or {}),
+                  "nvec": batch.nvec, "vectors": "N" if batch.nvec == 1 else "N+L+V", "shade": shade,
+                  "unit_error": unit_err, "valid": unit_err < 1e-2}))
+    return Group(suite, name, cases, tuple(baselines), meta={"batch": batch.describe(), "shade": shade})
+
+
 def normalization_groups(methods: list[str], quick: bool, seed: int = 0):
-    """Yields (group, cleanup) lazily, so only one batch's arrays are alive at a time."""
+    """Yields the groups lazily, so only one batch's arrays are alive at a time."""
     from ..spans.registry import parse_method
     from .spanbatch import SeededSpans
 
@@ -138,19 +156,8 @@ def normalization_groups(methods: list[str], quick: bool, seed: int = 0):
             batch = SeededSpans(b.name, lengths, nvec, seed=seed + nvec)
             for shade in (False, True):
                 what = ("N" if nvec == 1 else "N+L+V") + (" +shade" if shade else "")
-                cases = []
-                for spec in specs:
-                    label = str(spec)
-                    unit_err = batch.check(spec)
-                    cases.append(Case(
-                        key=f"normalization/{b.name}/nvec{nvec}/{'shade' if shade else 'unit'}/{label}",
-                        label=label, fn=timed(lambda spec=spec, shade=shade, batch=batch: batch.run(spec, shade)),
-                        unit="ns/px", scale=1e9 / batch.pixels, min_sample_s=min_sample,
-                        meta={"method": label, "params": dict(spec.params), "batch": b.name, "spans": b.spans,
-                              "nvec": nvec, "vectors": "N" if nvec == 1 else "N+L+V", "shade": shade,
-                              "unit_error": unit_err, "valid": unit_err < 1e-2}))
-                yield Group("normalization", f"{b.name} {what}", cases, BASELINES,
-                            meta={"batch": batch.describe(), "shade": shade})
+                yield span_batch_group("normalization", f"{b.name} {what}", batch, specs, shade, min_sample,
+                                       case_meta={"spans": b.spans})
             del batch
 
 

@@ -8,9 +8,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..spans.counts import ARITHMETIC as OPS4
 from .counter import count_many
 
-OPS4 = ("add", "mul", "div", "sqrt")
 WORKLOAD_TRIANGLES = 1000
 
 
@@ -75,189 +75,350 @@ def binary_k2_rules() -> list[str]:
     return [f"tail={t},divisor={d}" for d in DIVISOR.choices for t in TAIL.choices]
 
 
-def paper_claims(measure: bool = True) -> list[dict]:
-    out = []
-    K = range(1, 7)
+class Evidence:
+    """What the claims are held against, each part computed once, on the first claim that asks: exact
+    counts (`count_many` caches them), the seeded workload's counts, and with `measure` one timing run of
+    the k = 2 rules against the Phong baselines and this CPU's op costs."""
 
-    # batch every count this function needs (one subprocess)
-    jobs = [("phong-scalar", 100, "N"), ("phong", 100, "N"), ("binary:k=2", 100, "N")]
-    for k in K:
+    def __init__(self, measure: bool):
+        self.measure = measure
+        self._memo: dict = {}
+
+    def once(self, key: str, compute):
+        if key not in self._memo:
+            self._memo[key] = compute()
+        return self._memo[key]
+
+    def phong_per_px(self) -> dict:
+        """phong-scalar per vector and per pixel more (spans of 101 against 100 px, N):
+        {"normalize": counts, "interpolate": counts}."""
+        def run():
+            a, b = count_many([("phong-scalar", 100, "N"), ("phong-scalar", 101, "N")])
+            return {s: _diff(b[s], a[s]) for s in ("normalize", "interpolate")}
+
+        return self.once("phong_per_px", run)
+
+    def workload(self) -> dict:
+        return self.once("workload", lambda: {m: workload_counts(m, "N") for m in WORKLOAD_METHODS})
+
+    def costs(self) -> dict | None:
+        """This CPU's float32 ns per op, {"throughput": {op: ns}, "latency": {op: ns}} (None without measure)."""
+        def run():
+            from .opcost import measure_opcosts
+
+            oc = measure_opcosts(n=2_000_000, repeats=3)["float32"]
+            return {"throughput": oc["throughput_ns"], "latency": oc["latency_ns"]}
+
+        return self.once("costs", run) if self.measure else None
+
+    def timing(self) -> dict | None:
+        """One run (`bench.runner`, the benchmark's harness) of phong-scalar, phong and every k = 2 rule in
+        both layouts over the spans of seeded ~100-px triangles, N only, no lighting; None without measure."""
+        if not self.measure:
+            return None
+        self.costs()  # op costs first, on a machine not yet warmed by the span kernels (as it always was)
+        return self.once("timing", _time_k2_rules)
+
+
+WORKLOAD_METHODS = ("phong-scalar", "binary:k=2", "binary:k=2,tail=exact", "phong")
+CLAIM8 = ("for an average triangle of 100 pixels, at k = 2, normalisation time drops by 8 % "
+          "(measured on this machine)")
+
+
+def _per(d: dict, n: int) -> dict:
+    return {op: v / n for op, v in d.items()}
+
+
+def _time_k2_rules() -> dict:
+    import random
+
+    from ..bench.runner import measure_group
+    from ..bench.spanbatch import SeededSpans, short_lengths
+    from ..bench.suites import span_batch_group
+    from ..spans.registry import parse_method
+
+    scalar = [str(parse_method(f"binary:k=2,{v}")) for v in binary_k2_rules()]
+    vector = [str(parse_method(f"{b},layout=soa")) for b in scalar]
+    specs = ["phong-scalar", "phong", *scalar, *vector]
+    batch = SeededSpans("ops", short_lengths(32768), 1, seed=0)
+    group = span_batch_group("ops", "paper claims", batch, [parse_method(s) for s in specs], shade=False,
+                             min_sample_s=0.01, baselines=("phong-scalar", "phong"))
+    res = {r["label"]: r for r in measure_group(group, rounds=7, rng=random.Random(0))}
+    return {"res": res, "ns": {s: res[s]["median"] for s in specs}, "scalar": scalar, "vector": vector,
+            "rounds": 7}
+
+
+def _jobs() -> list:
+    """Every count the claims below need at fixed spans, so that one subprocess makes them all."""
+    jobs = [("phong-scalar", 100, "N"), ("phong-scalar", 101, "N"), ("phong", 100, "N"),
+            ("phong-scalar", 13, "N"), ("phong-scalar", 17, "N"), ("binary:k=2", 13, "N"),
+            ("binary:k=2", 17, "N")]
+    for k in K_RANGE:
         S = 1 << k
         for m in (3, 4):
             for v in ("N", "NLV"):
                 jobs += [(f"binary:k={k}", S * m + 1, v), ("phong-scalar", S * m + 1, v)]
-    count_many(jobs)
+    return jobs
 
-    # 1. Phong's per-pixel normalisation
-    r = count_many([("phong-scalar", 100, "N")])[0]["normalize"]
-    per = {op: r[op] / 100 for op in r}
+
+K_RANGE = range(1, 7)
+
+
+def claim_phong_normalisation(ev: Evidence) -> list[dict]:
+    per, dda = ev.phong_per_px()["normalize"], ev.phong_per_px()["interpolate"]
     ok = per["mul"] == 3 and per["add"] == 2 and per["sqrt"] == 1 and per["div"] == 3
-    fast = count_many([("phong", 100, "N")])[0]["normalize"]
-    out.append({"claim": "Phong normalises every vector at every pixel: 3 mul, 2 add, 1 sqrt, 3 div",
-                "paper": "3 mul, 2 add, 1 sqrt, 3 div per vector per pixel",
-                "measured": f"phong-scalar: {_fmt(per)} per vector per pixel (+ {per['cmp']:g} cmp for the "
-                            f"zero-vector test; + 3 add for N += dN in interpolate)",
-                "verdict": "holds" if ok else "does not hold",
-                "note": "exact count of spans/scalar.py:normalize3; the project's fast phong instead does "
-                        f"{_fmt({op: fast[op] / 100 for op in fast})} (one 1/sqrt, then 3 mul)"})
+    fast = _per(count_many([("phong", 100, "N")])[0]["normalize"], 100)
+    return [{"claim": "Phong normalises every vector at every pixel: 3 mul, 2 add, 1 sqrt, 3 div",
+             "paper": "3 mul, 2 add, 1 sqrt, 3 div per vector per pixel",
+             "measured": f"phong-scalar: {_fmt(per)} per vector per pixel (+ {per['cmp']:g} cmp for the "
+                         f"zero-vector test; + {_fmt(dda)} for N += dN in interpolate)",
+             "verdict": "holds" if ok else "does not hold",
+             "note": "exact count of spans/scalar.py:normalize3; the project's fast phong instead does "
+                     f"{_fmt(fast)} per vector per pixel"}]
 
-    # 2. per interior point of the binary interpolation: marginal cost of a segment, k vs k+1
-    def seg(k, v="N"):
-        S = 1 << k
-        a, b = count_many([(f"binary:k={k}", S * 3 + 1, v), (f"binary:k={k}", S * 4 + 1, v)])
-        return _diff(_norm(b), _norm(a))
 
-    pts = []
-    for k in range(1, 6):
-        d = _diff(seg(k + 1), seg(k))  # (2^(k+1) - 1) - (2^k - 1) = 2^k more interior points
-        pts.append({op: v / (1 << k) for op, v in d.items()})
-    same = all(p == pts[0] for p in pts)
-    ip = pts[0]
+def _segment(k: int, v: str = "N") -> dict:
+    """interpolate + normalize of one more segment of 2^k pixels (spans of 4 and 3 segments)."""
+    S = 1 << k
+    a, b = count_many([(f"binary:k={k}", S * 3 + 1, v), (f"binary:k={k}", S * 4 + 1, v)])
+    return _diff(_norm(b), _norm(a))
+
+
+def claim_binary_interior_point(ev: Evidence) -> list[dict]:
+    # segments of 2^(k+1) against 2^k pixels: (2^(k+1) - 1) - (2^k - 1) = 2^k more interior points
+    pts = {k: _per(_diff(_segment(k + 1), _segment(k)), 1 << k) for k in K_RANGE[:-1]}
+    same = all(p == pts[1] for p in pts.values())
+    ip = pts[1]
     ok = same and ip["add"] == 4 and ip["div"] == 3 and ip["sqrt"] == 1 and ip["mul"] == 0
-    over = _diff(seg(2), {op: 3 * v for op, v in ip.items()})
-    out.append({"claim": "binary interpolation costs 4 add, 3 div, 1 sqrt and no multiplication per interior "
-                         "point",
-                "paper": "4 add, 3 div, 1 sqrt, 0 mul",
-                "measured": f"{_fmt(ip)}, {ip['mul']:g} mul per interior point (every k = 1..6); per segment "
-                            f"besides: {_fmt(over, ('add', 'mul', 'div', 'sqrt', 'cmp'))}",
-                "verdict": "holds" if ok else "does not hold",
-                "note": "marginal count per extra interior point (segments of 2^(k+1) vs 2^k, same span); the "
-                        "segment's end costs a normalisation (3 mul, 2 add, 1 sqrt, 3 div), its DDA step 3 add, "
-                        "and cos θ = A·B 3 mul + 2 add, 2 + 2cosθ 1 add"})
+    over = _diff(_segment(2), {op: 3 * v for op, v in ip.items()})
+    n3, dda = ev.phong_per_px()["normalize"], ev.phong_per_px()["interpolate"]
+    rest = _diff(_diff(over, n3), dda)
+    ks = f"k = {K_RANGE[0]}..{K_RANGE[-1]}"
+    every = (f"the same for every {ks}" if same else
+             "not the same for every k: " + "; ".join(f"{k}→{k + 1}: {_fmt(p)}" for k, p in pts.items()))
+    cols = ("add", "mul", "div", "sqrt", "cmp")
+    return [{"claim": "binary interpolation costs 4 add, 3 div, 1 sqrt and no multiplication per interior "
+                      "point",
+             "paper": "4 add, 3 div, 1 sqrt, 0 mul",
+             "measured": f"{_fmt(ip)}, {ip['mul']:g} mul per interior point ({every}); per segment besides: "
+                         f"{_fmt(over, cols)}",
+             "verdict": "holds" if ok else "does not hold",
+             "note": "marginal count per extra interior point (segments of 2^(k+1) vs 2^k, same span); of the "
+                     f"segment's own work, its end's normalisation is {_fmt(n3, cols)} and its DDA step "
+                     f"{_fmt(dda, cols)} (phong-scalar's per pixel), and the remaining {_fmt(rest, cols)} are "
+                     "cos θ = A·B, 2 + 2cos θ and the stability and zero-end tests"}]
 
-    # 3. multiplications removed per segment, and 4. the tripling for N, L, V
-    removed = {}
-    for v in ("N", "NLV"):
-        for k in K:
-            S = 1 << k
-            b3, p3, b4, p4 = count_many([(f"binary:k={k}", S * 3 + 1, v), ("phong-scalar", S * 3 + 1, v),
-                                         (f"binary:k={k}", S * 4 + 1, v), ("phong-scalar", S * 4 + 1, v)])
-            removed[v, k] = (_norm(p4)["mul"] - _norm(p3)["mul"]) - (_norm(b4)["mul"] - _norm(b3)["mul"])
-    forms = {k: 3 * ((1 << k) - 2) for k in K}
-    ok = all(removed["N", k] == forms[k] for k in K)
-    out.append({"claim": "inside a segment of 2^k pixels the method removes 3(2^k − 2) multiplications per "
-                         "vector",
-                "paper": "3(2^k − 2) (damaged text; alternative reading 3·2^k − 2)",
-                "measured": "k=1..6: " + ", ".join(f"{removed['N', k]}" for k in K)
-                            + " = 3(2^k − 2): " + ", ".join(str(forms[k]) for k in K),
-                "verdict": "holds" if ok else "does not hold",
-                "note": "the exact counts confirm the reading 3(2^k − 2), not 3·2^k − 2: Phong pays 3 mul at each "
-                        "of the 2^k pixels, the method 3 for the segment end's normalisation and 3 for cos θ. "
-                        "Per span it pays 3 mul more (ΔN·2^k), and it removes no division (3 per point either "
-                        "way)"})
-    ok = all(removed["NLV", k] == 3 * removed["N", k] for k in K)
-    out.append({"claim": "three times as many when L and V are interpolated the same way",
-                "paper": "3 × 3(2^k − 2) = 9(2^k − 2)",
-                "measured": "NLV, k=1..6: " + ", ".join(str(removed["NLV", k]) for k in K),
-                "verdict": "holds" if ok else "does not hold",
-                "note": "the interpolate and normalize stages run once per vector (nvec = 3); the shade stage "
-                        "is the same for both methods (it still normalises H = L + V per pixel: 1 sqrt, 1 div)"})
 
-    # 5. the 8 % time claim
-    ws = {m: workload_counts(m, "N") for m in ("phong-scalar", "binary:k=2", "binary:k=2,tail=exact", "phong")}
-    tp, tb, te = _wl_norm(ws["phong-scalar"]), _wl_norm(ws["binary:k=2"]), _wl_norm(ws["binary:k=2,tail=exact"])
-    ppt = ws["phong-scalar"]["pixels_per_triangle"]
-    counts_txt = (f"per triangle ({ppt:.1f} px, spans {ws['phong-scalar']['mean_span']:.2f} px on average): "
-                  f"phong-scalar {_fmt(tp)}; binary:k=2 {_fmt(tb)}")
-    # long spans: the per-segment limit (X -> inf), from the counts at X = 4m + 1
-    lim_p, lim_b = _diff(*[_norm(r) for r in count_many([("phong-scalar", 17, "N"), ("phong-scalar", 13, "N")])]), \
-        _diff(*[_norm(r) for r in count_many([("binary:k=2", 17, "N"), ("binary:k=2", 13, "N")])])
-    r_tri = _solve_ratio(tb, tp)
-    r_long = _solve_ratio(lim_b, lim_p)
-    meas = None
-    costs = None
-    claim8 = ("for an average triangle of 100 pixels, at k = 2, normalisation time drops by 8 % "
-              "(measured on this machine)")
-    if measure:
-        from ..bench.spanbatch import short_lengths
-        from .measure import paired_ratio, time_methods
-        from .opcost import measure_opcosts
-
-        oc = measure_opcosts(n=2_000_000, repeats=3)["float32"]
-        costs = {"throughput": oc["throughput_ns"], "latency": oc["latency_ns"]}
-        scalar = [f"binary:k=2,{v}" for v in binary_k2_rules()]
-        vector = [f"{b},layout=soa" for b in scalar]
-        specs = ["phong-scalar", "phong", *scalar, *vector]
-        tm = time_methods(specs, short_lengths(32768), nvec=1, shade=False)
-        meas = {s: tm[s]["ns_per_px"] for s in specs}
-        best_s = min(scalar, key=meas.get)
-        best_v = min(vector, key=meas.get)
-        pred = {kind: (_cost(tb, c) / _cost(tp, c) - 1) * 100 for kind, c in costs.items()}
-        note = ("compiled (fastmath, float32) span fill + normalisation over the seeded spans of ~100-px "
-                "triangles, N only, no lighting, median of paired interleaved rounds, all in one run; "
-                "k = 2 with both tail and both divisor rules in each layout, the fastest taken; ")
-        for side, base, best, pool in (
-                ("scalar against scalar", "phong-scalar", best_s, scalar),
-                ("vectorised against vectorised", "phong", best_v, vector)):
-            ratio = paired_ratio(tm, base, best)
-            others = ", ".join(f"{_short(s)} {meas[s]:.2f}" for s in pool if s != best)
-            out.append({"claim": f"{claim8}: {side}",
-                        "paper": "−8 %",
-                        "measured": f"{(ratio - 1) * 100:+.0f} % ({_short(best)} {meas[best]:.2f} vs {base} "
-                                    f"{meas[base]:.2f} ns/px; the other rules: {others})"
-                                    + (f"; predicted from counts × op costs: {pred['throughput']:+.1f} % "
-                                       f"(throughput), {pred['latency']:+.1f} % (latency)" if base == "phong-scalar"
-                                       else ""),
-                        "verdict": "holds" if (ratio - 1) * 100 <= -8 + 2 else "does not hold",
-                        "note": note + (counts_txt + "; the extended last segment adds div and sqrt, and short "
-                                        "spans pay per-segment work that op counts do not price"
-                                        if base == "phong-scalar" else
-                                        "binary:layout=soa computes every segment of a batch level by level in "
-                                        "vector loops (spans/binary_soa.py); phong is a multiply-add per "
-                                        "component and a vectorised rsqrt per pixel")})
-    else:
-        for side in ("scalar against scalar", "vectorised against vectorised"):
-            out.append({"claim": f"{claim8}: {side}", "paper": "−8 %", "measured": "not measured (--no-measure)",
-                        "verdict": "not measured", "note": counts_txt})
-    r_exact = _solve_ratio(te, tp)
-    cpu = (f"; this CPU: div/mul = {costs['throughput']['div'] / costs['throughput']['mul']:.1f}, sqrt/mul = "
-           f"{costs['throughput']['sqrt'] / costs['throughput']['mul']:.1f} by throughput, "
-           f"{costs['latency']['div'] / costs['latency']['mul']:.1f} / "
-           f"{costs['latency']['sqrt'] / costs['latency']['mul']:.1f} by latency" if costs else "")
-    out.append({"claim": "the 8 % drop for 100-px triangles at k = 2 under some op costs (counts × cost, "
-                         "add = mul = 1, div = sqrt = r)",
-                "paper": "−8 %",
-                "measured": ("no r > 0 gives −8 %" if r_tri is None else f"−8 % at r = {r_tri:.2f}")
-                            + f" (binary:k=2 executes {tb['div']:.0f} div, {tb['sqrt']:.0f} sqrt, {tb['add']:.0f} add "
-                              f"per triangle against phong-scalar's {tp['div']:.0f}, {tp['sqrt']:.0f}, {tp['add']:.0f}; "
-                            + ("with tail=exact no r either" if r_exact is None else f"tail=exact: r = {r_exact:.2f}")
-                            + ")" + cpu,
-                "verdict": "does not hold" if r_tri is None else "holds under stated op costs",
-                "note": "with the paper's tail rule the short spans (≈ 6.5 px) extrapolate the last segment and "
-                        "execute more div and sqrt than Phong, and it saves only ~51 of 299 mul per triangle, so "
-                        "no cost ratio with div ≥ mul gives a drop: the figure must come from long spans"})
-    out.append({"claim": "the 8 % drop at k = 2 on long spans under the op costs of the paper's era",
-                "paper": "−8 %",
-                "measured": (f"−8 % at r = div/mul = sqrt/mul = {r_long:.2f} (add = mul)" if r_long else
-                             "no r gives −8 %") + f"; per 4 px: phong-scalar {_fmt(lim_p)}, binary {_fmt(lim_b)}"
-                            + cpu,
-                "verdict": "holds under stated op costs" if r_long else "does not hold",
-                "note": "per 4-pixel segment of a long span the method saves 6 of 12 mul and nothing else; that "
-                        f"is 8 % of the time when a div and a sqrt each cost ~{r_long or 0:.1f} mul (plausible for "
-                        "an FPU of the paper's era, not for this CPU"
-                        + (f", whose costs predict {(_cost(lim_b, costs['throughput']) / _cost(lim_p, costs['throughput']) - 1) * 100:+.1f} % by throughput and "
-                           f"{(_cost(lim_b, costs['latency']) / _cost(lim_p, costs['latency']) - 1) * 100:+.1f} % by latency" if costs else "")
-                        + ")"})
-
-    # 6. "meant for high-performance graphics"
-    if meas:
-        best = min([best_s, best_v], key=meas.get)
-        out.append({"claim": "the approach is meant for high-performance graphics",
-                    "paper": "faster than Phong",
-                    "measured": f"the fastest binary ({_short(best)}) {meas[best]:.2f} ns/px vs phong "
-                                f"{meas['phong']:.2f} and phong-scalar {meas['phong-scalar']:.2f} ns/px "
-                                f"(100-px triangles, N, the run above)",
-                    "verdict": "holds" if meas[best] < min(meas["phong"], meas["phong-scalar"]) else
-                    "does not hold",
-                    "note": "on a current CPU multiplications are FMA-fused and nearly free: what the method "
-                            "removes costs less than what it adds (a normalised endpoint per segment, the "
-                            "sqrt → div chain per level, per-segment bookkeeping), in registers span by span "
-                            "and vectorised across segments alike; `shadelab bench --suite normalization` has "
-                            "long spans, N+L+V and lighting too"})
-    else:
-        out.append({"claim": "the approach is meant for high-performance graphics", "paper": "faster than Phong",
-                    "measured": "not measured (--no-measure)", "verdict": "not measured", "note": counts_txt})
+def _per_segment(v: str, k: int) -> dict:
+    """interpolate + normalize per extra segment of 2^k pixels and per span besides, for binary:k and
+    phong-scalar: {"binary"|"phong": {"segment": counts, "span": counts}} (a span of m segments costs
+    span + m * segment)."""
+    S = 1 << k
+    b3, p3, b4, p4 = count_many([(f"binary:k={k}", S * 3 + 1, v), ("phong-scalar", S * 3 + 1, v),
+                                 (f"binary:k={k}", S * 4 + 1, v), ("phong-scalar", S * 4 + 1, v)])
+    out = {}
+    for name, three, four in (("binary", b3, b4), ("phong", p3, p4)):
+        seg = _diff(_norm(four), _norm(three))
+        out[name] = {"segment": seg, "span": _diff(_norm(three), {op: 3 * n for op, n in seg.items()})}
     return out
+
+
+def _removed(ev: Evidence) -> dict:
+    """(vectors, k) -> multiplications per segment Phong pays and binary does not."""
+    return ev.once("removed", lambda: {(v, k): _per_segment(v, k)["phong"]["segment"]["mul"]
+                                       - _per_segment(v, k)["binary"]["segment"]["mul"]
+                                       for v in ("N", "NLV") for k in K_RANGE})
+
+
+def claim_mul_removed(ev: Evidence) -> list[dict]:
+    removed = _removed(ev)
+    forms = {k: 3 * ((1 << k) - 2) for k in K_RANGE}
+    other = {k: 3 * (1 << k) - 2 for k in K_RANGE}
+    ok = all(removed["N", k] == forms[k] for k in K_RANGE)
+    segs = {k: _per_segment("N", k) for k in K_RANGE}
+    if ok:
+        reading = "the exact counts confirm the reading 3(2^k − 2), not 3·2^k − 2"
+    elif all(removed["N", k] == other[k] for k in K_RANGE):
+        reading = "the exact counts give the other reading, 3·2^k − 2, not 3(2^k − 2)"
+    else:
+        reading = "the exact counts match neither reading, 3(2^k − 2) nor 3·2^k − 2"
+
+    def one(key):  # a figure the same at every k, or its value per k
+        vals = [key(k) for k in K_RANGE]
+        return f"{vals[0]:g}" if len(set(vals)) == 1 else "/".join(f"{x:g}" for x in vals) + " (k = 1..6)"
+
+    phong_px = one(lambda k: segs[k]["phong"]["segment"]["mul"] / (1 << k))
+    binary_seg = one(lambda k: segs[k]["binary"]["segment"]["mul"])
+    span_more = one(lambda k: segs[k]["binary"]["span"]["mul"] - segs[k]["phong"]["span"]["mul"])
+    div_removed = [segs[k]["phong"]["segment"]["div"] - segs[k]["binary"]["segment"]["div"] for k in K_RANGE]
+    div_txt = ("it removes no division" if not any(div_removed) else
+               "it removes " + "/".join(f"{d:g}" for d in div_removed) + " div per segment (k = 1..6)")
+    return [{"claim": "inside a segment of 2^k pixels the method removes 3(2^k − 2) multiplications per "
+                      "vector",
+             "paper": "3(2^k − 2) (damaged text; alternative reading 3·2^k − 2)",
+             "measured": "k=1..6: " + ", ".join(f"{removed['N', k]:g}" for k in K_RANGE)
+                         + " against 3(2^k − 2): " + ", ".join(str(forms[k]) for k in K_RANGE),
+             "verdict": "holds" if ok else "does not hold",
+             "note": f"{reading}: Phong pays {phong_px} mul at each of the 2^k pixels, the method {binary_seg} "
+                     f"per segment (its end's normalisation and cos θ). Per span it pays {span_more} mul more "
+                     f"besides (ΔN·2^k), and {div_txt}"}]
+
+
+def claim_tripled_for_nlv(ev: Evidence) -> list[dict]:
+    removed = _removed(ev)
+    ok = all(removed["NLV", k] == 3 * removed["N", k] for k in K_RANGE)
+    p, b = count_many([("phong-scalar", 13, "NLV"), ("binary:k=2", 13, "NLV")])
+    shade = _per(p["shade"], 13)
+    same = p["shade"] == b["shade"]
+    return [{"claim": "three times as many when L and V are interpolated the same way",
+             "paper": "3 × 3(2^k − 2) = 9(2^k − 2)",
+             "measured": "NLV, k=1..6: " + ", ".join(f"{removed['NLV', k]:g}" for k in K_RANGE),
+             "verdict": "holds" if ok else "does not hold",
+             "note": "the interpolate and normalize stages run once per vector (nvec = 3); the shade stage "
+                     + ("is the same for both methods" if same else "differs between the methods")
+                     + f" ({_fmt(shade)} per pixel for phong-scalar: it still normalises H = L + V)"}]
+
+
+def _workload_norms(ev: Evidence):
+    ws = ev.workload()
+    return ws, _wl_norm(ws["phong-scalar"]), _wl_norm(ws["binary:k=2"]), _wl_norm(ws["binary:k=2,tail=exact"])
+
+
+def _counts_txt(ev: Evidence) -> str:
+    ws, tp, tb, _ = _workload_norms(ev)
+    w = ws["phong-scalar"]
+    return (f"per triangle ({w['pixels_per_triangle']:.1f} px, spans {w['mean_span']:.2f} px on average): "
+            f"phong-scalar {_fmt(tp)}; binary:k=2 {_fmt(tb)}")
+
+
+def claim_time_at_k2(ev: Evidence) -> list[dict]:
+    tm = ev.timing()
+    sides = (("scalar against scalar", "phong-scalar"), ("vectorised against vectorised", "phong"))
+    if tm is None:
+        return [{"claim": f"{CLAIM8}: {side}", "paper": "−8 %", "measured": "not measured (--no-measure)",
+                 "verdict": "not measured", "note": _counts_txt(ev)} for side, _ in sides]
+    _, tp, tb, _ = _workload_norms(ev)
+    costs, ns = ev.costs(), tm["ns"]
+    pred = {kind: (_cost(tb, c) / _cost(tp, c) - 1) * 100 for kind, c in costs.items()}
+    note = ("compiled (fastmath, float32) span fill + normalisation over the seeded spans of ~100-px "
+            f"triangles, N only, no lighting, median of {tm['rounds']} paired interleaved rounds "
+            "(`bench.runner`, the benchmark's harness), all in one run; k = 2 with both tail and both divisor "
+            "rules in each layout, the fastest taken; ")
+    out = []
+    for (side, base), pool in zip(sides, (tm["scalar"], tm["vector"])):
+        best = min(pool, key=ns.get)
+        ratio = tm["res"][best]["ratios"][base]["median"]  # t(base) / t(best) per round: > 1 = best is faster
+        change = (1 / ratio - 1) * 100
+        others = ", ".join(f"{_short(s)} {ns[s]:.2f}" for s in pool if s != best)
+        out.append({"claim": f"{CLAIM8}: {side}",
+                    "paper": "−8 %",
+                    "measured": f"{change:+.0f} % time ({_short(best)} {ns[best]:.2f} vs {base} {ns[base]:.2f} "
+                                f"ns/px; paired ratio {base} / {_short(best)} {ratio:.2f}, > 1 would mean binary "
+                                f"is faster; the other rules: {others})"
+                                + (f"; predicted from counts × op costs: {pred['throughput']:+.1f} % "
+                                   f"(throughput), {pred['latency']:+.1f} % (latency)" if base == "phong-scalar"
+                                   else ""),
+                    "verdict": "holds" if change <= -8 + 2 else "does not hold",
+                    "note": note + (_counts_txt(ev) + "; the extended last segment adds div and sqrt, and short "
+                                    "spans pay per-segment work that op counts do not price"
+                                    if base == "phong-scalar" else
+                                    "binary:layout=soa computes every segment of a batch level by level in "
+                                    "vector loops (spans/binary_soa.py); phong is a multiply-add per "
+                                    "component and a vectorised rsqrt per pixel")})
+    return out
+
+
+def _cpu_txt(ev: Evidence) -> str:
+    costs = ev.costs()
+    if not costs:
+        return ""
+    t, lat = costs["throughput"], costs["latency"]
+    return (f"; this CPU: div/mul = {t['div'] / t['mul']:.1f}, sqrt/mul = {t['sqrt'] / t['mul']:.1f} by "
+            f"throughput, {lat['div'] / lat['mul']:.1f} / {lat['sqrt'] / lat['mul']:.1f} by latency")
+
+
+def claim_op_costs_short_spans(ev: Evidence) -> list[dict]:
+    ws, tp, tb, te = _workload_norms(ev)
+    r_tri, r_exact = _solve_ratio(tb, tp), _solve_ratio(te, tp)
+    heavy_b, heavy_p = tb["div"] + tb["sqrt"], tp["div"] + tp["sqrt"]
+    return [{"claim": "the 8 % drop for 100-px triangles at k = 2 under some op costs (counts × cost, "
+                      "add = mul = 1, div = sqrt = r)",
+             "paper": "−8 %",
+             "measured": ("no r > 0 gives −8 %" if r_tri is None else f"−8 % at r = {r_tri:.2f}")
+                         + f" (binary:k=2 executes {tb['div']:.0f} div, {tb['sqrt']:.0f} sqrt, {tb['add']:.0f} add "
+                           f"per triangle against phong-scalar's {tp['div']:.0f}, {tp['sqrt']:.0f}, {tp['add']:.0f}; "
+                         + ("with tail=exact no r either" if r_exact is None else f"tail=exact: r = {r_exact:.2f}")
+                         + ")" + _cpu_txt(ev),
+             "verdict": "does not hold" if r_tri is None else "holds under stated op costs",
+             "note": f"with the paper's tail rule the short spans (≈ {ws['binary:k=2']['mean_span']:.1f} px) "
+                     f"extrapolate the last segment and execute {heavy_b:.0f} div + sqrt per triangle against "
+                     f"Phong's {heavy_p:.0f}, and "
+                     + (f"save {tp['mul'] - tb['mul']:.0f} of {tp['mul']:.0f} mul" if tp["mul"] >= tb["mul"] else
+                        f"execute {tb['mul'] - tp['mul']:.0f} mul more than its {tp['mul']:.0f}")
+                     + (", so no cost ratio gives a drop: the figure must come from long spans" if r_tri is None
+                        else f", so the drop needs div and sqrt at {r_tri:.2f} mul")}]
+
+
+def claim_long_spans(ev: Evidence) -> list[dict]:
+    k = 2
+    seg = _per_segment("N", k)
+    lim_p, lim_b = seg["phong"]["segment"], seg["binary"]["segment"]
+    r_long = _solve_ratio(lim_b, lim_p)
+    saved = {op: v for op, v in _diff(lim_p, lim_b).items() if v}
+    costs = ev.costs()
+    if list(saved) == ["mul"]:
+        what = f"saves {saved['mul']:g} of {lim_p['mul']:g} mul and nothing else"
+    else:
+        what = "differs by " + ", ".join(f"{v:+g} {op}" for op, v in sorted(saved.items()))
+    pred = "" if not costs else (
+        f"; this CPU's costs predict {(_cost(lim_b, costs['throughput']) / _cost(lim_p, costs['throughput']) - 1) * 100:+.1f} % "
+        f"by throughput and {(_cost(lim_b, costs['latency']) / _cost(lim_p, costs['latency']) - 1) * 100:+.1f} % by latency")
+    return [{"claim": "the 8 % drop at k = 2 on long spans under the op costs of the paper's era",
+             "paper": "−8 %",
+             "measured": (f"−8 % at r = div/mul = sqrt/mul = {r_long:.2f} (add = mul)" if r_long else
+                          "no r gives −8 %") + f"; per {1 << k} px: phong-scalar {_fmt(lim_p)}, binary {_fmt(lim_b)}"
+                         + _cpu_txt(ev),
+             "verdict": "holds under stated op costs" if r_long else "does not hold",
+             "note": f"per {1 << k}-pixel segment of a long span the method {what}"
+                     + (f"; that is 8 % of the time when a div and a sqrt each cost ~{r_long:.1f} mul (plausible "
+                        "for an FPU of the paper's era)" if r_long else "")
+                     + pred}]
+
+
+def claim_high_performance(ev: Evidence) -> list[dict]:
+    tm = ev.timing()
+    claim = "the approach is meant for high-performance graphics"
+    if tm is None:
+        return [{"claim": claim, "paper": "faster than Phong", "measured": "not measured (--no-measure)",
+                 "verdict": "not measured", "note": _counts_txt(ev)}]
+    ns = tm["ns"]
+    best = min(tm["scalar"] + tm["vector"], key=ns.get)
+    faster = ns[best] < min(ns["phong"], ns["phong-scalar"])
+    return [{"claim": claim,
+             "paper": "faster than Phong",
+             "measured": f"the fastest binary ({_short(best)}) {ns[best]:.2f} ns/px vs phong "
+                         f"{ns['phong']:.2f} and phong-scalar {ns['phong-scalar']:.2f} ns/px "
+                         f"(100-px triangles, N, the run above)",
+             "verdict": "holds" if faster else "does not hold",
+             "note": ("on this CPU the method's fastest rule beats both Phong kernels" if faster else
+                      "on a current CPU multiplications are FMA-fused and nearly free: what the method "
+                      "removes costs less than what it adds (a normalised endpoint per segment, the "
+                      "sqrt → div chain per level, per-segment bookkeeping), in registers span by span "
+                      "and vectorised across segments alike")
+                     + "; `shadelab bench --suite normalization` has long spans, N+L+V and lighting too"}]
+
+
+#: The claims, in the order `shadelab ops --paper` prints them: each is one function of the evidence that
+#: returns its rows. A new claim is one more function here.
+CLAIMS = [claim_phong_normalisation, claim_binary_interior_point, claim_mul_removed, claim_tripled_for_nlv,
+          claim_time_at_k2, claim_op_costs_short_spans, claim_long_spans, claim_high_performance]
+
+
+def paper_claims(measure: bool = True) -> list[dict]:
+    """Every claim of `CLAIMS` as {claim, paper, measured, verdict, note} rows."""
+    count_many(_jobs())  # the fixed-span counts of every claim in one subprocess
+    ev = Evidence(measure)
+    return [row for claim in CLAIMS for row in claim(ev)]
 
 
 def _short(spec: str) -> str:
