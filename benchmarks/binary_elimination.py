@@ -13,7 +13,7 @@ import numpy as np
 from shadelab._jit import TWO, ZERO, kernel
 from shadelab.spans import binary as BIN
 from shadelab.spans.batch import Scratch, SpanBatch, load_span
-from shadelab.spans.binary import STABLE_D1SQ, _bisect_small, binary_batch, bisect_segment, fill_binary
+from shadelab.spans.binary import STABLE_D1SQ, bisect_small, binary_batch, bisect_segment, fill_binary
 from shadelab.spans.scalar import normalize3, span_vector, step3, store3
 from shadelab.spans.segments import plan_segment as _plan_segment
 from shadelab.spans.segments import scale3
@@ -38,7 +38,7 @@ def stripped(n, a0, da, c, out, row, x0, tmp, params):
             store3(out, c, row, x0 + L0 + 4, bx, by, bz)
         cs = ax * bx + ay * by + az * bz
         d1sq = TWO + (cs + cs)
-        _bisect_small(out, c, row, x0 + L0, 2, mlast, ax, ay, az, bx, by, bz, d1sq, False)
+        bisect_small(out, c, row, x0 + L0, 2, mlast, ax, ay, az, bx, by, bz, d1sq, False)
         ax, ay, az = bx, by, bz
         L0 += 4
 
@@ -65,7 +65,7 @@ def plan_only(n, a0, da, c, out, row, x0, tmp, params):
         if d1sq < STABLE_D1SQ or zero_end:
             out[c, row, x0] = ZERO
         else:
-            _bisect_small(out, c, row, x0 + L0, 2, mlast, ax, ay, az, bx, by, bz, d1sq, False)
+            bisect_small(out, c, row, x0 + L0, 2, mlast, ax, ay, az, bx, by, bz, d1sq, False)
         ax, ay, az = bx, by, bz
         L0 += 4
 
@@ -98,7 +98,7 @@ def with_plan(n, a0, da, c, out, row, x0, tmp, params):
             if d1sq < STABLE_D1SQ or zero_end:
                 out[c, row, x0] = ZERO
             else:
-                _bisect_small(out, c, row, x0 + L0, kk, mlast, ax, ay, az, bx, by, bz, d1sq, False)
+                bisect_small(out, c, row, x0 + L0, kk, mlast, ax, ay, az, bx, by, bz, d1sq, False)
         ax, ay, az = bx, by, bz
         L0 += size
 
@@ -126,7 +126,7 @@ def with_general(n, a0, da, c, out, row, x0, tmp, params):
         zero_end = (ax == ZERO and ay == ZERO and az == ZERO) or (bx == ZERO and by == ZERO and bz == ZERO)
         fallback = d1sq < STABLE_D1SQ or zero_end
         if k <= 2 and not fallback:
-            _bisect_small(out, c, row, x0 + L0, k, mlast, ax, ay, az, bx, by, bz, d1sq, False)
+            bisect_small(out, c, row, x0 + L0, k, mlast, ax, ay, az, bx, by, bz, d1sq, False)
         else:
             bisect_segment(out, c, row, x0, L0, k, mlast, ax, ay, az, bx, by, bz, d1sq, zero_end,
                            fallback, tmp, False, rx, ry, rz, dx, dy, dz)

@@ -45,9 +45,9 @@ def report(tmp_path_factory):
 
 
 def _cli():
-    from shadelab.cli import _register, app
+    from shadelab.cli import register_commands, app
 
-    _register()
+    register_commands()
     return app
 
 

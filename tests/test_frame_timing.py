@@ -119,7 +119,7 @@ def test_bad_outputs_name_the_argument(bad):
 def test_flat_lights_only_the_faces_of_drawable_triangles():
     """flat lights faces in setup; a view that sees nothing lights nothing (it used to light every face),
     and the image of a normal view is unchanged."""
-    from shadelab.backends.software import _geometry
+    from shadelab.backends.software import frame_geometry
     from shadelab.mesh import load_mesh
     from shadelab.mesh.order import draw_mesh
     from shadelab.shading.lighting import lighting_for
@@ -128,9 +128,9 @@ def test_flat_lights_only_the_faces_of_drawable_triangles():
     sc = small()
     mesh = draw_mesh(load_mesh(sc.mesh, sc.normals))
     away = sc.with_camera(eye=[40.0, 0.0, 0.0], target=[80.0, 0.0, 0.0])
-    geo, _ = _geometry(away, mesh, Inputs.FACE, lighting_for(away), 160, 120)
+    geo, _ = frame_geometry(away, mesh, Inputs.FACE, lighting_for(away), 160, 120)
     assert not geo.face_color.any()
-    geo, setup = _geometry(sc, mesh, Inputs.FACE, lighting_for(sc), 160, 120)
+    geo, setup = frame_geometry(sc, mesh, Inputs.FACE, lighting_for(sc), 160, 120)
     live = setup.box[:, 0] <= setup.box[:, 1]
     lit = geo.face_color.any(axis=1)
     assert lit[geo.tri_face[live]].mean() > 0.9 and lit.sum() < mesh.faces.shape[0]

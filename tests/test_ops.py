@@ -100,9 +100,9 @@ def _cli(args):
     from typer.testing import CliRunner
 
     import shadelab.cli.ops  # noqa: F401  (registers the command)
-    from shadelab.cli import _register, app
+    from shadelab.cli import register_commands, app
 
-    _register()  # all command groups, so `ops` is a subcommand as in the installed CLI
+    register_commands()  # all command groups, so `ops` is a subcommand as in the installed CLI
 
     return CliRunner().invoke(app, args)
 

@@ -520,13 +520,13 @@ def test_resume_refuses_rows_seen_from_the_old_directions(tmp_path):
     w.close()
     with pytest.raises(ShadelabError, match="--resume: .* holds views from other directions"):
         run_sweep([str(cube)], "gouraud", sizes="8", views=1, output=out, resume=True)
-    from shadelab.sweep.runner import _check_directions
+    from shadelab.sweep.runner import check_directions
 
     d = sphere_directions(1)[0]
     w = store.ResultsWriter(tmp_path / "new.parquet", flush_seconds=0)
     w.add([_row(mesh=str(cube), views=1, view=0, view_x=d[0], view_y=d[1], view_z=d[2])])
     w.close()
-    _check_directions(store.read_results(tmp_path / "new.parquet"), out)  # this version's directions: accepted
+    check_directions(store.read_results(tmp_path / "new.parquet"), out)  # this version's directions: accepted
 
 
 PLATE = "v -1 0 -1\nv 1 0 -1\nv 1 0 1\nv -1 0 1\nf 1 2 3\nf 1 3 4\n"  # a square in the plane y = 0

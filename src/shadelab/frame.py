@@ -211,6 +211,25 @@ class FrameStats:
 
 
 @dataclass
+class Redraw:
+    """What a backend leaves in a `Frame` so that drawing into it again (`out=`) need not rewrite it whole:
+    per row, the pixels [x0, x1) that may differ from `background` (`extents`, (H, 2) int64), and whether
+    that draw wrote the normal buffer (`normals`)."""
+
+    extents: np.ndarray
+    background: tuple
+    normals: bool
+
+    def extents_for(self, background: tuple, normals: bool) -> np.ndarray | None:
+        """The extents a draw with `background` (and `normals`) may rely on, or None when it must write
+        every row whole: another background, or normals asked for where the last draw left none (the
+        normal buffer may then hold an older frame's normals anywhere)."""
+        if self.background != background or (normals and not self.normals):
+            return None
+        return self.extents
+
+
+@dataclass
 class Frame:
     """One rendered image and what was measured while making it.
 
@@ -227,11 +246,8 @@ class Frame:
     normal: np.ndarray
     method: str = "phong"
     stats: FrameStats | None = None
-    #: what the software backend needs to redraw into this frame (`out=`) without clearing it whole:
-    #: per row, the pixels [x0, x1) that may differ from the background, and that background
-    _extents: np.ndarray | None = field(default=None, repr=False, compare=False)
-    _background: tuple | None = field(default=None, repr=False, compare=False)
-    _normals: bool = field(default=True, repr=False, compare=False)  # the last draw wrote `normal`
+    #: what the last draw left for the next one into this frame (`out=`); None: redraw it whole
+    redraw: "Redraw | None" = field(default=None, repr=False, compare=False)
 
     @property
     def width(self) -> int:

@@ -6,6 +6,7 @@ frames, whatever the number of frames, unless the frames are kept (`keep_frames`
 """
 from __future__ import annotations
 
+import functools
 import time
 from typing import Iterable
 
@@ -103,5 +104,6 @@ def animate(scene=None, methods: Iterable[str] | str | None = ANIMATE_METHODS, f
         frame_size=(sc.image.width, sc.image.height), size=(layout.width, layout.height), error=error,
         metrics=metrics, frames=kept, strip=strip, path=path, notes=notes, scene=sc,
         seconds={"render": render_s, "total": total_s, "frames_per_second": frames / total_s if total_s else None},
-        _rerender=dict(scene=sc, methods=tiled, frames=frames, motion=motion, degrees=degrees, fps=fps,
-                       error=error, reference=reference, threads=threads, mesh=loaded_mesh))
+        _rerender=functools.partial(animate, scene=sc, methods=tiled, frames=frames, motion=motion,
+                                    degrees=degrees, fps=fps, error=error, reference=reference, threads=threads,
+                                    mesh=loaded_mesh))

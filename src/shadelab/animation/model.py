@@ -48,7 +48,8 @@ class Animation:
     notes: list[str] = field(default_factory=list)
     scene: Any = None
     seconds: dict = field(default_factory=dict)
-    _rerender: dict = field(default_factory=dict, repr=False)
+    #: `animate` with this animation's arguments (set by it), for `save` when the frames were not kept
+    _rerender: Any = field(default=None, repr=False)
 
     @property
     def n_frames(self) -> int:
@@ -61,9 +62,7 @@ class Animation:
 
         animation_format(path)
         if self.strip is None:
-            from .driver import animate
-
-            return animate(**self._rerender, keep_frames=False, output=path, progress=False).path
+            return self._rerender(keep_frames=False, output=path, progress=False).path
         with AnimationWriter(path, self.size, self.fps) as w:
             for f in self.strip:
                 w.append(f)

@@ -13,7 +13,9 @@ from .app import app, fail
 COMMANDS = ("render", "compare", "animate", "view", "sweep", "ops", "bench", "compile")
 
 
-def _register() -> None:
+def register_commands() -> None:
+    """Import every command module, so `app` has all its commands (what `main` runs; tests that drive `app`
+    with typer's runner call it too)."""
     import importlib
 
     for name in COMMANDS:
@@ -29,7 +31,7 @@ def main(args: list[str] | None = None) -> int:
     from ..errors import ShadelabError
 
     warnings.showwarning = _one_line_warning  # first: importing the commands may warn (the kernel cache)
-    _register()
+    register_commands()
     # typer raises click's exceptions (its own copy of click since typer 0.24): find them from typer's
     usage_error = next(c for c in typer.BadParameter.__mro__ if c.__name__ == "UsageError")
     no_args = getattr(sys.modules[usage_error.__module__], "NoArgsIsHelpError", ())
@@ -63,4 +65,4 @@ def _one_line_warning(message, category, filename, lineno, file=None, line=None)
     typer.echo(f"shadelab: warning: {kind}{text}", err=True)
 
 
-__all__ = ["app", "fail", "main"]
+__all__ = ["COMMANDS", "app", "fail", "main", "register_commands"]

@@ -87,7 +87,7 @@ def view(
     from ..viewer import FrameSource, create_app
     from ..viewer.app import LOOPBACK_HOSTS
 
-    from ..backends.software import thread_count
+    from ..threads import thread_count
 
     if threads is None:
         threads = default_threads()

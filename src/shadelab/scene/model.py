@@ -9,57 +9,9 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
-from .values import Vec3, check_image_size, integer
-
-
-@dataclass(frozen=True)
-class MeshRef:
-    """Either a mesh file (absolute path) or a built-in primitive with its filled-in params."""
-
-    path: Path | None
-    primitive: str | None
-    params: dict = field(default_factory=dict, hash=False)
-
-
-@dataclass(frozen=True)
-class Transform:
-    scale: Vec3 = (1.0, 1.0, 1.0)
-    rotate_deg: Vec3 = (0.0, 0.0, 0.0)
-    translate: Vec3 = (0.0, 0.0, 0.0)
-
-
-@dataclass(frozen=True)
-class Camera:
-    eye: Vec3
-    target: Vec3
-    up: Vec3 = (0.0, 1.0, 0.0)
-    fov_y_deg: float = 45.0
-    near: float = 0.1
-    far: float = 100.0
-
-
-@dataclass(frozen=True)
-class ImageSpec:
-    width: int = 512
-    height: int = 512
-    background: Vec3 = (0.0, 0.0, 0.0)
-
-
-@dataclass(frozen=True)
-class Light:
-    type: str
-    position: Vec3 | None
-    direction: Vec3 | None
-    color: Vec3 = (1.0, 1.0, 1.0)
-
-
-@dataclass(frozen=True)
-class Material:
-    color: Vec3 = (0.8, 0.8, 0.8)
-    ka: float = 0.1
-    kd: float = 0.7
-    ks: float = 0.3
-    shininess: float = 32.0
+from .parse import scene_fields
+from .parts import Camera, ImageSpec, Light, Material, MeshRef, Transform
+from .values import check_image_size, integer
 
 
 @dataclass(frozen=True)
@@ -81,9 +33,7 @@ class Scene:
     @classmethod
     def from_dict(cls, d: dict, base_dir: Path | str | None = None) -> Scene:
         """Validate a parsed scene; relative mesh paths resolve against `base_dir` (else the cwd)."""
-        from .parse import parse_scene
-
-        return parse_scene(d, Path(base_dir) if base_dir is not None else Path.cwd())
+        return cls(**scene_fields(d, Path(base_dir) if base_dir is not None else Path.cwd()))
 
     def to_dict(self) -> dict:
         """JSON-able version-1 dict with every default written out; `from_dict` gives this scene back."""

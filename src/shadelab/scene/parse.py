@@ -1,83 +1,24 @@
-"""Reading and validating scene files: JSON -> `Scene`, every error naming its key path (and the file)."""
+"""Reading and validating scene files: JSON -> the fields of a `Scene`, every error naming its key path (and
+the file). The parts are built here; the `Scene` itself by `scene.model` (`Scene.from_dict`) and `scene.load`,
+which import this module, not the other way round."""
 from __future__ import annotations
 
-import json
 import math
 import numbers
-import os
 import warnings
-from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
 from ..errors import SceneError, SceneWarning
-from .model import Camera, ImageSpec, Light, Material, MeshRef, Scene, Transform
+from .parts import Camera, ImageSpec, Light, Material, MeshRef, Transform
 from ..paths import expand_mesh_path
-from ..textfile import read_text
 from .values import (DEPTH_RATIO_WARN, FLOAT32_MAX, INTERPOLATIONS, LIGHT_TYPES, MESH_EXTENSIONS, NORMALS_MODES,
                      TOP_KEYS, UP_PARALLEL_RTOL, VIEWERS, check_image_size, choice, color, integer, is_bool,
                      json_int, no_unknown, number, primitive_params, show, show_number, vec3)
 
 
-def load_scene(path: str | Path) -> Scene:
-    """Read and validate a scene JSON file; every error names the file (and the key).
-
-    The file is UTF-8 with or without a byte-order mark; a key given twice in one object is an error (JSON
-    parsers keep the last one silently); an integer too long for Python to convert names its key."""
-    if not isinstance(path, (str, os.PathLike)):
-        raise SceneError(f"path: must be a str or os.PathLike naming a scene file, got {type(path).__name__}")
-    p = Path(path).expanduser().resolve()
-    if p.suffix.lower() in MESH_EXTENSIONS:
-        raise SceneError(f"{p}: a mesh file, not a scene file (shadelab.render and `shadelab render` frame a "
-                         f"mesh file themselves)")
-    text = read_text(p, SceneError, "scene file")
-    try:
-        d = json.loads(text, object_pairs_hook=_JSONObject.from_pairs, parse_int=json_int)
-    except json.JSONDecodeError as e:
-        raise SceneError(f"{p}: invalid JSON at line {e.lineno}, column {e.colno}: {e.msg}") from None
-    try:
-        twice = _JSONObject.find_duplicate(d)
-        if twice is not None:
-            raise SceneError(f"{twice}: given twice (a key may appear once in an object)")
-        scene = parse_scene(d, p.parent)
-    except SceneError as e:
-        raise SceneError(f"{e} (in {p})") from None
-    return replace(scene, source=p)
-
-
-class _JSONObject(dict):
-    """A parsed JSON object that remembers the first key it saw twice (`json` keeps the last one silently)."""
-
-    duplicate: str | None = None
-
-    @classmethod
-    def from_pairs(cls, pairs) -> _JSONObject:
-        d = cls()
-        for k, v in pairs:
-            if k in d and d.duplicate is None:
-                d.duplicate = k
-            d[k] = v
-        return d
-
-    @staticmethod
-    def find_duplicate(v: Any, key: str = "") -> str | None:
-        """The key path of the first key given twice in `v` (outer objects first), else None."""
-        if isinstance(v, dict):
-            if getattr(v, "duplicate", None) is not None:
-                return f"{key}.{v.duplicate}" if key else v.duplicate
-            items = ((f"{key}.{k}" if key else k, x) for k, x in v.items())
-        elif isinstance(v, list):
-            items = ((f"{key}[{i}]", x) for i, x in enumerate(v))
-        else:
-            return None
-        for k, x in items:
-            found = _JSONObject.find_duplicate(x, k)
-            if found is not None:
-                return found
-        return None
-
-
-def parse_scene(d: Any, base_dir: Path) -> Scene:
+def scene_fields(d: Any, base_dir: Path) -> dict:
+    """The validated fields of the scene dict `d` (mesh paths relative to `base_dir`), as `Scene` takes them."""
     if not isinstance(d, dict):
         raise SceneError(f"scene: must be a JSON object, got {show(d)}")
     no_unknown(d, TOP_KEYS, "")
@@ -104,7 +45,8 @@ def parse_scene(d: Any, base_dir: Path) -> Scene:
     _check_lighting_range(ambient, lights, material)
     viewer = choice(d.get("viewer", "local"), "viewer", VIEWERS)
     interpolation = choice(d.get("interpolation", "perspective"), "interpolation", INTERPOLATIONS)
-    return Scene(mesh, transform, normals, camera, image, ambient, lights, material, viewer, interpolation)
+    return dict(mesh=mesh, transform=transform, normals=normals, camera=camera, image=image, ambient=ambient,
+                lights=lights, material=material, viewer=viewer, interpolation=interpolation)
 
 
 def _check_lighting_range(ambient, lights, m: Material) -> None:

@@ -53,7 +53,7 @@ def _midpoint(ax, ay, az, bx, by, bz, d1sq, shared):
 
 
 @kernel(stage="normalize", inline="always")
-def _bisect_small(out, c, row, xs, kk, mlast, ax, ay, az, bx, by, bz, d1sq, shared):
+def bisect_small(out, c, row, xs, kk, mlast, ax, ay, az, bx, by, bz, d1sq, shared):
     """Segments of 2 and 4 pixels (k <= 2, the paper's setting) in straight-line code: the same points,
     formulas and pruning as the level loop of `bisect_segment`, with every value kept in registers."""
     d, mx, my, mz = _midpoint(ax, ay, az, bx, by, bz, d1sq, shared)
@@ -99,7 +99,7 @@ def bisect_segment(out, c, row, x0, L0, kk, mlast, ax, ay, az, bx, by, bz, d1sq,
                    shared, rx, ry, rz, dx, dy, dz):
     """Fill the interior pixels of one segment of S = 2^kk pixels by level-order bisection.
 
-    The general path (k >= 3, and the fallbacks at any k); segments of k <= 2 take `_bisect_small`. It is
+    The general path (k >= 3, and the fallbacks at any k); segments of k <= 2 take `bisect_small`. It is
     called, not inlined: inlined, it made the paper's k = 2 setting ~20 % slower on 6-pixel spans (17.6
     against 14.9 ns/px), at a cost of ~15 % for k = 5 on long spans (4.5 against 3.9 ns/px).
 
@@ -235,7 +235,7 @@ def _fill(n, a0, da, c, out, row, x0, tmp, params, general):
             d1sq, zero_end = _segment_d1sq(ax, ay, az, bx, by, bz)
             fallback = d1sq < STABLE_D1SQ or zero_end
             if kk <= 2 and not fallback:
-                _bisect_small(out, c, row, x0 + L0, kk, mlast, ax, ay, az, bx, by, bz, d1sq, shared)
+                bisect_small(out, c, row, x0 + L0, kk, mlast, ax, ay, az, bx, by, bz, d1sq, shared)
             elif general:
                 bisect_segment(out, c, row, x0, L0, kk, mlast, ax, ay, az, bx, by, bz, d1sq, zero_end,
                                fallback, tmp, shared, rx, ry, rz, dx, dy, dz)

@@ -101,7 +101,7 @@ def run_sweep(meshes, methods, *, sizes="256", views: int = 12, reference: str =
     done: set = set()
     if resume and out.is_dir() and store.part_files(out):
         existing = store.read_results(out)
-        _check_directions(existing, out)
+        check_directions(existing, out)
         done = store.row_keys(existing, failed=False)
         tasks, skipped = plan.make_tasks(paths, size_list, views, specs, ref, done)
         retry = store.row_keys(existing, failed=True) & {t.key(m) for t in tasks for m in t.methods}
@@ -161,7 +161,7 @@ def run_sweep(meshes, methods, *, sizes="256", views: int = 12, reference: str =
                         task_seconds=counts["task_seconds"], failures=counts["failures"])
 
 
-def _check_directions(existing, out: Path) -> None:
+def check_directions(existing, out: Path) -> None:
     """ShadelabError when the rows `out` holds were seen from other directions than this version's views
     (the lattice was turned off the coordinate planes): resuming would mix two sets under one view index."""
     import numpy as np

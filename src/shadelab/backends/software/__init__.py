@@ -7,7 +7,6 @@ wants colours (`shading.lighting`) -> clip and project -> bin triangles into ban
 from __future__ import annotations
 
 import time
-from contextlib import contextmanager
 
 import numba
 import numpy as np
@@ -15,7 +14,7 @@ import numpy as np
 from ..._jit import MethodTag
 from ...errors import ShadelabError
 from ... import clock
-from ...frame import Frame, FrameStats, StageSeconds, ThreadSeconds, check_outputs
+from ...frame import Frame, FrameStats, Redraw, StageSeconds, ThreadSeconds, check_outputs
 from ...geometry.setup import screen_geometry, world_vertices
 from ...geometry.vertex import face_points
 from ...mesh.order import draw_mesh
@@ -23,6 +22,7 @@ from ...raster.bins import bin_triangles
 from ...raster.triangles import setup_triangles
 from ...shading.lighting import light_points, lighting_for, point_light_positions
 from ...spans.registry import METHODS, Inputs, parse_method
+from ...threads import thread_count
 from .band import BandParams, Bins, ScreenGeometry, Targets, band_order, render_bands
 
 _COMPILED: set[str] = set()  # methods this process has rendered (their kernels are compiled)
@@ -30,29 +30,12 @@ SERIAL_SETUP_FACES = 65536  # meshes with fewer faces are set up on one thread (
 BAND_H = 8  # rows per band (a thread takes one band at a time); its G-buffer is one row, reused row by row
 
 
-@contextmanager
-def thread_count(n: int | None):
-    """numba's thread count set to `n` (None: all cores) for the duration; ShadelabError when out of range."""
-    old = numba.get_num_threads()
-    top = numba.config.NUMBA_NUM_THREADS
-    if n is not None and (isinstance(n, bool) or not isinstance(n, (int, np.integer))):
-        raise ShadelabError(f"threads: must be an integer in 1..{top}, got {n!r}")
-    want = top if n is None else int(n)
-    if want < 1 or want > top:
-        raise ShadelabError(f"threads: must be in 1..{top}, got {n}")
-    numba.set_num_threads(want)
-    try:
-        yield want
-    finally:
-        numba.set_num_threads(old)
-
-
 def scratch_pad() -> int:
     """Pixels past a span's end the registered methods may use in their scratch (the largest)."""
     return max(m.scratch for m in METHODS.values())
 
 
-def _geometry(scene, dm, inputs, light, width: int, height: int):
+def frame_geometry(scene, dm, inputs, light, width: int, height: int):
     """(ScreenGeometry, TriangleSetup): the draw mesh `dm`'s window-space triangles, with Gouraud's vertex
     colours lit here when the method's inputs are colours, and flat's face colours for the faces of the
     triangles that survive triangle setup (a pixel centre in their box; the rest cannot be drawn)."""
@@ -82,10 +65,8 @@ def _frame_buffers(out: Frame | None, W: int, H: int, background: tuple, normals
     if out is not None:
         if out.width != W or out.height != H:
             raise ShadelabError(f"out: the frame is {out.width}x{out.height}, the scene draws {W}x{H}")
-        ext = out._extents
-        # the whole rows again when the background changed, or when normals are asked for and the last
-        # draw left the normal buffer unwritten (it may hold an older frame's normals anywhere)
-        if ext is None or out._background != background or (normals and not out._normals):
+        ext = out.redraw.extents_for(background, normals) if out.redraw is not None else None
+        if ext is None:
             ext = np.empty((H, 2), np.int64)
             ext[:, 0], ext[:, 1] = 0, W
         return out.color, out.normal, out.depth, out.mask, ext
@@ -124,7 +105,7 @@ class SoftwareBackend:
             # region wakes every thread, and when another process holds a core that wake-up costs a time
             # slice (the default teapot's setup: 1.3 ms on one thread, 86-211 ms on two, one core busy)
             with thread_count(1 if mesh.faces.shape[0] < SERIAL_SETUP_FACES else nthreads):
-                geo, tsetup = _geometry(scene, draw_mesh(mesh), info.inputs, light, W, H)
+                geo, tsetup = frame_geometry(scene, draw_mesh(mesh), info.inputs, light, W, H)
                 bins = Bins(*bin_triangles(tsetup.box, H, BAND_H))
             bg = tuple(float(v) for v in np.asarray(scene.image.background, np.float32))
             color, normal, depth, mask, ext = _frame_buffers(out, W, H, bg, normals)
@@ -161,7 +142,7 @@ class SoftwareBackend:
             _COMPILED.add(info.name)
         if out is None:
             out = Frame(color=color, depth=depth, mask=mask, normal=normal)
-        out.method, out.stats, out._extents, out._background, out._normals = str(spec), stats, ext, bg, normals
+        out.method, out.stats, out.redraw = str(spec), stats, Redraw(ext, bg, normals)
         return out
 
     def close(self) -> None:
