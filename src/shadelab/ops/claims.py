@@ -370,9 +370,9 @@ def claim_long_spans(ev: Evidence) -> list[dict]:
         what = f"saves {saved['mul']:g} of {lim_p['mul']:g} mul and nothing else"
     else:
         what = "differs by " + ", ".join(f"{v:+g} {op}" for op, v in sorted(saved.items()))
-    pred = "" if not costs else (
-        f"; this CPU's costs predict {(_cost(lim_b, costs['throughput']) / _cost(lim_p, costs['throughput']) - 1) * 100:+.1f} % "
-        f"by throughput and {(_cost(lim_b, costs['latency']) / _cost(lim_p, costs['latency']) - 1) * 100:+.1f} % by latency")
+    change = {kind: (_cost(lim_b, c) / _cost(lim_p, c) - 1) * 100 for kind, c in (costs or {}).items()}
+    pred = "" if not costs else (f"; this CPU's costs predict {change['throughput']:+.1f} % by throughput and "
+                                 f"{change['latency']:+.1f} % by latency")
     return [{"claim": "the 8 % drop at k = 2 on long spans under the op costs of the paper's era",
              "paper": "−8 %",
              "measured": (f"−8 % at r = div/mul = sqrt/mul = {r_long:.2f} (add = mul)" if r_long else
