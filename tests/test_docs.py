@@ -109,6 +109,16 @@ def resolves(name: str) -> bool:
     return any(_resolve_from(s, parts[1:]) for s in dict.fromkeys(starts))
 
 
+def scene_key(name: str) -> bool:
+    """`name` is a key path of a scene file (`camera.target`), which SCENE.md's keys share with module names."""
+    d = shadelab.default_scene().to_dict()
+    for part in name.split("."):
+        if not isinstance(d, dict) or part not in d:
+            return False
+        d = d[part]
+    return True
+
+
 def path_exists(path: str) -> bool:
     """`path` names a file of the repository: from its root, from src/, or from src/shadelab/."""
     return any((base / path).is_file() for base in (REPO, REPO / "src", PKG))
@@ -126,7 +136,7 @@ def test_the_docs_cite_names_of_the_package():
 
 def test_every_cited_name_and_file_exists():
     missing = [f"{doc.relative_to(REPO)}:{line}: {what} `{name}`" for doc, line, what, name in CITED
-               if not (resolves(name) if what == "name" else path_exists(name))]
+               if not (resolves(name) or scene_key(name) if what == "name" else path_exists(name))]
     assert not missing, "the docs cite names the code no longer has:\n" + "\n".join(missing)
 
 
@@ -138,6 +148,11 @@ def test_every_cited_name_and_file_exists():
 ])
 def test_the_resolver_tells_present_from_stale(name, ok):
     assert resolves(name) is ok
+
+
+def test_scene_key_paths_are_not_module_names():
+    assert scene_key("camera.target") and scene_key("material.shininess")
+    assert not scene_key("camera.look_at") and not resolves("camera.target")
 
 
 def test_the_path_check_tells_present_from_stale():
