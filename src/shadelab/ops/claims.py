@@ -137,8 +137,8 @@ def _time_k2_rules() -> dict:
     from ..bench.suites import span_batch_group
     from ..spans.registry import parse_method
 
-    scalar = [str(parse_method(f"binary:k=2,{v}")) for v in binary_k2_rules()]
-    vector = [str(parse_method(f"{b},layout=soa")) for b in scalar]
+    scalar = [str(parse_method(f"binary:k=2,{v},layout=scalar")) for v in binary_k2_rules()]
+    vector = [str(parse_method(f"binary:k=2,{v},layout=soa")) for v in binary_k2_rules()]
     specs = ["phong-scalar", "phong", *scalar, *vector]
     batch = SeededSpans("ops", short_lengths(32768), 1, seed=0)
     group = span_batch_group("ops", "paper claims", batch, [parse_method(s) for s in specs], shade=False,
