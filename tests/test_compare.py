@@ -192,7 +192,7 @@ def test_html_escapes_method_and_scene_strings(tmp_path):
     page = cmp.to_html(tmp_path / "out").read_text()
     assert page.count("<script>") == 1  # only the page's own sort script
     assert "alert(1)" in page and "evil&lt;script&gt;alert(1)&lt;b&gt;.json" in page
-    assert "&lt;script&gt;alert(&#x27;x&#x27;)&lt;/script&gt;" in page
+    assert "&lt;script&gt;alert(&#39;x&#39;)&lt;/script&gt;" in page  # the template's autoescape (markupsafe)
     for f in (tmp_path / "out").iterdir():
         assert SAFE.match(f.name), f.name
     assert "<img" in cmp._repr_html_() and "<script>alert" not in cmp._repr_html_()

@@ -1,8 +1,9 @@
 """Write a comparison's files and its one self-contained page (`index.html`).
 
-The page embeds every image as a base64 data URI (the PNGs are also written beside it), uses inline CSS
-and a few lines of inline JS (table sort), and loads nothing from the network. Every string that comes
-from a scene file, a mesh path, a method spec or a bench file is HTML-escaped.
+The page is a Jinja2 template (`report/templates/compare.html.j2`, as the sweep's report is) with autoescape
+on, so every string that comes from a scene file, a mesh path, a method spec or a bench file is escaped. It
+embeds every image as a base64 data URI (the PNGs are also written beside it), uses inline CSS and a few
+lines of inline JS (table sort), and loads nothing from the network.
 """
 from __future__ import annotations
 
@@ -15,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from markupsafe import Markup, escape
 
 from ..errors import ShadelabError
 
@@ -278,66 +280,51 @@ TEMPORAL_COLUMNS = [
 ]
 
 
-def _cell(v, fmt: str, cls: str = "") -> str:
-    if v is None:
-        return '<td data-v="">—</td>'
-    if isinstance(v, float) and math.isinf(v):
-        return f'<td data-v="1e308"{cls}>∞</td>'
-    try:
-        text = fmt.format(int(v) if "d}" in fmt else v)
-    except (ValueError, TypeError):
-        text = str(v)
-    return f'<td data-v="{esc(v)}"{cls}>{esc(text)}</td>'
+def _cell(v, fmt: str) -> dict:
+    """A table cell for the template: its sort value `v` and its text (— for none, ∞ for infinity)."""
+    cell = {"none": v is None, "inf": isinstance(v, float) and math.isinf(v), "code": False, "v": v, "text": ""}
+    if not (cell["none"] or cell["inf"]):
+        try:
+            cell["text"] = fmt.format(int(v) if "d}" in fmt else v)
+        except (ValueError, TypeError):
+            cell["text"] = str(v)
+    return cell
 
 
-def _metrics_table(cmp, data: dict) -> str:
+def _metrics_table(cmp) -> dict:
+    """The metrics table: its columns ({header, tip}) and one row per method."""
     has_ops = any("ops_per_pixel" in m for m in cmp.metrics.values())
-    head = ["<th>method</th>"] + [f'<th title="{esc(tip)}">{esc(h)}</th>' for _, h, _, tip in COLUMNS]
     temporal = [c for c in TEMPORAL_COLUMNS if any(m.get(c[0]) is not None for m in cmp.metrics.values())]
-    head += [f'<th title="{esc(tip)}">{esc(h)}</th>' for _, h, _, tip in temporal]
-    head.append('<th title="frame time of this run (stats seconds total)">frame ms</th>')
-    head.append('<th title="the method\'s own thread time inside the frame (fill + normalise + light) per shaded '
-                'pixel, measured in the band kernel">method ns/px</th>')
+    columns = [{"header": h, "tip": tip} for _, h, _, tip in COLUMNS + temporal]
+    columns.append({"header": "frame ms", "tip": "frame time of this run (stats seconds total)"})
+    columns.append({"header": "method ns/px", "tip": "the method's own thread time inside the frame (fill + "
+                    "normalise + light) per shaded pixel, measured in the band kernel"})
     if has_ops:
-        head += ['<th title="operations per pixel, normal only">ops/px N</th>',
-                 '<th title="operations per pixel, normal + light + view vectors">ops/px NLV</th>']
+        columns += [{"header": "ops/px N", "tip": "operations per pixel, normal only"},
+                    {"header": "ops/px NLV", "tip": "operations per pixel, normal + light + view vectors"}]
     rows = []
     for spec, m in cmp.metrics.items():
-        ref = spec == cmp.reference
         psnr = m.get("psnr_db")
         if psnr is None and m.get("level_max") == 0:
             psnr = math.inf
-        tds = [f'<td data-v="{esc(spec)}"><code>{esc(spec).replace(",", ",<wbr>")}</code>'
-               f'{" <small>(reference)</small>" if ref else ""}</td>']
-        for key, _, fmt, _ in COLUMNS:
-            v = psnr if key == "psnr_db" else m.get(key)
-            tds.append(_cell(v, fmt))
-        tds += [_cell(m.get(key), fmt) for key, _, fmt, _ in temporal]
+        cells = [_cell(psnr if key == "psnr_db" else m.get(key), fmt) for key, _, fmt, _ in COLUMNS]
+        cells += [_cell(m.get(key), fmt) for key, _, fmt, _ in temporal]
         t = m.get("frame_seconds")
-        tds.append(_cell(None if t is None else t * 1e3, "{:.2f}"))
-        tds.append(_cell(m.get("method_ns_per_px"), "{:.1f}"))
+        cells.append(_cell(None if t is None else t * 1e3, "{:.2f}"))
+        cells.append(_cell(m.get("method_ns_per_px"), "{:.1f}"))
         if has_ops:
             ops = m.get("ops_per_pixel") or {}
-            for vec in ("N", "NLV"):
-                tot = (ops.get(vec) or {}).get("total")
-                tds.append(_cell(tot, "{:.1f}"))
-        rows.append(("<tr class=\"ref\">" if ref else "<tr>") + "".join(tds) + "</tr>")
-    return ('<div class="scroll"><table class="sortable" id="metrics"><thead><tr>' + "".join(head) +
-            "</tr></thead><tbody>" + "\n".join(rows) + "</tbody></table></div>")
+            cells += [_cell((ops.get(vec) or {}).get("total"), "{:.1f}") for vec in ("N", "NLV")]
+        rows.append({"spec": spec, "spec_html": Markup(escape(spec).replace(",", Markup(",<wbr>"))),
+                     "reference": spec == cmp.reference, "cells": cells})
+    return {"columns": columns, "rows": rows}
 
 
-def _tail_paragraph(cmp) -> str:
+def _tail_figures(cmp) -> list[dict]:
+    """The binary methods of this run with a tail rule, and their measured errors, for the tail paragraph."""
     from ..spans.registry import parse_method
 
-    general = (
-        "<code>binary</code> subdivides each span into segments of 2<sup>k</sup> pixels, normalises the "
-        "interpolated vectors exactly only at segment ends and fills the pixels in between cheaply. A span "
-        "is rarely a whole number of segments long. With <code>tail=extend</code> (the paper's rule) the "
-        "last segment is extrapolated past the span's last exact sample to cover the leftover pixels, so "
-        "the error there grows with the length of the extrapolated tail and is largest on short spans and "
-        "at large k; <code>tail=exact</code> instead ends the last segment exactly at the span's end, which "
-        "costs one more normalisation per span and keeps the error at the interpolation's own small level.")
-    measured = []
+    out = []
     for spec, m in cmp.metrics.items():
         try:
             p = parse_method(m.get("canonical") or spec)
@@ -353,14 +340,8 @@ def _tail_paragraph(cmp) -> str:
         if m.get("level_mean") is not None:
             parts.append(f"{m['level_mean']:.4f} levels on average")
         if parts:
-            measured.append(f"<code>{esc(spec)}</code> (tail={esc(p.params['tail'])}): " + ", ".join(parts))
-    if measured:
-        tail = (" Measured in this run, against <code>" + esc(cmp.reference) + "</code> on this scene: " +
-                "; ".join(measured) + ". (Numbers from this page's <code>metrics.json</code>; other scenes "
-                "and triangle sizes give other figures.)")
-    else:
-        tail = " This run includes no <code>binary</code> method, so the page states no figures for it."
-    return f'<p class="explain">{general}{tail}</p>'
+            out.append({"spec": spec, "tail": p.params["tail"], "figures": ", ".join(parts)})
+    return out
 
 
 def read_bench(path) -> dict:
@@ -377,86 +358,47 @@ def read_bench(path) -> dict:
     return data
 
 
-def _bench_section(bench_data, bench_name, plot_png) -> str:
-    parts = ['<h2 id="bench">Benchmark</h2>']
-    if bench_name is not None:
-        parts.append(f'<p class="meta">From <code>{esc(bench_name)}</code>.</p>')
-    if plot_png is not None:
-        parts.append(f'<figure><img src="{data_uri(plot_png)}" alt="benchmark plot">'
-                     f'<figcaption>Benchmark plot.</figcaption></figure>')
-    if bench_data is not None:
-        parts.append(_bench_suites(bench_data))
-    return "\n".join(parts)
-
-
 #: The columns of a bench case shown in the page's tables: (key in the case, header, format).
 _BENCH_COLUMNS = (("group", "group", "{}"), ("label", "case", "{}"), ("median", "median", "{:.4g}"),
                   ("min", "min", "{:.4g}"), ("max", "max", "{:.4g}"), ("ratio", "ratio", "{:.3f}"),
                   ("ratio_to", "ratio to", "{}"), ("fps", "fps", "{:.1f}"))
+_MACHINE_KEYS = ("cpu_model", "cores", "numba_threads", "threading_layer", "numba_version", "numpy_version", "date")
 
 
-def _bench_suites(data: dict) -> str:
-    """A `shadelab bench --json` report: the machine, then one table of cases per suite."""
-    out = []
-    m = data.get("machine") or {}
-    keys = ("cpu_model", "cores", "numba_threads", "threading_layer", "numba_version", "numpy_version", "date")
-    out.append('<p class="meta">' + " · ".join(f"{esc(k)}: <code>{esc(m[k])}</code>" for k in keys if k in m)
-               + "</p>")
-    for name, suite in data["suites"].items():
-        cases = suite.get("cases", [])
-        unit = suite.get("unit", "")
-        out.append(f"<h3>{esc(name)}{f' ({esc(unit)})' if unit else ''}</h3>")
-        if suite.get("note"):
-            out.append(f'<p class="meta">{esc(suite["note"])}</p>')
-        if suite.get("skipped") and not cases:
-            out.append(f"<p>Skipped: {esc(suite['skipped'])}</p>")
-            continue
-        head = "".join(f"<th>{esc(h)}</th>" for _, h, _ in _BENCH_COLUMNS)
-        rows = "".join("<tr>" + "".join(_cell(c.get(k), fmt) for k, _, fmt in _BENCH_COLUMNS) + "</tr>"
-                       for c in cases)
-        out.append(f'<div class="scroll"><table class="sortable"><thead><tr>{head}</tr></thead>'
-                   f"<tbody>{rows}</tbody></table></div>")
-    return "\n".join(out)
+def _bench(bench_data, bench_name, plot_png) -> dict:
+    """The benchmark section: the file's name, the plot, the machine and one table of cases per suite."""
+    out = {"name": bench_name, "plot_uri": data_uri(plot_png) if plot_png is not None else None,
+           "machine": None, "suites": [], "head": [h for _, h, _ in _BENCH_COLUMNS]}
+    if bench_data is not None:
+        m = bench_data.get("machine") or {}
+        out["machine"] = [(k, m[k]) for k in _MACHINE_KEYS if k in m]
+        for name, suite in bench_data["suites"].items():
+            cases = suite.get("cases", [])
+            out["suites"].append({
+                "name": name, "unit": suite.get("unit", ""), "note": suite.get("note"),
+                "skipped": suite.get("skipped") if suite.get("skipped") and not cases else None,
+                "rows": [[_cell(c.get(k), fmt) for k, _, fmt in _BENCH_COLUMNS] for c in cases]})
+    return out
 
 
-def _backend_section(cmp, backend_imgs: dict) -> str:
-    rows = []
-    device = ""
+def _backend(cmp, backend_imgs: dict) -> dict:
+    """The software-against-OpenGL section: one row per method, and the difference maps."""
+    device, rows = "", []
     for m, r in cmp.backend.items():
         device = r.get("device", device)
-        psnr = r.get("psnr_db")
-        rows.append("<tr>" + f'<td data-v="{esc(m)}"><code>{esc(m)}</code></td>' +
-                    _cell(psnr, "{:.2f}") + _cell(r.get("level_max"), "{:d}") +
-                    _cell(r.get("frac_over_2"), "{:.3%}") + _cell(r.get("frac_over_8"), "{:.3%}") + "</tr>")
-    figs = "".join(
-        f'<figure><img class="pix" src="{data_uri(png)}" alt="{esc(m)} backend difference">'
-        f'<figcaption><code>{esc(m)}</code>: per-pixel difference between the software renderer and '
-        f'OpenGL, in 8-bit levels (file <code>backend-{esc(_stem(m))}-error.png</code>).</figcaption></figure>'
-        for m, png in backend_imgs.items())
-    return ('<h2 id="backend">Backend check: software vs OpenGL</h2>'
-            f'<p class="meta">OpenGL device: <code>{esc(device)}</code>. The same scene rendered by both '
-            'backends and compared in 8-bit.</p>'
-            '<div class="scroll"><table class="sortable"><thead><tr><th>method</th><th>PSNR dB</th>'
-            '<th>max diff (levels)</th><th>&gt; 2 levels</th><th>&gt; 8 levels</th></tr></thead><tbody>'
-            + "".join(rows) + f'</tbody></table></div><div class="maps">{figs}</div>')
+        rows.append([{**_cell(m, "{}"), "code": True}, _cell(r.get("psnr_db"), "{:.2f}"),
+                     _cell(r.get("level_max"), "{:d}"), _cell(r.get("frac_over_2"), "{:.3%}"),
+                     _cell(r.get("frac_over_8"), "{:.3%}")])
+    return {"device": device, "rows": rows,
+            "figures": [{"method": m, "stem": _stem(m), "uri": data_uri(png)} for m, png in backend_imgs.items()]}
 
 
-def _animation_section(cmp, files: dict) -> str:
+def _animation(cmp, files: dict) -> dict:
     a = cmp.animation
-    temporal = any(m.get("temporal_mean") is not None for m in a.metrics.values())
-    what = (f"{a.n_frames} frames, {esc(a.motion)} motion over {a.degrees:g}°, {a.fps:g} frames/s "
-            f"(file <code>{esc(files['file'])}</code>)")
-    measured = (f"The temporal columns of the table measure, per method, how much more its image changes "
-                f"from one frame to the next than <code>{esc(a.reference)}</code>'s (|D<sub>m</sub> − "
-                f"D<sub>ref</sub>|, docs/methods.md); a pop is a pixel in a frame where that exceeds 8 levels."
-                if temporal else esc(" ".join(a.notes)))
-    return ('<h2 id="animation">Moving</h2>'
-            f'<figure>{video_tag(files["mp4"], "animation of the methods side by side")}'
-            f'<figcaption>The methods side by side: {what}. {measured}</figcaption></figure>'
-            f'<figure><img src="{data_uri(files["plot_png"])}" alt="error over frames">'
-            f'<figcaption>Each method\'s largest error in every frame'
-            f'{" and its pops between one frame and the next" if temporal else ""}, against the angle '
-            f'(file <code>{esc(files["plot"])}</code>).</figcaption></figure>')
+    return {"frames": a.n_frames, "motion": a.motion, "degrees": f"{a.degrees:g}", "fps": f"{a.fps:g}",
+            "file": files["file"], "plot": files["plot"], "reference": a.reference,
+            "temporal": any(m.get("temporal_mean") is not None for m in a.metrics.values()),
+            "notes": " ".join(a.notes), "video_uri": video_uri(files["mp4"]), "plot_uri": data_uri(files["plot_png"])}
 
 
 def _stem(m: str) -> str:
@@ -478,75 +420,42 @@ def _animation_files(anim, directory: Path) -> dict:
     return {"file": video.name, "plot": "frames.png", "mp4": video.read_bytes(), "plot_png": plot}
 
 
+#: The compare page's template (report/templates/), filled by `render_page` with autoescape on.
+TEMPLATE = "compare.html.j2"
+
+
 def render_page(cmp, data, images, grid_png, grid, backend_imgs, bench_data, bench_name, plot_png,
                 anim_files=None, angle_scale=None) -> str:
+    """index.html: the template filled with this comparison's values (every one escaped by Jinja2)."""
+    import jinja2
+
     sc = data.get("scene", {})
     src = sc.get("source") or "built-in default scene"
-    title = f"shadelab compare — {Path(src).name if sc.get('source') else 'default scene'}"
-    now = _dt.datetime.now().strftime("%Y-%m-%d %H:%M")
-    meta = (f'Scene <code>{esc(src)}</code> · mesh <code>{esc(sc.get("mesh", "?"))}</code> · '
-            f'{esc(sc.get("width", "?"))}×{esc(sc.get("height", "?"))} px · '
-            f'{esc(sc.get("triangles", "?"))} triangles · {esc(sc.get("lights", "?"))} light(s), '
-            f'{esc(sc.get("viewer", "?"))} viewer, {esc(sc.get("interpolation", "?"))} interpolation · '
-            f'reference <code>{esc(cmp.reference)}</code> · generated {esc(now)}')
-    notes = ""
-    if cmp.notes:
-        notes = '<div class="notes">' + "<br>".join(esc(n) for n in cmp.notes) + "</div>"
     ts = grid.tile_scale
     shown = (f"enlarged {ts:g}× (nearest-neighbour)" if ts > 1 else
              f"shrunk to {ts:.0%}; full-size PNGs sit beside this page" if ts < 1 else "at full size")
-    windows = "; ".join(f"<code>{esc(s)}</code> ({x0}–{x1} × {y0}–{y1}, " +
-                        (f"its largest error {grid.worst[s][2]:g} levels at ({grid.worst[s][0]}, "
-                         f"{grid.worst[s][1]}))" if grid.worst[s][2] > 0 else "no error: the middle of the mesh)")
-                        for s, (x0, y0, x1, y1) in grid.boxes.items())
-    grid_fig = (f'<figure><a href="grid.png"><img src="{data_uri(grid_png)}" alt="comparison grid">'
-                f'</a><figcaption>Each method\'s frame ({shown}). Below it, enlarged {grid.crop_scale}× with '
-                f'nearest-neighbour sampling, the crop of that method\'s own worst window (yellow box): the '
-                f'window that holds its largest error and, of those, the most error in all; under it the '
-                f'reference in the same window. Windows in frame pixels: {windows or "none"}.</figcaption></figure>')
-    maps = []
-    for spec, imgs in images.items():
-        if spec == cmp.reference:
-            continue
-        maps.append(f'<figure><img src="{data_uri(imgs["error"])}" alt="{esc(spec)} colour error">'
-                    f'<figcaption><code>{esc(spec)}</code>: colour error against <code>{esc(cmp.reference)}'
-                    f'</code> per pixel, largest channel, in 8-bit levels; grey = background in both.'
-                    f'</figcaption></figure>')
-        if "angle" in imgs:
-            maps.append(f'<figure><img src="{data_uri(imgs["angle"])}" alt="{esc(spec)} angle error">'
-                        f'<figcaption><code>{esc(spec)}</code>: angle between its normal and the reference '
-                        f'normal, in degrees, on a logarithmic scale shared by every method '
-                        f'({angle_scale.vmin:g}° to {angle_scale.vmax:g}°; smaller errors, 0 included, take its '
-                        f'lowest colour).</figcaption></figure>')
-    if not maps:
-        maps.append("<p>Only the reference was rendered: nothing to map.</p>")
+    windows = [{"spec": s, "x0": x0, "y0": y0, "x1": x1, "y1": y1, "x": grid.worst[s][0], "y": grid.worst[s][1],
+                "error": f"{grid.worst[s][2]:g}" if grid.worst[s][2] > 0 else None}
+               for s, (x0, y0, x1, y1) in grid.boxes.items()]
+    maps = [{"spec": spec, "error_uri": data_uri(imgs["error"]),
+             "angle_uri": data_uri(imgs["angle"]) if "angle" in imgs else None}
+            for spec, imgs in images.items() if spec != cmp.reference]
     ops_note = cmp.ops_note or ""
-    foot_files = ", ".join(f"<code>{esc(f)}</code>" for f in ["grid.png", "metrics.json"] +
-                           [v["frame"] for v in data["files"].values()])
-    parts = [
-        "<!DOCTYPE html>", '<html lang="en"><head><meta charset="utf-8">',
-        '<meta name="viewport" content="width=device-width, initial-scale=1">',
-        f"<title>{esc(title)}</title><style>{CSS}</style></head><body><main>",
-        f'<header><h1>Shading methods compared</h1><div class="meta">{meta}</div></header>',
-        notes,
-        '<h2 id="grid">Images</h2>', grid_fig,
-        _animation_section(cmp, anim_files) if anim_files is not None else "",
-        '<h2 id="metrics-h">Accuracy and cost</h2>',
-        f'<p class="meta">Against <code>{esc(cmp.reference)}</code>; click a column header to sort. '
-        f'Frame time: one frame of this run (<code>stats.seconds.total</code>, after a warm-up frame). '
-        f'{esc(ops_note[:1].upper() + ops_note[1:])}.</p>',
-        _metrics_table(cmp, data),
-        '<h3>What <code>tail=extend</code> does to accuracy</h3>', _tail_paragraph(cmp),
-        '<h2 id="maps">Error maps</h2>', f'<div class="maps">{"".join(maps)}</div>',
-    ]
-    if cmp.backend:
-        parts.append(_backend_section(cmp, backend_imgs))
-    if bench_data is not None or plot_png is not None:
-        parts.append(_bench_section(bench_data, bench_name, plot_png))
-    parts += [f'<footer>Written by <code>shadelab compare</code>. Metrics: <code>shadelab.metrics.compare</code>. '
-              f'Files beside this page: {foot_files} and the heat maps.</footer>',
-              f"</main><script>{JS}</script></body></html>"]
-    return "\n".join(p for p in parts if p)
+    env = jinja2.Environment(loader=jinja2.PackageLoader("shadelab.report", "templates"), autoescape=True,
+                             undefined=jinja2.StrictUndefined, keep_trailing_newline=False)
+    return env.get_template(TEMPLATE).render(
+        title=f"shadelab compare — {Path(src).name if sc.get('source') else 'default scene'}",
+        scene={"source": src, **{k: sc.get(k, "?") for k in ("mesh", "width", "height", "triangles", "lights",
+                                                               "viewer", "interpolation")}},
+        reference=cmp.reference, now=_dt.datetime.now().strftime("%Y-%m-%d %H:%M"), notes=list(cmp.notes),
+        grid={"uri": data_uri(grid_png), "shown": shown, "crop_scale": grid.crop_scale, "windows": windows},
+        animation=_animation(cmp, anim_files) if anim_files is not None else None,
+        ops_note=ops_note[:1].upper() + ops_note[1:], metrics=_metrics_table(cmp), tails=_tail_figures(cmp),
+        maps=maps, angle_scale={"vmin": f"{angle_scale.vmin:g}", "vmax": f"{angle_scale.vmax:g}"} if angle_scale
+        else None,
+        backend=_backend(cmp, backend_imgs) if cmp.backend else None,
+        bench=_bench(bench_data, bench_name, plot_png) if bench_data is not None or plot_png is not None else None,
+        files=["grid.png", "metrics.json"] + [v["frame"] for v in data["files"].values()], css=CSS, js=JS)
 
 
 def notebook_html(cmp) -> str:
