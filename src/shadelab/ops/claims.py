@@ -313,8 +313,8 @@ def claim_time_at_k2(ev: Evidence) -> list[dict]:
         out.append({"claim": f"{CLAIM8}: {side}",
                     "paper": "−8 %",
                     "measured": f"{change:+.0f} % time ({_short(best)} {ns[best]:.2f} vs {base} {ns[base]:.2f} "
-                                f"ns/px; paired ratio {base} / {_short(best)} {ratio:.2f}, > 1 would mean binary "
-                                f"is faster; the other rules: {others})"
+                                f"ns/px; {base}'s time over its own, paired per round: {ratio:.2f}, > 1 = faster "
+                                f"than {base}; the other rules: {others})"
                                 + (f"; predicted from counts × op costs: {pred['throughput']:+.1f} % "
                                    f"(throughput), {pred['latency']:+.1f} % (latency)" if base == "phong-scalar"
                                    else ""),
