@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import dataclasses
 import importlib
+import importlib.util
 import pkgutil
 import re
 from pathlib import Path
@@ -76,14 +77,32 @@ def _has(obj, attr: str) -> bool:
     return attr in getattr(obj, "__annotations__", {})
 
 
+def _field_type(cls: type, name: str):
+    """The class a field's annotation names (`stats: FrameStats | None` -> FrameStats), from its module."""
+    import sys
+
+    mod = sys.modules[cls.__module__]
+    for ident in re.findall(r"[A-Za-z_]\w*", str(cls.__annotations__[name])):
+        t = getattr(mod, ident, None)
+        if isinstance(t, type) and t.__module__.startswith("shadelab"):
+            return t
+    return None
+
+
 def _resolve_from(module: str, rest: list[str]) -> bool:
     try:
         obj = importlib.import_module(module)
     except ImportError:
         return False
     for i, part in enumerate(rest):
+        lazy = getattr(obj, "_LAZY", {}).get(part)  # shadelab's lazy names: one may need an extra not installed
+        if lazy is not None and i == len(rest) - 1:
+            return importlib.util.find_spec(f"{obj.__name__}.{lazy[0]}") is not None
         if _has(obj, part):
-            obj = getattr(obj, part, None)
+            nxt = getattr(obj, part, None)
+            if isinstance(obj, type) and part in getattr(obj, "__annotations__", {}):
+                nxt = _field_type(obj, part) or nxt  # a field: follow its declared type (`Frame.stats.…`)
+            obj = nxt
             if obj is None and i < len(rest) - 1:
                 return False
             continue
@@ -144,7 +163,7 @@ def test_every_cited_name_and_file_exists():
     ("shadelab.ops.count_ops", True), ("ops.counter.count_many", True), ("binary.soa_counts", True),
     ("shadelab.ops.no_such_thing", False), ("raster.kernel.render_bands", False),
     ("spans.dispatch.fill_span", False), ("_jit.current_stage", False), ("Frame.no_such_field", False),
-    ("FrameStats.thread_seconds", True),
+    ("FrameStats.thread_seconds", True), ("Frame.stats.thread_seconds", True), ("Frame.stats.no_such", False),
 ])
 def test_the_resolver_tells_present_from_stale(name, ok):
     assert resolves(name) is ok
@@ -164,7 +183,13 @@ def test_design_notes_name_the_machine_of_every_stored_result():
     import json
 
     head = (REPO / "docs" / "design.md").read_text().split("\n## ", 1)[0]
-    cpus = {json.loads(f.read_text())["machine"]["llvm_cpu"] for f in (REPO / "benchmarks" / "results").glob("*.json")}
-    assert cpus
-    for cpu in cpus:
-        assert f"`{cpu}`" in head, f"docs/design.md's opening does not name {cpu}, the machine of a stored result"
+    cpus = {}
+    for f in (REPO / "benchmarks" / "results").glob("*.json"):
+        d = json.loads(f.read_text())
+        cpu = (d.get("machine") or {}).get("llvm_cpu") if isinstance(d.get("machine"), dict) else \
+            (d.get("meta") or {}).get("cpu")  # bench and sweep results; the k=auto study's meta
+        if cpu:
+            cpus.setdefault(cpu, []).append(f.name)
+    assert "rocketlake" in cpus
+    for cpu, files in cpus.items():
+        assert f"`{cpu}`" in head, f"docs/design.md's opening does not name {cpu}, the machine of {files}"

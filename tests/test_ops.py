@@ -134,12 +134,17 @@ def test_cli_paper_json():
     claims = json.loads(r.output)
     text = " ".join(c["claim"] for c in claims)
     for needle in ("3 mul, 2 add, 1 sqrt, 3 div", "4 add, 3 div, 1 sqrt", "3(2^k − 2)", "three times",
-                   "8 %"):
+                   "8 %", "chosen from the density of the pixel grid"):
         assert needle in text, needle
+    dens = next(c for c in claims if "density of the pixel grid" in c["claim"])
+    for P in (25, 100, 400, 1600, 6400):  # every density, its k, error, segment ends and times from the run
+        assert f"{P} px (spans" in dens["measured"]
+    assert "mean k" in dens["measured"] and "ns/px vs" in dens["measured"] and "phong-scalar at" in dens["measured"]
     for c in claims:
         assert set(c) >= {"claim", "paper", "measured", "verdict", "note"}
         assert all(c[k] not in (None, "") for k in ("claim", "paper", "measured", "verdict", "note")), c
-        assert c["verdict"] in ("holds", "does not hold", "holds under stated op costs")
+        assert c["verdict"] in ("holds", "does not hold", "holds under stated op costs") \
+            or c["verdict"].startswith("holds where "), c  # the literature's row: "holds where <cases>"
     by = {c["claim"][:20]: c for c in claims}
     assert any("3(2^k − 2)" in c["claim"] and c["verdict"] == "holds" for c in claims), by
     # the time claim twice, each side against its own kind, every k = 2 rule of the layout tried

@@ -46,6 +46,8 @@ def default_normalization_methods(quick: bool = False) -> list[str]:
             continue
         grid: list[dict] = [{}]
         for p in info.params:
+            if p.only_with is not None:  # binary's budget: k=auto only, which the grid's k do not hold
+                continue
             if p.kind == "int":
                 vals = NORMALIZATION_K.get(name, (p.default,)) if p.name == "k" else (p.default,)
                 vals = [v for v in vals if (p.lo is None or v >= p.lo) and (p.hi is None or v <= p.hi)]
@@ -141,6 +143,34 @@ def span_batch_group(suite: str, name: str, batch, specs, shade: bool, min_sampl
                   "nvec": batch.nvec, "vectors": "N" if batch.nvec == 1 else "N+L+V", "shade": shade,
                   "unit_error": unit_err, "valid": unit_err < 1e-2}))
     return Group(suite, name, cases, tuple(baselines), meta={"batch": batch.describe(), "shade": shade})
+
+
+def time_span_methods(specs, lengths, nvec: int = 1, shade: bool = False, rounds: int = 7, min_s: float = 0.01,
+                      seed: int = 0, inputs=None) -> dict:
+    """Time the span methods `specs` (spec strings) on spans of `lengths` with `measure_group`, as the
+    normalization suite does: {spec: {"ns_per_px": median, "rounds": [ns/px per round], "ratios":
+    {baseline: {"median", "samples"}}}} per given spec, plus "pixels" and "spans". Ratios are the
+    harness's, t(baseline) / t(spec) per round (> 1: the spec is faster), against phong-scalar and phong
+    where they are among `specs`. `inputs`: (a0, da) of the spans (e.g. recorded from a frame) instead of
+    the seeded vectors."""
+    import random
+
+    from ..spans.registry import parse_method
+    from .runner import measure_group
+    from .spanbatch import SeededSpans
+
+    batch = SeededSpans("ops", np.asarray(lengths, np.int64), nvec, seed=seed)
+    if inputs is not None:
+        batch.a0, batch.da = (np.ascontiguousarray(x, np.float32).reshape(batch.a0.shape) for x in inputs)
+    parsed = {s: parse_method(s) for s in specs}
+    unique = list({str(p): p for p in parsed.values()}.values())
+    group = span_batch_group("ops", "span methods", batch, unique, shade, min_s,
+                             baselines=tuple(b for b in BASELINES if b in {str(p) for p in unique}))
+    res = {r["label"]: r for r in measure_group(group, rounds, random.Random(seed))}
+    out: dict = {s: {"ns_per_px": res[str(p)]["median"], "rounds": res[str(p)]["samples"],
+                     "ratios": res[str(p)]["ratios"]} for s, p in parsed.items()}
+    out["pixels"], out["spans"] = batch.pixels, batch.spans
+    return out
 
 
 def normalization_groups(methods: list[str], quick: bool, seed: int = 0):

@@ -48,6 +48,33 @@ def workload_counts(spec, vectors: str = "N", pixels: float = 100.0, count: int 
             "pixels_per_triangle": npx / count, "mean_span": float(L.mean()), "spans": int(L.size)}
 
 
+def k_histogram(spec, vectors: str = "N", span: int | None = None, pixels: float | None = None,
+                count: int = WORKLOAD_TRIANGLES, seed: int = 0) -> dict:
+    """binary:k=auto: {k: spans} chosen on what `shadelab ops` counts (one span of `span` px, or the spans
+    of the seeded workload of ~`pixels`-px triangles), each span with the counting run's own vectors
+    (`counting.default_inputs`), so the histogram is of the very spans counted. {} for a fixed k."""
+    from ..spans.bound import chosen_k
+    from ..spans.registry import parse_method
+    from ..workload import triangle_spans
+    from .counting import default_inputs
+
+    ms = parse_method(spec)
+    if ms.params.get("k") != "auto":
+        return {}
+    nvec = 1 if vectors == "N" else 3
+    if span is not None:
+        u, c = np.array([span]), np.array([1])
+    else:
+        L, _ = triangle_spans(count, pixels=pixels, seed=seed)
+        u, c = np.unique(L, return_counts=True)
+    rows = [default_inputs(int(x), nvec) for x in u]
+    ks = chosen_k(ms, u, np.stack([r[0] for r in rows]), np.stack([r[1] for r in rows]), nvec)
+    hist: dict[int, int] = {}
+    for k, ci in zip(ks.tolist(), c.tolist()):
+        hist[k] = hist.get(k, 0) + int(ci)
+    return dict(sorted(hist.items()))
+
+
 def _wl_norm(w: dict) -> dict:
     return {op: w["per_triangle"]["interpolate"].get(op, 0) + w["per_triangle"]["normalize"].get(op, 0)
             for op in w["per_triangle"]["total"]}
@@ -130,22 +157,17 @@ def _per(d: dict, n: int) -> dict:
 
 
 def _time_k2_rules() -> dict:
-    import random
-
-    from ..bench.runner import measure_group
-    from ..bench.spanbatch import SeededSpans, short_lengths
-    from ..bench.suites import span_batch_group
+    from ..bench.spanbatch import short_lengths
+    from ..bench.suites import time_span_methods
     from ..spans.registry import parse_method
 
     scalar = [str(parse_method(f"binary:k=2,{v},layout=scalar")) for v in binary_k2_rules()]
     vector = [str(parse_method(f"binary:k=2,{v},layout=soa")) for v in binary_k2_rules()]
     specs = ["phong-scalar", "phong", *scalar, *vector]
-    batch = SeededSpans("ops", short_lengths(32768), 1, seed=0)
-    group = span_batch_group("ops", "paper claims", batch, [parse_method(s) for s in specs], shade=False,
-                             min_sample_s=0.01, baselines=("phong-scalar", "phong"))
-    res = {r["label"]: r for r in measure_group(group, rounds=7, rng=random.Random(0))}
-    return {"res": res, "ns": {s: res[s]["median"] for s in specs}, "scalar": scalar, "vector": vector,
-            "rounds": 7}
+    rounds = 7
+    tm = time_span_methods(specs, short_lengths(32768), nvec=1, shade=False, rounds=rounds)
+    return {"res": tm, "ns": {s: tm[s]["ns_per_px"] for s in specs}, "scalar": scalar, "vector": vector,
+            "rounds": rounds}
 
 
 def _jobs() -> list:
@@ -408,10 +430,146 @@ def claim_high_performance(ev: Evidence) -> list[dict]:
                      + "; `shadelab bench --suite normalization` has long spans, N+L+V and lighting too"}]
 
 
+#: A case counts as "fewer" (or "more") artifacts when the angular methods' temporal error is below (above)
+#: phong's by more than this fraction; within it the two are the same.
+SAME_WITHIN = 0.05
+
+
+def literature_claims(study: dict | None = None) -> list[dict]:
+    """Claims of the literature the paper builds on, held against the committed run of
+    benchmarks/truth_study.py (its figures ship as shadelab/data/truth_study.json; `study` stands in for
+    them): Kuijk & Blake (1989)."""
+    import json
+    from importlib import resources
+
+    claim = "angular interpolation gives fewer artifacts on moving objects than linear"
+    row = {"claim": claim + " (the literature's: Kuijk & Blake 1989)",
+           "paper": "Kuijk & Blake 1989, cited by the paper: fewer artifacts on moving objects (not measured there)"}
+    try:
+        if study is None:
+            study = json.loads(resources.files("shadelab").joinpath("data/truth_study.json").read_text())
+    except (FileNotFoundError, OSError):
+        return [{**row, "measured": "not measured: no run of benchmarks/truth_study.py",
+                 "verdict": "not measured", "note": "python benchmarks/truth_study.py writes the figures"}]
+    cases, angular, linear = study["cases"], study["angular"], study["linear"]
+
+    def ratios(key_lin, get_ang):
+        return {m: [get_ang(c, m) / c[key_lin] for c in cases if c[key_lin]] for m in angular}
+
+    obj = ratios("linear_temporal_mean", lambda c, m: c["angular"][m]["temporal_mean"])
+    light = ratios("light_linear_temporal_mean", lambda c, m: c["light_angular"][m])
+    fewer, more = [], []
+    for c in cases:
+        r = [c["angular"][m]["temporal_mean"] / c["linear_temporal_mean"] for m in angular]
+        if all(v < 1 - SAME_WITHIN for v in r):
+            fewer.append(f"{c['mesh']} at {c['size']}²")
+        elif all(v > 1 + SAME_WITHIN for v in r):
+            more.append(f"{c['mesh']} at {c['size']}²")
+
+    def span(rs):
+        return f"{min(rs):.3f}–{max(rs):.3f}" if rs else "–"
+
+    om, lm = study["object_motion"], study["light_motion"]
+    measured = ("temporal error against truth (mean levels, pixel-frames), angular / linear: under object "
+                f"motion ({om['frames']} frames over {om['degrees']:g}°) "
+                + ", ".join(f"{m} / {linear} {span(obj[m])}" for m in angular)
+                + f"; under light motion ({lm['frames']} frames over {lm['degrees']:g}°) "
+                + ", ".join(f"{m} / {linear} {span(light[m])}" for m in angular)
+                + f"; over {len(cases)} cases (sphere and torus, 3 tessellations, 2 sizes)")
+    n = len(cases)
+    verdict = "holds" if len(fewer) == n else "holds where " + ", ".join(fewer) if fewer else "does not hold"
+    measured += (f"; fewer in {len(fewer)}, more in {len(more)}, the same (within {SAME_WITHIN:.0%}) in "
+                 f"{n - len(fewer) - len(more)} of {n}")
+    gour = [c["gouraud_temporal_mean"] / c["linear_temporal_mean"] for c in cases if c["linear_temporal_mean"]]
+    return [{**row, "measured": measured, "verdict": verdict,
+             "note": f"a case counts when both angular methods ({', '.join(angular)}) are more than "
+                     f"{SAME_WITHIN:.0%} below {linear}. The crawl comes from the mesh (its vertex normals, its "
+                     f"triangles) and is the same whichever way the normals are interpolated between them; "
+                     f"Gouraud's linear colour interpolation crawls {span(gour)}× as much as {linear} under the "
+                     f"same object motion. The run: {study['source']}; the analysis: docs/methods.md"}]
+
+
+#: triangle sizes (px) of the density claim: each 4x the last, i.e. the same mesh at twice the resolution
+DENSITY_PIXELS = (25, 100, 400, 1600, 6400)
+
+
+def density_claim(measure: bool = True) -> dict:
+    """"k = 1, 2, ..., chosen from the density of the pixel grid": binary:k=auto on the seeded workloads of
+    triangles of more and more pixels (the same normal turn per span: a finer grid), against the fixed k
+    (tail=exact) of equal largest error; times by the normalization suite's harness where measured."""
+    from ..spans.bound import chosen_k, segment_ends, span_error_deg
+    from ..workload import span_vectors, triangle_spans
+    from ..bench.suites import time_span_methods
+
+    auto = "binary:k=auto,tail=exact"
+    fixed = [f"binary:k={k},tail=exact" for k in range(1, 11)]
+    parts, holds, rows = [], True, []
+    for P in DENSITY_PIXELS:
+        L, _ = triangle_spans(WORKLOAD_TRIANGLES // 5, pixels=P, seed=0)
+        a0, da = span_vectors(L, 1, seed=0)
+        ks = chosen_k(auto, L, a0, da, 1)
+        err = {s: span_error_deg(s, L, a0, da) for s in [auto] + fixed}
+        equal = [s for s in fixed if err[s] <= err[auto]]
+        best = equal[-1] if equal else None  # the largest such k: the fewest segment ends
+        ends = {s: segment_ends(L, ks if s == auto else np.full(len(L), int(s.split("k=")[1].split(",")[0])), True)
+                / L.sum() for s in [auto] + ([best] if best else [])}
+        row = {"P": P, "mean_span": float(L.mean()), "mean_k": float(ks.mean()), "err": err[auto],
+               "best": best, "ends": ends}
+        if measure:
+            specs = ["phong-scalar", auto] + ([best] if best else [])
+            tm = time_span_methods(specs, L, nvec=1, shade=False, rounds=5, inputs=(a0, da))
+            row["ns"] = {sp: tm[sp]["ns_per_px"] for sp in specs}
+        rows.append(row)
+    for prev, r in zip(rows, rows[1:]):
+        holds &= r["mean_k"] >= prev["mean_k"]
+    # no fixed k as accurate, or one that is but normalises more segment ends per pixel
+    better = [r["P"] for r in rows if not r["best"] or r["ends"][auto] < r["ends"][r["best"]]]
+    holds &= all(r["P"] in better for r in rows if r["P"] >= 400)
+    for r in rows:
+        b = r["best"]
+        t = (f"; {r['ns'][auto]:.2f} ns/px vs " + (f"k={_k(b)} {r['ns'][b]:.2f}, " if b else "")
+             + f"phong-scalar {r['ns']['phong-scalar']:.2f}") if measure else ""
+        parts.append(f"{r['P']} px (spans {r['mean_span']:.1f}): mean k {r['mean_k']:.2f}, max error "
+                     f"{r['err']:.3f}°, segment ends/px {r['ends'][auto]:.3f}"
+                     + (f" vs k={_k(b)}'s {r['ends'][b]:.3f}" if b else " (no fixed k as accurate)") + t)
+    if measure:
+        beats = [r["P"] for r in rows if r["ns"][auto] < r["ns"]["phong-scalar"]]
+        where = (f"faster than phong-scalar at {', '.join(map(str, beats))} px" + (
+            f", not at {', '.join(str(r['P']) for r in rows if r['P'] not in beats)} px"
+            if len(beats) < len(rows) else "")) if beats else "faster than phong-scalar at no size"
+        faster = [r["P"] for r in rows if r["best"] and r["ns"][auto] < r["ns"][r["best"]]]
+        where += "; faster than the fixed k of equal error at " + (", ".join(map(str, faster)) or "no") + " px"
+    else:
+        where = "times not measured (--no-measure)"
+    return {"claim": "k = 1, 2, ... chosen from the density of the pixel grid (binary:k=auto, tail=exact, "
+                     "default budget)",
+            "paper": "k chosen from the density of the pixel grid",
+            "measured": "; ".join(parts) + "; " + where,
+            "verdict": "holds" if holds else "does not hold",
+            "note": "seeded triangles of 25..6400 px (each 4x: the grid twice as fine), spans turning 0.5-20°, "
+                    "N; k per span from the error bound (docs/methods.md); 'equal error': the largest fixed k "
+                    "whose largest angle error against float64 Phong is no larger than k=auto's. Holds when "
+                    "the mean k rises with the density and, from 400 px on, no fixed k is as accurate or k=auto "
+                    "normalises fewer segment ends per pixel than it"}
+
+
+def _k(spec: str) -> str:
+    return spec.split("k=")[1].split(",")[0]
+
+
+def claim_density(ev: Evidence) -> list[dict]:
+    return [density_claim(ev.measure)]
+
+
+def claim_literature(ev: Evidence) -> list[dict]:
+    return literature_claims()
+
+
 #: The claims, in the order `shadelab ops --paper` prints them: each is one function of the evidence that
 #: returns its rows. A new claim is one more function here.
 CLAIMS = [claim_phong_normalisation, claim_binary_interior_point, claim_mul_removed, claim_tripled_for_nlv,
-          claim_time_at_k2, claim_op_costs_short_spans, claim_long_spans, claim_high_performance]
+          claim_time_at_k2, claim_op_costs_short_spans, claim_long_spans, claim_high_performance,
+          claim_density, claim_literature]
 
 
 def paper_claims(measure: bool = True) -> list[dict]:

@@ -41,6 +41,8 @@ def frame_geometry(scene, dm, inputs, light, width: int, height: int):
     triangles that survive triangle setup (a pixel centre in their box; the rest cannot be drawn)."""
     wv = world_vertices(scene, dm)
     vert_color = light_points(scene, light, wv.P, wv.N) if inputs == Inputs.VERTEX_COLOR else None
+    if inputs == Inputs.POSITION:  # truth: the model-space position rides in the colour's place
+        vert_color = np.ascontiguousarray(dm.positions, np.float32)
     geo = ScreenGeometry(*screen_geometry(scene, wv, point_light_positions(scene), vert_color),
                          np.zeros((wv.faces.shape[0], 3), np.float32))
     tsetup = setup_triangles(geo.X, geo.Y, geo.tris, width, height)
@@ -98,6 +100,7 @@ class SoftwareBackend:
         info = spec.info
         W, H = scene.image.width, scene.image.height
         threads = self.threads if threads is None else threads
+        iparams = spec.params_for(scene)  # SceneError first where the method cannot draw this scene
         with thread_count(threads) as nthreads:
             t0 = time.perf_counter()
             light = lighting_for(scene)
@@ -123,7 +126,7 @@ class SoftwareBackend:
             # 2x slower). `with numba.parallel_chunksize` inside the kernel cannot be cached.
             old_chunk = numba.set_parallel_chunksize(1)
             try:
-                render_bands(MethodTag(info.id), spec.iparams, geo, tsetup, bins, light, bp,
+                render_bands(MethodTag(info.id), iparams, geo, tsetup, bins, light, bp,
                              Targets(color, normal, depth, mask, ext, drawn, clocks))
             finally:
                 numba.set_parallel_chunksize(old_chunk)
