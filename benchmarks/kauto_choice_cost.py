@@ -2,7 +2,7 @@
 
 1. `spans.bound.choose_all` alone (the kernel's `choose_k` in a loop over spans, with the copy of each
    span's inputs the batch loops make anyway), in ns per span;
-2. the method's own time (normalization suite harness, `shadelab.ops.measure.time_methods`) of k=auto
+2. the method's own time (normalization suite harness, `shadelab.bench.suites.time_span_methods`) of k=auto
    against the fixed k it chooses, on spans for which it chooses that one k everywhere (seeded spans of
    one length and one angle), the difference in ns per span.
 
@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from shadelab.ops.measure import time_methods
+from shadelab.bench.suites import time_span_methods
 from shadelab.spans.bound import budget_limit, choose_all, chosen_k
 
 
@@ -66,7 +66,7 @@ def main() -> None:
                 per.append((time.perf_counter() - t) / len(ns) * 1e9)
             alone = statistics.median(per)
             fixed = f"binary:k={k},tail=exact" if k > 0 else "phong-scalar"
-            tm = time_methods([spec, fixed], ns, nvec=nvec, shade=False, rounds=9, inputs=(a0, da))
+            tm = time_span_methods([spec, fixed], ns, nvec=nvec, shade=False, rounds=9, inputs=(a0, da))
             diff = (tm[spec]["ns_per_px"] - tm[fixed]["ns_per_px"]) * n
             lines.append(f"vectors {nvec}, spans of {n} px turning {angle:g}°: k chosen {k} on every span; "
                          f"choose_k alone {alone:.2f} ns/span; method time k=auto {tm[spec]['ns_per_px']:.3f} vs "

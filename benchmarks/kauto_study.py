@@ -6,7 +6,7 @@ Per mesh and size, one frame of each method through one `Renderer` (one thread):
   the largest normal-angle error and 8-bit error of each frame against phong (`shadelab.compare`);
 - the spans the frame hands its method, recorded (`kauto_record.py`): on them the histogram of the k that
   k=auto chooses, the normalisations (segment ends normalised) per pixel, and the method's own time per
-  pixel by the normalization suite's timing (`shadelab.ops.measure.time_methods`: the compiled batch loop
+  pixel by the normalization suite's timing (`shadelab.bench.suites.time_span_methods`: the compiled batch loop
   the band kernel runs, N, L and V, no lighting, medians of interleaved rounds) on those very spans,
   against phong-scalar, phong and the fastest fixed k whose largest error is no larger than k=auto's.
 
@@ -35,7 +35,7 @@ import shadelab  # noqa: E402
 from kauto_record import record  # noqa: E402
 from shadelab.bench.suites import mesh_scene  # noqa: E402
 from shadelab.mesh import load_mesh_file  # noqa: E402
-from shadelab.ops.measure import time_methods  # noqa: E402
+from shadelab.bench.suites import time_span_methods  # noqa: E402
 from shadelab.paths import meshes_dir  # noqa: E402
 from shadelab.renderer import Renderer  # noqa: E402
 from shadelab.scene import Scene  # noqa: E402
@@ -77,7 +77,7 @@ def one(name, mesh, path, size, rounds):
     equal = [s for s in FIXED if err[s]["angle_max_deg"] <= worst]
     out["fixed_at_equal_error"] = equal
     specs = ["phong-scalar", "phong", AUTO] + equal
-    tm = time_methods(specs, ns, nvec=3, shade=False, rounds=rounds, inputs=(a0, da))
+    tm = time_span_methods(specs, ns, nvec=3, shade=False, rounds=rounds, inputs=(a0, da))
     out["ns_per_px"] = {s: tm[s]["ns_per_px"] for s in specs}
     out["best_fixed"] = min(equal, key=lambda s: tm[s]["ns_per_px"]) if equal else None
     return out

@@ -18,10 +18,6 @@ import numpy as np
 
 from ..jsonutil import to_jsonable
 
-#: The temporal figures of each method, in the order tables show them.
-TEMPORAL_KEYS = ("temporal_mean", "temporal_p99", "temporal_max", "pops", "temporal_pixels")
-
-
 @dataclass
 class Animation:
     """methods:    the tiled method specs, in order (the reference is among them only when listed);
@@ -52,7 +48,8 @@ class Animation:
     notes: list[str] = field(default_factory=list)
     scene: Any = None
     seconds: dict = field(default_factory=dict)
-    _rerender: dict = field(default_factory=dict, repr=False)
+    #: `animate` with this animation's arguments (set by it), for `save` when the frames were not kept
+    _rerender: Any = field(default=None, repr=False)
 
     @property
     def n_frames(self) -> int:
@@ -65,9 +62,7 @@ class Animation:
 
         animation_format(path)
         if self.strip is None:
-            from .driver import animate
-
-            return animate(**self._rerender, keep_frames=False, output=path, progress=False).path
+            return self._rerender(keep_frames=False, output=path, progress=False).path
         with AnimationWriter(path, self.size, self.fps) as w:
             for f in self.strip:
                 w.append(f)

@@ -127,32 +127,67 @@ def batch_lengths(b: BatchSpec, seed: int, pool_triangles: int = 2048) -> np.nda
     return np.concatenate(out)
 
 
-def normalization_groups(methods: list[str], quick: bool, seed: int = 0):
-    """Yields (group, cleanup) lazily, so only one batch's arrays are alive at a time."""
+def span_batch_group(suite: str, name: str, batch, specs, shade: bool, min_sample_s: float,
+                     baselines=BASELINES, case_meta: dict | None = None) -> Group:
+    """The span methods `specs` (MethodSpecs) timed on `batch` (a `SeededSpans`), in ns per pixel: the one
+    way span methods are timed, for the normalization suite and for `shadelab ops --paper` alike."""
+    cases = []
+    for spec in specs:
+        label = str(spec)
+        unit_err = batch.check(spec)
+        cases.append(Case(
+            key=f"{suite}/{batch.name}/nvec{batch.nvec}/{'shade' if shade else 'unit'}/{label}",
+            label=label, fn=timed(lambda spec=spec, shade=shade, batch=batch: batch.run(spec, shade)),
+            unit="ns/px", scale=1e9 / batch.pixels, min_sample_s=min_sample_s,
+            meta={"method": label, "params": dict(spec.params), "batch": batch.name, **(case_meta or {}),
+                  "nvec": batch.nvec, "vectors": "N" if batch.nvec == 1 else "N+L+V", "shade": shade,
+                  "unit_error": unit_err, "valid": unit_err < 1e-2}))
+    return Group(suite, name, cases, tuple(baselines), meta={"batch": batch.describe(), "shade": shade})
+
+
+def time_span_methods(specs, lengths, nvec: int = 1, shade: bool = False, rounds: int = 7, min_s: float = 0.01,
+                      seed: int = 0, inputs=None) -> dict:
+    """Time the span methods `specs` (spec strings) on spans of `lengths` with `measure_group`, as the
+    normalization suite does: {spec: {"ns_per_px": median, "rounds": [ns/px per round], "ratios":
+    {baseline: {"median", "samples"}}}} per given spec, plus "pixels" and "spans". Ratios are the
+    harness's, t(baseline) / t(spec) per round (> 1: the spec is faster), against phong-scalar and phong
+    where they are among `specs`. `inputs`: (a0, da) of the spans (e.g. recorded from a frame) instead of
+    the seeded vectors."""
+    import random
+
     from ..spans.registry import parse_method
-    from .spanbatch import SpanBatch
+    from .runner import measure_group
+    from .spanbatch import SeededSpans
+
+    batch = SeededSpans("ops", np.asarray(lengths, np.int64), nvec, seed=seed)
+    if inputs is not None:
+        batch.a0, batch.da = (np.ascontiguousarray(x, np.float32).reshape(batch.a0.shape) for x in inputs)
+    parsed = {s: parse_method(s) for s in specs}
+    unique = list({str(p): p for p in parsed.values()}.values())
+    group = span_batch_group("ops", "span methods", batch, unique, shade, min_s,
+                             baselines=tuple(b for b in BASELINES if b in {str(p) for p in unique}))
+    res = {r["label"]: r for r in measure_group(group, rounds, random.Random(seed))}
+    out: dict = {s: {"ns_per_px": res[str(p)]["median"], "rounds": res[str(p)]["samples"],
+                     "ratios": res[str(p)]["ratios"]} for s, p in parsed.items()}
+    out["pixels"], out["spans"] = batch.pixels, batch.spans
+    return out
+
+
+def normalization_groups(methods: list[str], quick: bool, seed: int = 0):
+    """Yields the groups lazily, so only one batch's arrays are alive at a time."""
+    from ..spans.registry import parse_method
+    from .spanbatch import SeededSpans
 
     specs = [parse_method(m) for m in methods]
     min_sample = 0.002 if quick else 0.015
     for b in batch_specs(quick):
         lengths = batch_lengths(b, seed)
         for nvec in (1, 3):
-            batch = SpanBatch(b.name, lengths, nvec, seed=seed + nvec)
+            batch = SeededSpans(b.name, lengths, nvec, seed=seed + nvec)
             for shade in (False, True):
                 what = ("N" if nvec == 1 else "N+L+V") + (" +shade" if shade else "")
-                cases = []
-                for spec in specs:
-                    label = str(spec)
-                    unit_err = batch.check(spec)
-                    cases.append(Case(
-                        key=f"normalization/{b.name}/nvec{nvec}/{'shade' if shade else 'unit'}/{label}",
-                        label=label, fn=timed(lambda spec=spec, shade=shade, batch=batch: batch.run(spec, shade)),
-                        unit="ns/px", scale=1e9 / batch.pixels, min_sample_s=min_sample,
-                        meta={"method": label, "params": dict(spec.params), "batch": b.name, "spans": b.spans,
-                              "nvec": nvec, "vectors": "N" if nvec == 1 else "N+L+V", "shade": shade,
-                              "unit_error": unit_err, "valid": unit_err < 1e-2}))
-                yield Group("normalization", f"{b.name} {what}", cases, BASELINES,
-                            meta={"batch": batch.describe(), "shade": shade})
+                yield span_batch_group("normalization", f"{b.name} {what}", batch, specs, shade, min_sample,
+                                       case_meta={"spans": b.spans})
             del batch
 
 

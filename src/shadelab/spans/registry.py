@@ -32,7 +32,7 @@ class Inputs(IntEnum):
     """What the rasterizer hands a method at the first pixel of each span (and per pixel in x)."""
 
     VECTORS = 0  # N, L per point light, V for a local viewer (x 1/w with perspective)
-    COLOR = 1    # Gouraud vertex colour x q, and q (q = 1/w with perspective, 1 with affine)
+    VERTEX_COLOR = 1  # Gouraud vertex colour x q, and q (q = 1/w with perspective, 1 with affine)
     FACE = 2     # the face's flat colour (constant over the span)
     POSITION = 3  # VECTORS, then the model-space position x q and q (the analytic `truth` method)
 
@@ -136,10 +136,6 @@ class Method:
     scratch: int = 0
     scene_params: Callable | None = field(default=None, compare=False, repr=False)
     id: int = -1
-
-    @property
-    def interpolates_normals(self) -> bool:
-        return self.inputs == Inputs.VECTORS
 
     def encode(self, values: dict) -> np.ndarray:
         """Parameters as the int64 array the kernels read (ints as is, choices as their index)."""
