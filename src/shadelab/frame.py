@@ -186,20 +186,21 @@ class FrameStats:
     seconds: StageSeconds = field(default_factory=StageSeconds)
     thread_seconds: ThreadSeconds | None = None
 
-    @property
-    def method_ns_per_px(self) -> float | None:
+    def _ns_per_px(self, part: str) -> float | None:
         ts = self.thread_seconds
         if ts is None or not self.pixels_shaded:
             return None
-        return ts.method * 1e9 / self.pixels_shaded
+        return getattr(ts, part) * 1e9 / self.pixels_shaded
+
+    @property
+    def method_ns_per_px(self) -> float | None:
+        """The span method's own thread time (fill + normalise + light) per shaded pixel."""
+        return self._ns_per_px("method")
 
     @property
     def raster_ns_per_px(self) -> float | None:
         """Thread time of the work every method pays alike inside the bands, per shaded pixel."""
-        ts = self.thread_seconds
-        if ts is None or not self.pixels_shaded:
-            return None
-        return ts.raster * 1e9 / self.pixels_shaded
+        return self._ns_per_px("raster")
 
     def to_dict(self) -> dict:
         d = asdict(self)
