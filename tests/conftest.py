@@ -8,6 +8,7 @@ then they fail, so a CI run that should have everything cannot pass by skipping.
 from __future__ import annotations
 
 import importlib.util
+from contextlib import contextmanager
 import os
 import shutil
 import sys
@@ -31,6 +32,16 @@ def need(what: str, ok: bool, why: str) -> None:
     if what in REQUIRED or "all" in REQUIRED:
         pytest.fail(f"{why} (SHADELAB_REQUIRE={os.environ.get('SHADELAB_REQUIRE')} says it must be here)")
     pytest.skip(why)
+
+
+def one_line_error(r, *needles):
+    """`r` failed the way bad input must: exit 2, one line on stderr naming what is wrong, no traceback."""
+    assert r.returncode == 2, (r.returncode, r.stdout, r.stderr)
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("shadelab: error: "), r.stderr
+    for n in needles:
+        assert n in lines[0], (n, lines[0])
+    return lines[0]
 
 
 def mesh_path(rel: str) -> Path:
@@ -90,26 +101,34 @@ _OVERFLOW_JS = """() => {
 }"""
 
 
-def table_overflow(page: Path, widths=(1280, 1920), shots: Path | None = None) -> dict[int, list[str]]:
-    """{window width: [what overflows]} for the page opened in the system Chromium (Playwright) at each
-    width; screenshots to `shots/<width>.png` when given."""
+@contextmanager
+def chromium_browser():
+    """The system Chromium under Playwright (nothing is downloaded: `executable_path`), closed at the end;
+    skips, or fails under SHADELAB_REQUIRE, when Chromium or the playwright package is missing."""
     exe = chromium()
     try:
         from playwright.sync_api import sync_playwright
     except ImportError:
         need("chromium", False, "the playwright package is not installed (pip install -e '.[test]')")
-    out = {}
     with sync_playwright() as pw:
         browser = pw.chromium.launch(executable_path=exe, args=["--no-sandbox", "--disable-gpu",
                                                                 "--disable-background-networking"])
         try:
-            for w in widths:
-                pg = browser.new_page(viewport={"width": w, "height": 900})
-                pg.goto(page.resolve().as_uri())
-                out[w] = pg.evaluate(_OVERFLOW_JS)
-                if shots is not None:
-                    pg.screenshot(path=str(shots / f"{w}.png"), full_page=True)
-                pg.close()
+            yield browser
         finally:
             browser.close()
+
+
+def table_overflow(page: Path, widths=(1280, 1920), shots: Path | None = None) -> dict[int, list[str]]:
+    """{window width: [what overflows]} for the page opened in the system Chromium (Playwright) at each
+    width; screenshots to `shots/<width>.png` when given."""
+    out = {}
+    with chromium_browser() as browser:
+        for w in widths:
+            pg = browser.new_page(viewport={"width": w, "height": 900})
+            pg.goto(page.resolve().as_uri())
+            out[w] = pg.evaluate(_OVERFLOW_JS)
+            if shots is not None:
+                pg.screenshot(path=str(shots / f"{w}.png"), full_page=True)
+            pg.close()
     return out

@@ -14,7 +14,7 @@ from PIL import Image
 
 import shadelab
 
-from conftest import gl_status
+from conftest import gl_status, one_line_error
 
 SCENE = {"version": 1, "mesh": {"primitive": "sphere", "subdivisions": 1},
          "camera": {"eye": [0, 0, 3], "target": [0, 0, 0]}, "image": {"width": 24, "height": 16}}
@@ -33,14 +33,6 @@ def run_many(*calls):
         return list(pool.map(lambda args: run_cli(*args), calls))
 
 
-def one_line_error(r, *needles):
-    """`r` failed the way bad input must: exit 2, one line on stderr naming what is wrong, no traceback."""
-    assert r.returncode == 2, (r.returncode, r.stdout, r.stderr)
-    lines = r.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("shadelab: error: "), r.stderr
-    for n in needles:
-        assert n in lines[0], (n, lines[0])
-    return lines[0]
 
 
 def write_scene(path: Path, d=None, **over) -> Path:

@@ -17,7 +17,7 @@ from PIL import Image
 import shadelab
 from shadelab.renderer import FRAMED_NOTE
 
-from conftest import mesh_path
+from conftest import mesh_path, one_line_error
 
 TET_OBJ = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n"
 
@@ -27,13 +27,6 @@ def run_cli(*args, timeout=600):
                           timeout=timeout)
 
 
-def one_line_error(r, *needles):
-    assert r.returncode == 2, (r.returncode, r.stdout, r.stderr)
-    lines = r.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("shadelab: error: "), r.stderr
-    for n in needles:
-        assert n in lines[0], (n, lines[0])
-    return lines[0]
 
 
 def ply(nv: int, nf: int, verts: int, faces: int, binary: bool = False) -> str:

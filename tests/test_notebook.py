@@ -17,7 +17,7 @@ from pathlib import Path
 import nbformat
 import pytest
 
-from conftest import chromium, mesh_path, need
+from conftest import chromium_browser, mesh_path, need
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 TOUR = EXAMPLES / "tour.ipynb"
@@ -133,89 +133,79 @@ def _stats_starts(page, text: str, timeout=120_000) -> None:
 
 
 def test_widget_in_jupyterlab_orbits_switches_methods_and_says_when_disconnected(lab):
-    exe = chromium()
-    try:
-        from playwright.sync_api import sync_playwright
-    except ImportError:
-        need("chromium", False, "the playwright package is not installed (pip install -e '.[test]')")
     base, token, proc = lab
-    with sync_playwright() as pw:
-        browser = pw.chromium.launch(executable_path=exe, args=["--no-sandbox", "--disable-gpu",
-                                                                "--disable-background-networking"])
-        try:
-            page = browser.new_page(viewport={"width": 1200, "height": 900})
-            errors = []
-            page.on("pageerror", lambda e: errors.append(str(e)))
-            page.goto(f"{base}/lab/tree/widget.ipynb?token={token}", timeout=120_000)
-            page.wait_for_function("window.jupyterapp && document.querySelector('.jp-Notebook .jp-Cell')",
-                                   timeout=120_000)
-            page.wait_for_function("window.jupyterapp.shell.currentWidget?.sessionContext?.session?.kernel"
-                                   "?.status === 'idle'", timeout=120_000)
-            page.evaluate("window.jupyterapp.commands.execute('notebook:run-all-cells')")
+    with chromium_browser() as browser:
+        page = browser.new_page(viewport={"width": 1200, "height": 900})
+        errors = []
+        page.on("pageerror", lambda e: errors.append(str(e)))
+        page.goto(f"{base}/lab/tree/widget.ipynb?token={token}", timeout=120_000)
+        page.wait_for_function("window.jupyterapp && document.querySelector('.jp-Notebook .jp-Cell')",
+                               timeout=120_000)
+        page.wait_for_function("window.jupyterapp.shell.currentWidget?.sessionContext?.session?.kernel"
+                               "?.status === 'idle'", timeout=120_000)
+        page.evaluate("window.jupyterapp.commands.execute('notebook:run-all-cells')")
 
-            # the widget cell's frame arrives over the comm; Python's last cell read the traits
-            page.wait_for_function("Number(document.querySelector('.shadelab-viewer')?.dataset.frames) >= 1",
-                                   timeout=240_000)
-            _stats_starts(page, "phong: ")
-            stats0, image0 = page.text_content(".sl-stats"), _canvas(page)
-            assert "128×128" in stats0 and "px shaded" in stats0
+        # the widget cell's frame arrives over the comm; Python's last cell read the traits
+        page.wait_for_function("Number(document.querySelector('.shadelab-viewer')?.dataset.frames) >= 1",
+                               timeout=240_000)
+        _stats_starts(page, "phong: ")
+        stats0, image0 = page.text_content(".sl-stats"), _canvas(page)
+        assert "128×128" in stats0 and "px shaded" in stats0
 
-            # drag to orbit: the image changes
-            page.locator(".sl-view").scroll_into_view_if_needed()
-            box = page.locator(".sl-view").bounding_box()
-            x, y = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
-            n = _frames(page)
-            page.mouse.move(x, y)
-            page.mouse.down()
-            for i in range(1, 6):
-                page.mouse.move(x + 12 * i, y + 3 * i)
-                page.wait_for_timeout(30)
-            page.mouse.up()
-            page.wait_for_function(f"Number(document.querySelector('.shadelab-viewer').dataset.frames) > {n}",
-                                   timeout=120_000)
-            page.wait_for_function("document.querySelector('.sl-stats').textContent.includes('128×128')",
-                                   timeout=120_000)
-            page.wait_for_timeout(300)
-            image1 = _canvas(page)
-            assert image1 != image0
+        # drag to orbit: the image changes
+        page.locator(".sl-view").scroll_into_view_if_needed()
+        box = page.locator(".sl-view").bounding_box()
+        x, y = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
+        n = _frames(page)
+        page.mouse.move(x, y)
+        page.mouse.down()
+        for i in range(1, 6):
+            page.mouse.move(x + 12 * i, y + 3 * i)
+            page.wait_for_timeout(30)
+        page.mouse.up()
+        page.wait_for_function(f"Number(document.querySelector('.shadelab-viewer').dataset.frames) > {n}",
+                               timeout=120_000)
+        page.wait_for_function("document.querySelector('.sl-stats').textContent.includes('128×128')",
+                               timeout=120_000)
+        page.wait_for_timeout(300)
+        image1 = _canvas(page)
+        assert image1 != image0
 
-            # switch the method: the image changes and the stats line names it
-            page.select_option(".sl-method-a", "gouraud")
-            _stats_starts(page, "gouraud: ")
-            page.wait_for_timeout(300)
-            assert _canvas(page) != image1
+        # switch the method: the image changes and the stats line names it
+        page.select_option(".sl-method-a", "gouraud")
+        _stats_starts(page, "gouraud: ")
+        page.wait_for_timeout(300)
+        assert _canvas(page) != image1
 
-            # a bad parameter from the controls: one line in the widget, and the widget goes on
-            page.select_option(".sl-method-a", "binary")
-            page.fill(".sl-params-a input[data-param='k']", "99")
-            page.wait_for_function("!document.querySelector('.sl-error').hidden", timeout=120_000)
-            assert page.text_content(".sl-error") == "method: binary: k must be in 1..10, got 99"
-            page.fill(".sl-params-a input[data-param='k']", "3")
-            _stats_starts(page, "binary:k=3")
+        # a bad parameter from the controls: one line in the widget, and the widget goes on
+        page.select_option(".sl-method-a", "binary")
+        page.fill(".sl-params-a input[data-param='k']", "99")
+        page.wait_for_function("!document.querySelector('.sl-error').hidden", timeout=120_000)
+        assert page.text_content(".sl-error") == "method: binary: k must be in 1..10, got 99"
+        page.fill(".sl-params-a input[data-param='k']", "3")
+        _stats_starts(page, "binary:k=3")
 
-            # Python reads back what the user chose (the traits follow the drawn view)
-            page.evaluate("""(async () => {
-                const nb = window.jupyterapp.shell.currentWidget.content;
-                nb.activeCellIndex = nb.widgets.length - 1;
-                await window.jupyterapp.commands.execute('notebook:run-cell');
-            })()""")
-            last_output = ("(() => { const nb = window.jupyterapp.shell.currentWidget.content;"
-                           " return JSON.stringify(nb.widgets[nb.widgets.length - 1].model.toJSON().outputs); })()")
-            t0, out = time.monotonic(), ""
-            while "traits: binary:k=3" not in out and time.monotonic() - t0 < 120:
-                page.wait_for_timeout(200)
-                out = "".join(o.get("text", "") for o in json.loads(page.evaluate(last_output)))
-            assert "traits: binary:k=3" in out, out
-            assert re.search(r"traits: binary:k=3,\S+ (\d+\.\d)", out) and not out.strip().endswith(" 0.0"), out
+        # Python reads back what the user chose (the traits follow the drawn view)
+        page.evaluate("""(async () => {
+            const nb = window.jupyterapp.shell.currentWidget.content;
+            nb.activeCellIndex = nb.widgets.length - 1;
+            await window.jupyterapp.commands.execute('notebook:run-cell');
+        })()""")
+        last_output = ("(() => { const nb = window.jupyterapp.shell.currentWidget.content;"
+                       " return JSON.stringify(nb.widgets[nb.widgets.length - 1].model.toJSON().outputs); })()")
+        t0, out = time.monotonic(), ""
+        while "traits: binary:k=3" not in out and time.monotonic() - t0 < 120:
+            page.wait_for_timeout(200)
+            out = "".join(o.get("text", "") for o in json.loads(page.evaluate(last_output)))
+        assert "traits: binary:k=3" in out, out
+        assert re.search(r"traits: binary:k=3,\S+ (\d+\.\d)", out) and not out.strip().endswith(" 0.0"), out
 
-            # the kernel dies: the widget says it is disconnected
-            kernels = [p for p in _children(proc.pid)
-                       if b"ipykernel" in Path(f"/proc/{p}/cmdline").read_bytes()]
-            assert kernels, "no kernel process under JupyterLab"
-            for k in kernels:
-                os.kill(k, signal.SIGKILL)
-            page.wait_for_function("document.querySelector('.sl-stats').textContent.includes('disconnected')",
-                                   timeout=120_000)
-            assert not errors, errors
-        finally:
-            browser.close()
+        # the kernel dies: the widget says it is disconnected
+        kernels = [p for p in _children(proc.pid)
+                   if b"ipykernel" in Path(f"/proc/{p}/cmdline").read_bytes()]
+        assert kernels, "no kernel process under JupyterLab"
+        for k in kernels:
+            os.kill(k, signal.SIGKILL)
+        page.wait_for_function("document.querySelector('.sl-stats').textContent.includes('disconnected')",
+                               timeout=120_000)
+        assert not errors, errors

@@ -29,7 +29,7 @@ from shadelab.viewer.frames import KEEP_SIZES, rgb8_covered
 from shadelab.viewer.opcounts import span_estimate
 from shadelab.viewer.request import MAX_SIDE, RequestError
 
-from conftest import chromium, need
+from conftest import chromium_browser, need
 
 SIZE = 64
 
@@ -544,74 +544,64 @@ def _frames(page) -> int:
 
 
 def test_page_in_chromium_orbits_and_switches_methods(server):
-    exe = chromium()
-    try:
-        from playwright.sync_api import sync_playwright
-    except ImportError:
-        need("chromium", False, "the playwright package is not installed (pip install -e '.[test]')")
     url, _, _ = server
-    with sync_playwright() as pw:
-        browser = pw.chromium.launch(executable_path=exe, args=["--no-sandbox", "--disable-gpu",
-                                                                "--disable-background-networking"])
-        try:
-            page = browser.new_page(viewport={"width": 900, "height": 700}, bypass_csp=True)
-            errors = []
-            page.on("pageerror", lambda e: errors.append(str(e)))
-            page.goto(url)
-            page.wait_for_function("Number(document.querySelector('.shadelab-viewer').dataset.frames) >= 1", timeout=60_000)
-            stats0, image0 = page.inner_text(".sl-stats"), _canvas(page)
-            assert stats0.startswith("phong: ") and "px shaded" in stats0
+    with chromium_browser() as browser:
+        page = browser.new_page(viewport={"width": 900, "height": 700}, bypass_csp=True)
+        errors = []
+        page.on("pageerror", lambda e: errors.append(str(e)))
+        page.goto(url)
+        page.wait_for_function("Number(document.querySelector('.shadelab-viewer').dataset.frames) >= 1", timeout=60_000)
+        stats0, image0 = page.inner_text(".sl-stats"), _canvas(page)
+        assert stats0.startswith("phong: ") and "px shaded" in stats0
 
-            # drag to orbit: low-resolution frames while dragging, then the full one
-            box = page.locator(".sl-view").bounding_box()
-            x, y = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
-            n = _frames(page)
-            page.mouse.move(x, y)
-            page.mouse.down()
-            for i in range(1, 6):
-                page.mouse.move(x + 12 * i, y + 4 * i)
-                page.wait_for_timeout(30)
-            page.mouse.up()
-            page.wait_for_function(f"Number(document.querySelector('.shadelab-viewer').dataset.frames) > {n}", timeout=30_000)
-            page.wait_for_function("document.querySelector('.sl-stats').innerText.includes('160×120')",
-                                   timeout=30_000)
-            image1, stats1 = _canvas(page), page.inner_text(".sl-stats")
-            assert image1 != image0 and stats1 != stats0
+        # drag to orbit: low-resolution frames while dragging, then the full one
+        box = page.locator(".sl-view").bounding_box()
+        x, y = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
+        n = _frames(page)
+        page.mouse.move(x, y)
+        page.mouse.down()
+        for i in range(1, 6):
+            page.mouse.move(x + 12 * i, y + 4 * i)
+            page.wait_for_timeout(30)
+        page.mouse.up()
+        page.wait_for_function(f"Number(document.querySelector('.shadelab-viewer').dataset.frames) > {n}", timeout=30_000)
+        page.wait_for_function("document.querySelector('.sl-stats').innerText.includes('160×120')",
+                               timeout=30_000)
+        image1, stats1 = _canvas(page), page.inner_text(".sl-stats")
+        assert image1 != image0 and stats1 != stats0
 
-            # switch the method: the image and the stats line change
-            page.select_option(".sl-method-a", "gouraud")
-            page.wait_for_function("document.querySelector('.sl-stats').innerText.startsWith('gouraud')",
-                                   timeout=60_000)
-            page.wait_for_timeout(200)
-            assert _canvas(page) != image1 and page.inner_text(".sl-stats") != stats1
+        # switch the method: the image and the stats line change
+        page.select_option(".sl-method-a", "gouraud")
+        page.wait_for_function("document.querySelector('.sl-stats').innerText.startsWith('gouraud')",
+                               timeout=60_000)
+        page.wait_for_timeout(200)
+        assert _canvas(page) != image1 and page.inner_text(".sl-stats") != stats1
 
-            # the error view shows its colour bar; a bad parameter is reported and the next request works
-            page.check('input[value="error"]')
-            page.wait_for_function("!document.querySelector('.sl-colorbar').hidden", timeout=30_000)
-            assert "levels" in page.inner_text(".sl-colorbar")
-            page.select_option(".sl-method-a", "binary")
-            page.fill(".sl-params-a input[data-param='k']", "99")
-            page.wait_for_function("!document.querySelector('.sl-error').hidden", timeout=30_000)
-            assert "k must be in" in page.inner_text(".sl-error")
-            page.fill(".sl-params-a input[data-param='k']", "3")
-            page.wait_for_function("document.querySelector('.sl-stats').innerText.startsWith('binary:k=3')",
-                                   timeout=60_000)
-            # k=auto: the budget field (declared only with k=auto) appears and is sent; a bad one is named
-            budget = page.locator(".sl-params-a input[data-param='budget']")
-            assert not budget.is_visible()
-            page.fill(".sl-params-a input[data-param='k']", "auto")
-            page.wait_for_function("document.querySelector('.sl-stats').innerText.startsWith('binary:k=auto')",
-                                   timeout=120_000)
-            assert budget.is_visible()
-            budget.fill("0")
-            page.wait_for_function("!document.querySelector('.sl-error').hidden", timeout=30_000)
-            assert "budget must be a number" in page.inner_text(".sl-error")
-            budget.fill("0.5")
-            page.wait_for_function("document.querySelector('.sl-stats').innerText.includes('budget=0.5')",
-                                   timeout=60_000)
-            assert not errors, errors
-        finally:
-            browser.close()
+        # the error view shows its colour bar; a bad parameter is reported and the next request works
+        page.check('input[value="error"]')
+        page.wait_for_function("!document.querySelector('.sl-colorbar').hidden", timeout=30_000)
+        assert "levels" in page.inner_text(".sl-colorbar")
+        page.select_option(".sl-method-a", "binary")
+        page.fill(".sl-params-a input[data-param='k']", "99")
+        page.wait_for_function("!document.querySelector('.sl-error').hidden", timeout=30_000)
+        assert "k must be in" in page.inner_text(".sl-error")
+        page.fill(".sl-params-a input[data-param='k']", "3")
+        page.wait_for_function("document.querySelector('.sl-stats').innerText.startsWith('binary:k=3')",
+                               timeout=60_000)
+        # k=auto: the budget field (declared only with k=auto) appears and is sent; a bad one is named
+        budget = page.locator(".sl-params-a input[data-param='budget']")
+        assert not budget.is_visible()
+        page.fill(".sl-params-a input[data-param='k']", "auto")
+        page.wait_for_function("document.querySelector('.sl-stats').innerText.startsWith('binary:k=auto')",
+                               timeout=120_000)
+        assert budget.is_visible()
+        budget.fill("0")
+        page.wait_for_function("!document.querySelector('.sl-error').hidden", timeout=30_000)
+        assert "budget must be a number" in page.inner_text(".sl-error")
+        budget.fill("0.5")
+        page.wait_for_function("document.querySelector('.sl-stats').innerText.includes('budget=0.5')",
+                               timeout=60_000)
+        assert not errors, errors
 
 
 def test_command_log_is_clean_when_it_stops(server):

@@ -107,6 +107,15 @@ def _row_buffer(g, columns):
 
 
 @kernel(inline="always")
+def _zero_normals(nrow, x0, x1):
+    for x in range(x0, x1):
+        u = numba.uint64(x)
+        nrow[u, 0] = F0
+        nrow[u, 1] = F0
+        nrow[u, 2] = F0
+
+
+@kernel(inline="always")
 def _write_background(crow, nrow, mrow, x0, x1, bg, normals):
     for x in range(x0, x1):
         u = numba.uint64(x)
@@ -115,11 +124,7 @@ def _write_background(crow, nrow, mrow, x0, x1, bg, normals):
         crow[u, 2] = bg[2]
         mrow[u] = False
     if normals:
-        for x in range(x0, x1):
-            u = numba.uint64(x)
-            nrow[u, 0] = F0
-            nrow[u, 1] = F0
-            nrow[u, 2] = F0
+        _zero_normals(nrow, x0, x1)
 
 
 @kernel(inline="always")
@@ -138,12 +143,8 @@ def _write_row(kind, crow, nrow, mrow, orow, g, acc, xa, xb, wa, wb, bg, normals
             nrow[u, 0] = g[0, 0, u] if cov else F0
             nrow[u, 1] = g[1, 0, u] if cov else F0
             nrow[u, 2] = g[2, 0, u] if cov else F0
-    elif normals:
-        for x in range(xa, xb):
-            u = numba.uint64(x)
-            nrow[u, 0] = F0
-            nrow[u, 1] = F0
-            nrow[u, 2] = F0
+    elif normals:  # colour methods interpolate no normals
+        _zero_normals(nrow, xa, xb)
     for x in range(xa, xb):
         u = numba.uint64(x)
         i = numba.uint64(x - xa)
