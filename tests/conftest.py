@@ -119,6 +119,31 @@ def chromium_browser():
             browser.close()
 
 
+def viewer_canvas(page) -> str:
+    """The viewer's image (the page's or the notebook widget's) as a data URL."""
+    return page.evaluate("document.querySelector('.shadelab-viewer .sl-view').toDataURL()")
+
+
+def viewer_frames(page) -> int:
+    """How many frames the viewer has drawn."""
+    return int(page.evaluate("document.querySelector('.shadelab-viewer').dataset.frames"))
+
+
+def drag_viewer(page, dy: int) -> int:
+    """Drag across the viewer's image as a user orbits (five steps of 12 px right and `dy` down); returns
+    the number of frames drawn before the drag."""
+    box = page.locator(".sl-view").bounding_box()
+    x, y = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
+    n = viewer_frames(page)
+    page.mouse.move(x, y)
+    page.mouse.down()
+    for i in range(1, 6):
+        page.mouse.move(x + 12 * i, y + dy * i)
+        page.wait_for_timeout(30)
+    page.mouse.up()
+    return n
+
+
 def table_overflow(page: Path, widths=(1280, 1920), shots: Path | None = None) -> dict[int, list[str]]:
     """{window width: [what overflows]} for the page opened in the system Chromium (Playwright) at each
     width; screenshots to `shots/<width>.png` when given."""

@@ -17,7 +17,7 @@ from pathlib import Path
 import nbformat
 import pytest
 
-from conftest import chromium_browser, mesh_path, need
+from conftest import chromium_browser, drag_viewer, mesh_path, need, viewer_canvas
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 TOUR = EXAMPLES / "tour.ipynb"
@@ -119,12 +119,6 @@ def lab(tmp_path_factory):
                 proc.wait(timeout=20)
 
 
-def _canvas(page) -> str:
-    return page.evaluate("document.querySelector('.shadelab-viewer .sl-view').toDataURL()")
-
-
-def _frames(page) -> int:
-    return int(page.evaluate("document.querySelector('.shadelab-viewer').dataset.frames"))
 
 
 def _stats_starts(page, text: str, timeout=120_000) -> None:
@@ -149,33 +143,25 @@ def test_widget_in_jupyterlab_orbits_switches_methods_and_says_when_disconnected
         page.wait_for_function("Number(document.querySelector('.shadelab-viewer')?.dataset.frames) >= 1",
                                timeout=240_000)
         _stats_starts(page, "phong: ")
-        stats0, image0 = page.text_content(".sl-stats"), _canvas(page)
+        stats0, image0 = page.text_content(".sl-stats"), viewer_canvas(page)
         assert "128×128" in stats0 and "px shaded" in stats0
 
         # drag to orbit: the image changes
         page.locator(".sl-view").scroll_into_view_if_needed()
-        box = page.locator(".sl-view").bounding_box()
-        x, y = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
-        n = _frames(page)
-        page.mouse.move(x, y)
-        page.mouse.down()
-        for i in range(1, 6):
-            page.mouse.move(x + 12 * i, y + 3 * i)
-            page.wait_for_timeout(30)
-        page.mouse.up()
+        n = drag_viewer(page, 3)
         page.wait_for_function(f"Number(document.querySelector('.shadelab-viewer').dataset.frames) > {n}",
                                timeout=120_000)
         page.wait_for_function("document.querySelector('.sl-stats').textContent.includes('128×128')",
                                timeout=120_000)
         page.wait_for_timeout(300)
-        image1 = _canvas(page)
+        image1 = viewer_canvas(page)
         assert image1 != image0
 
         # switch the method: the image changes and the stats line names it
         page.select_option(".sl-method-a", "gouraud")
         _stats_starts(page, "gouraud: ")
         page.wait_for_timeout(300)
-        assert _canvas(page) != image1
+        assert viewer_canvas(page) != image1
 
         # a bad parameter from the controls: one line in the widget, and the widget goes on
         page.select_option(".sl-method-a", "binary")

@@ -29,7 +29,7 @@ from shadelab.viewer.frames import KEEP_SIZES, rgb8_covered
 from shadelab.viewer.opcounts import span_estimate
 from shadelab.viewer.request import MAX_SIDE, RequestError
 
-from conftest import chromium_browser, need
+from conftest import chromium_browser, drag_viewer, need, viewer_canvas
 
 SIZE = 64
 
@@ -535,12 +535,6 @@ def test_command_busy_port_exits_2():
 # --------------------------------------------------------------------------- the page in a browser
 
 
-def _canvas(page) -> str:
-    return page.evaluate("document.querySelector('.sl-view').toDataURL()")
-
-
-def _frames(page) -> int:
-    return int(page.evaluate("document.querySelector('.shadelab-viewer').dataset.frames"))
 
 
 def test_page_in_chromium_orbits_and_switches_methods(server):
@@ -551,23 +545,15 @@ def test_page_in_chromium_orbits_and_switches_methods(server):
         page.on("pageerror", lambda e: errors.append(str(e)))
         page.goto(url)
         page.wait_for_function("Number(document.querySelector('.shadelab-viewer').dataset.frames) >= 1", timeout=60_000)
-        stats0, image0 = page.inner_text(".sl-stats"), _canvas(page)
+        stats0, image0 = page.inner_text(".sl-stats"), viewer_canvas(page)
         assert stats0.startswith("phong: ") and "px shaded" in stats0
 
         # drag to orbit: low-resolution frames while dragging, then the full one
-        box = page.locator(".sl-view").bounding_box()
-        x, y = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
-        n = _frames(page)
-        page.mouse.move(x, y)
-        page.mouse.down()
-        for i in range(1, 6):
-            page.mouse.move(x + 12 * i, y + 4 * i)
-            page.wait_for_timeout(30)
-        page.mouse.up()
+        n = drag_viewer(page, 4)
         page.wait_for_function(f"Number(document.querySelector('.shadelab-viewer').dataset.frames) > {n}", timeout=30_000)
         page.wait_for_function("document.querySelector('.sl-stats').innerText.includes('160×120')",
                                timeout=30_000)
-        image1, stats1 = _canvas(page), page.inner_text(".sl-stats")
+        image1, stats1 = viewer_canvas(page), page.inner_text(".sl-stats")
         assert image1 != image0 and stats1 != stats0
 
         # switch the method: the image and the stats line change
@@ -575,7 +561,7 @@ def test_page_in_chromium_orbits_and_switches_methods(server):
         page.wait_for_function("document.querySelector('.sl-stats').innerText.startsWith('gouraud')",
                                timeout=60_000)
         page.wait_for_timeout(200)
-        assert _canvas(page) != image1 and page.inner_text(".sl-stats") != stats1
+        assert viewer_canvas(page) != image1 and page.inner_text(".sl-stats") != stats1
 
         # the error view shows its colour bar; a bad parameter is reported and the next request works
         page.check('input[value="error"]')
