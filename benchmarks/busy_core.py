@@ -20,6 +20,8 @@ import sys
 import time
 from pathlib import Path
 
+from scenes import bench_scene
+
 SPIN = "import os, sys\nos.sched_setaffinity(0, {int(sys.argv[1])})\nwhile True:\n    pass\n"
 
 
@@ -42,14 +44,9 @@ def main(argv=None) -> int:
     ap.add_argument("--json", type=Path)
     a = ap.parse_args(argv)
     from shadelab.bench.machine import machine_info
-    from shadelab.bench.suites import load_scenes
     from shadelab.renderer import Renderer
 
-    scenes, skipped = load_scenes(False, names=[a.scene])
-    if not scenes:
-        print(f"busy_core: {'; '.join(skipped) or a.scene + ' not found'}", file=sys.stderr)
-        return 2
-    bs = scenes[0]
+    bs = bench_scene(a.scene, "busy_core")
     ncpu = os.cpu_count() or 1
     rend = {t: Renderer(bs.scene, mesh=bs.mesh, threads=t) for t in (None, 1)}
     for r in rend.values():

@@ -20,6 +20,8 @@ import statistics
 import sys
 from pathlib import Path
 
+from scenes import bench_scene
+
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -33,16 +35,12 @@ def main(argv=None) -> int:
     from shadelab.bench.machine import machine_info
     from shadelab.bench.runner import Case, Group, measure_group, timed
     from shadelab.bench.spanbatch import SeededSpans
-    from shadelab.bench.suites import BatchSpec, batch_lengths, load_scenes
+    from shadelab.bench.suites import BatchSpec, batch_lengths
     from shadelab.clock import STAGES
     from shadelab.mesh.order import draw_mesh
     from shadelab.spans.registry import parse_method
 
-    scenes, skipped = load_scenes(False, names=[a.scene])
-    if not scenes:
-        print(f"frame_timing: {'; '.join(skipped) or a.scene + ' not found'}", file=sys.stderr)
-        return 2
-    bs = scenes[0]
+    bs = bench_scene(a.scene, "frame_timing")
     mesh = draw_mesh(bs.mesh)
     backends = {"timers on": SoftwareBackend(a.threads, timed=True), "timers off": SoftwareBackend(a.threads, timed=False)}
     state: dict = {}

@@ -17,6 +17,8 @@ import random
 import sys
 from pathlib import Path
 
+from scenes import bench_scene
+
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -29,17 +31,12 @@ def main(argv=None) -> int:
     from shadelab.backends.opengl import GLRenderer, available
     from shadelab.bench.machine import machine_info
     from shadelab.bench.runner import Case, Group, measure_group
-    from shadelab.bench.suites import load_scenes
 
     ok, why = available()
     if not ok:
         print(f"gl_targets: OpenGL unavailable: {why}", file=sys.stderr)
         return 2
-    scenes, skipped = load_scenes(False, names=[a.scene])
-    if not scenes:
-        print(f"gl_targets: {'; '.join(skipped) or a.scene + ' not found'}", file=sys.stderr)
-        return 2
-    bs = scenes[0]
+    bs = bench_scene(a.scene, "gl_targets")
     g = GLRenderer(bs.mesh, threads=a.threads)
     configs = (("rgba8", True, "f1"), ("rgba32f", True, "f4"), ("rgba32f+normal", False, "f4"))
 
