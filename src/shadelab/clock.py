@@ -25,9 +25,6 @@ from ._jit import COUNTING, kernel
 
 #: the stages a frame's band kernel times, in the order of its (bands, STAGES) array's columns
 STAGES = ("visibility", "span_setup", "fill", "normalize", "light", "write")
-VISIBILITY, SPAN_SETUP, FILL, NORMALIZE, LIGHT, WRITE = range(len(STAGES))
-#: the stages that are the span method's own work (what `FrameStats.method_ns_per_px` sums)
-METHOD_STAGES = ("fill", "normalize", "light")
 
 AVAILABLE = platform.machine().lower() in ("x86_64", "amd64") and os.environ.get("SHADELAB_TIMERS", "1") != "0"
 _PYTHON = COUNTING or bool(numba.config.DISABLE_JIT)

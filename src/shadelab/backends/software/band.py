@@ -24,7 +24,7 @@ import numba
 import numpy as np
 
 from ..._jit import kernel
-from ...clock import ticks
+from ...clock import STAGES, ticks
 from ...raster.depth import band_spans, count_rows, depth_test, reset_rows
 from ...raster.edges import bary_at
 from ...shading.stage import OVERSHOOT, Runs, StageScratch, shade_row
@@ -37,6 +37,7 @@ VERTEX_COLOR = int(Inputs.VERTEX_COLOR)
 POSITION = int(Inputs.POSITION)
 RAW, COLOR = int(Kind.RAW), int(Kind.COLOR)
 F0, F1 = np.float32(0.0), np.float32(1.0)
+NSTAGES = len(STAGES)  # render_band returns one tick count per stage, in STAGES order
 
 
 class ScreenGeometry(NamedTuple):
@@ -79,9 +80,10 @@ class Targets(NamedTuple):
 
 
 def band_order(nb: int, nthreads: int) -> np.ndarray:
-    """Bands dealt out to the threads in turn: numba splits a parallel loop into one contiguous chunk per
-    thread, so chunk k gets bands k, k + T, k + 2T, ... and a mesh in the middle of the image loads every
-    thread alike."""
+    """The order the band loop takes the bands in: k, k + T, k + 2T, ... for k = 0..T-1. Under a static split
+    (numba's default: one contiguous chunk per thread) that loads every thread alike; under the band loop's
+    schedule of one band at a time (see SoftwareBackend.render) it only spreads the first bands taken over
+    the image."""
     T = max(1, int(nthreads))
     return np.concatenate([np.arange(k, nb, T, dtype=np.int64) for k in range(T)])
 
@@ -170,7 +172,7 @@ def render_bands(method, params, geo, setup, bins, light, bp, out):
         t = render_band(method, params, band, geo, setup, bins, light, bp, out)
         # the band's stage times come back as a value (stored by render_band itself, numba 0.68 dropped
         # the stores: its LLVM IR had the array as readnone)
-        for k in range(6):
+        for k in range(NSTAGES):
             clocks[band, k] = t[k]
 
 
