@@ -40,7 +40,7 @@ def test_json_schema(cli_report):
     rep, _png, _out = cli_report
     assert rep["schema"] == SCHEMA
     assert MACHINE_KEYS <= set(rep["machine"])
-    assert rep["machine"]["threading_layer"]  # known after the frame suite's parallel kernel ran
+    assert rep["machine"]["threading_layer"].startswith("shadelab thread pool")
     assert set(rep["suites"]) == {"normalization", "frame", "threads", "peer"}
     n = 0
     for name, suite in rep["suites"].items():

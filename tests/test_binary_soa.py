@@ -9,7 +9,6 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import shadelab
-from shadelab._jit import MethodTag
 from shadelab.spans.batch import Scratch, SpanBatch
 from shadelab.spans.dispatch import fill_spans
 from shadelab.spans.registry import METHODS, parse_method
@@ -30,7 +29,7 @@ def fill(spec, ns, A0, DA, nvec=1, room=None):
     tmp = np.zeros((C, 1, room or W + PAD + 2), np.float32)
     b = SpanBatch(cnt, ns, np.zeros(cnt, np.int64), np.arange(cnt, dtype=np.int64),
                   np.ascontiguousarray(A0, np.float32), np.ascontiguousarray(DA, np.float32))
-    fill_spans(MethodTag(ms.info.id), ms.iparams, b, nvec, out,
+    fill_spans(ms, ms.iparams, b, nvec, out,
                Scratch(tmp, np.zeros(C, np.float32), np.zeros(C, np.float32)))
     return out
 

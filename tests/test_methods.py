@@ -486,7 +486,6 @@ def test_phong_batch_writes_every_span_exactly(nvec):
     each span's overshoot lands on the next span's pixels: every pixel must still be its own span's
     a0 + i*da (to float32 rounding: the compiled code fuses the multiply-add), and nothing may be written
     more than OVERSHOOT past the last span."""
-    from shadelab._jit import MethodTag
     from shadelab.shading.stage import OVERSHOOT
     from shadelab.spans.batch import Scratch, SpanBatch
     from shadelab.spans.dispatch import fill_spans
@@ -503,7 +502,7 @@ def test_phong_batch_writes_every_span_exactly(nvec):
     total = int(ns.sum())
     out = np.full((C, 1, total + OVERSHOOT + 4), np.nan, np.float32)
     scratch = Scratch(np.zeros((C, 1, 2), np.float32), np.zeros(C, np.float32), np.zeros(C, np.float32))
-    fill_spans(MethodTag(METHODS["phong"].id), METHODS["phong"].encode({}), SpanBatch(len(ns), ns, xs, rows, A0, DA),
+    fill_spans("phong", METHODS["phong"].encode({}), SpanBatch(len(ns), ns, xs, rows, A0, DA),
                nvec, out, scratch)
     want = np.empty((C, total))
     scale = np.empty((C, total))

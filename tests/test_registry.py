@@ -55,7 +55,6 @@ def test_every_method_has_counts_kind_and_summary():
 _BOUNDS = textwrap.dedent("""
     import json, sys
     import numpy as np
-    from shadelab._jit import MethodTag
     from shadelab.shading.stage import OVERSHOOT
     from shadelab.spans.batch import Scratch, SpanBatch
     from shadelab.spans.dispatch import fill_spans
@@ -73,7 +72,7 @@ _BOUNDS = textwrap.dedent("""
             out = np.zeros((C, 1, n + OVERSHOOT), np.float32)   # exactly what the band kernel gives
             tmp = np.zeros((C, 1, n + pad + 2), np.float32)
             try:
-                fill_spans(MethodTag(ms.info.id), ms.iparams, SpanBatch(1, one * n, one * 0, one * 0, A0, DA), 3,
+                fill_spans(ms, ms.iparams, SpanBatch(1, one * n, one * 0, one * 0, A0, DA), 3,
                            out, Scratch(tmp, np.zeros(13, np.float32), np.zeros(13, np.float32)))
             except IndexError as e:
                 bad.append(f"{spec} n={n}: {e}")

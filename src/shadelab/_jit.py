@@ -44,18 +44,58 @@ from numba.core.errors import NumbaIRAssumptionWarning  # noqa: E402
 warnings.filterwarnings("ignore", category=NumbaIRAssumptionWarning)
 
 
+def _code_text(text: bytes) -> bytes:
+    """What of a module's source can change a compiled kernel: its syntax tree without docstrings
+    (comments are not in the tree), so editing a docstring or a comment does not recompile anything.
+    A file that does not parse is hashed as it is."""
+    import ast
+
+    try:
+        tree = ast.parse(text)
+    except SyntaxError:
+        return text
+    for node in ast.walk(tree):
+        body = getattr(node, "body", None)
+        if isinstance(body, list) and body and isinstance(body[0], ast.Expr) \
+                and isinstance(getattr(body[0], "value", None), ast.Constant) and isinstance(body[0].value.value, str):
+            node.body = body[1:] or [ast.Pass()]
+    return ast.dump(tree, include_attributes=False).encode()
+
+
 def _source_digest() -> str:
-    """Hash of every shadelab module that defines kernels or constants they freeze (the method registry).
+    """Hash of the code (`_code_text`) of every shadelab module that defines kernels or constants they
+    freeze (the method registry).
 
     numba's cache only checks the timestamp of a kernel's own file, so a kernel whose callee changed (a
-    span method under the band kernel) would otherwise load stale code."""
+    span method under the band kernel) would otherwise load stale code. Parsing every module costs ~0.3 s,
+    so each file's code hash is remembered by the hash of its bytes (`<cache root>/code-hashes.json`)."""
+    import json
+
+    memo_path = Path(_cache_root()) / "code-hashes.json"
+    try:
+        memo = json.loads(memo_path.read_text())
+    except (OSError, ValueError):
+        memo = {}
     h = hashlib.sha1(numba.__version__.encode())
     root = Path(__file__).resolve().parent
+    fresh = False
     for path in sorted(root.rglob("*.py")):
         text = path.read_bytes()
         if path.name in ("_jit.py", "registry.py") or b"_jit import" in text or b"import numba" in text:
+            raw = hashlib.sha1(text).hexdigest()
+            if raw not in memo:
+                memo[raw] = hashlib.sha1(_code_text(text)).hexdigest()
+                fresh = True
             h.update(str(path.relative_to(root)).encode())
-            h.update(text)
+            h.update(memo[raw].encode())
+    if fresh:
+        try:
+            memo_path.parent.mkdir(parents=True, exist_ok=True)
+            tmp = memo_path.with_suffix(f".{os.getpid()}.tmp")
+            tmp.write_text(json.dumps(memo))
+            os.replace(tmp, memo_path)
+        except OSError:  # an unwritable cache folder: parsed again next time
+            pass
     return h.hexdigest()[:16]
 
 
@@ -160,26 +200,6 @@ HALF = np.float32(0.5)
 STAGE_STACK: list[str] = []
 
 
-class MethodTag(int):
-    """A span method's kernel id, which numba types as its literal value (`types.IntegerLiteral`).
-
-    The kernels that take one are compiled once per method, on first use, and only that method's code is
-    compiled into them; numba's cache keeps each specialisation (numba.literally would recompile every
-    time: its first, non-literal attempt is never cached)."""
-
-
-def _register_method_tag() -> None:
-    from numba import types
-    from numba.extending import typeof_impl
-
-    @typeof_impl.register(MethodTag)
-    def _typeof_method_tag(val, c):
-        return types.IntegerLiteral(int(val))
-
-
-_register_method_tag()
-
-
 def _staged(fn, stage):
     if stage is None:
         return fn
@@ -196,18 +216,91 @@ def _staged(fn, stage):
     return wrapper
 
 
+#: the smallest first array argument (its length) for which a `SerialOrParallel` kernel runs its parallel build
+PARALLEL_MIN = 65536
+
+
+class SerialOrParallel:
+    """A kernel with `prange` loops compiled twice from one source, each build on first use: serially
+    (prange runs as range), or with `parallel=True` when numba's thread count is above 1 and the first
+    array argument has at least PARALLEL_MIN elements.
+
+    Why: a parallel build costs 10-20 s more to compile (numba's parfor passes, and its gufunc linked
+    and optimised again), and on a small mesh the parallel regions cost more than they save (each wakes
+    every thread: the default teapot's setup took 1.3 ms on one thread, 86-211 ms on two with a core
+    busy), so a small scene's first image never pays for it. Called from Python only (the renderer's
+    setup); `.serial` and `.parallel` are the two dispatchers."""
+
+    def __init__(self, f, opts):
+        self.py_func = f
+        self._opts = opts
+        self._serial = self._parallel = None
+        functools.update_wrapper(self, f)
+
+    @property
+    def serial(self):
+        if self._serial is None:
+            self._serial = numba.njit(**self._opts)(self.py_func)
+        return self._serial
+
+    @property
+    def parallel(self):
+        if self._parallel is None:
+            self._parallel = numba.njit(**dict(self._opts, parallel=True))(self.py_func)
+        return self._parallel
+
+    def __call__(self, *args):
+        big = next((a.shape[0] >= PARALLEL_MIN for a in args if isinstance(a, np.ndarray) and a.ndim), False)
+        return (self.parallel if big and numba.get_num_threads() > 1 else self.serial)(*args)
+
+
 def kernel(fn=None, *, stage: str | None = None, parallel: bool = False, inline: str = "never"):
-    """Compile `fn` with the project's numba settings; `stage` names its pipeline stage for op counting."""
+    """Compile `fn` with the project's numba settings; `stage` names its pipeline stage for op counting.
+    `parallel`: a `SerialOrParallel` pair (for kernels called from Python)."""
 
     def deco(f):
         if COUNTING:
             return _staged(f, stage)
         opts = dict(JIT_OPTIONS, fastmath=set(FASTMATH))
-        if parallel:
-            opts["parallel"] = True
         if inline != "never":
             opts["inline"] = inline
-        compiled = numba.njit(**opts)(f)
-        return compiled
+        if parallel:
+            return SerialOrParallel(f, opts)
+        return numba.njit(**opts)(f)
 
     return deco(fn) if fn is not None else deco
+
+
+def next_item(counter):
+    """counter[0] += 1 and the value before, atomically in compiled code: how the band workers take the
+    next band (`raster.schedule`). As Python (NUMBA_DISABLE_JIT) a plain increment: one thread."""
+    v = counter[0]
+    counter[0] = v + 1
+    return v
+
+
+if not COUNTING and not numba.config.DISABLE_JIT:
+    from llvmlite import ir as _llir
+    from numba import types as _types
+    from numba.core import cgutils as _cgutils
+    from numba.extending import intrinsic as _intrinsic, overload as _overload
+
+    @_intrinsic
+    def _fetch_add(typingctx, counter):
+        """counter[0] += 1, atomically (an int64 array's first element); the value before."""
+        if not (isinstance(counter, _types.Array) and counter.dtype == _types.int64):
+            return None
+
+        def codegen(context, builder, sig, args):
+            ary = context.make_array(sig.args[0])(context, builder, args[0])
+            ptr = _cgutils.get_item_pointer(context, builder, sig.args[0], ary,
+                                            [context.get_constant(_types.intp, 0)])
+            return builder.atomic_rmw("add", ptr, _llir.Constant(_llir.IntType(64), 1), "monotonic")
+
+        return _types.int64(counter), codegen
+
+    @_overload(next_item, jit_options=dict(JIT_OPTIONS), inline="always")
+    def _next_item_impl(counter):
+        def impl(counter):
+            return _fetch_add(counter)
+        return impl

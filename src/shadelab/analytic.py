@@ -1,8 +1,8 @@
 """The analytic surfaces behind the `sphere` and `torus` primitives: what the `truth` method needs from a scene.
 
 `analytic_surface(scene)` says which surface the scene's mesh tessellates (SceneError naming why for any
-other mesh: the teapot, a mesh file), `scene_params` packs it with the model's normal matrix into the
-`truth` kernels' parameters, `true_normals` is the kernel's formula in float64 (for tests and checks) and
+other mesh: the teapot, a mesh file), `surface_of` adds the model's normal matrix (what `spans.truth`
+packs into its kernels' parameters), `true_normals` is the kernel's formula in float64 (for tests and checks) and
 `turns_into_itself` says when the object motion leaves the surface in place (the temporal error against
 truth is then defined under object motion). Kept out of `spans/` so that editing it recompiles nothing.
 """
@@ -25,17 +25,14 @@ def analytic_surface(scene) -> tuple[str, float]:
     return mesh.primitive, float(mesh.params.get("major_radius") or 0.0) if mesh.primitive == "torus" else 0.0
 
 
-def scene_params(scene, values: dict) -> np.ndarray:
-    """`truth`'s kernel parameters for `scene` (Method.scene_params); SceneError where it has no surface.
-    No scene: the unit sphere, untransformed."""
+def surface_of(scene) -> tuple[str, float, np.ndarray]:
+    """(surface, R, model normal matrix) of the scene's analytic mesh (SceneError otherwise): what `truth`'s
+    kernel parameters are made of (`spans.truth.scene_params`, which imports this module, never the reverse)."""
     from . import camera as cam
-    from .spans.truth import encode_surface
 
-    if scene is None:
-        return encode_surface("sphere", 0.0, np.eye(3))
     surface, R = analytic_surface(scene)
     t = scene.transform
-    return encode_surface(surface, R, cam.normal_matrix(cam.model_matrix(t.scale, t.rotate_deg, t.translate)))
+    return surface, R, cam.normal_matrix(cam.model_matrix(t.scale, t.rotate_deg, t.translate))
 
 
 def check_scene(scene) -> None:

@@ -34,14 +34,15 @@ def peak_rss_bytes() -> int:
     return int(r if sys.platform == "darwin" else r * 1024)
 
 
-def threading_layer() -> str | None:
-    """numba's threading layer; only known after a parallel kernel has run (None before)."""
+def threading_layer() -> str:
+    """How frames use threads: the band loop on shadelab's own thread pool (`backends.software.schedule`),
+    and numba's threading layer for the parallel setup of large meshes, once one has run."""
     import numba
 
     try:
-        return numba.threading_layer()
+        return f"shadelab thread pool; numba {numba.threading_layer()} for large meshes' setup"
     except ValueError:
-        return None
+        return "shadelab thread pool"
 
 
 def machine_info() -> dict:

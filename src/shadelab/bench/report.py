@@ -18,7 +18,7 @@ def _head(report: dict) -> str:
     m, cfg = report["machine"], report["config"]
     numba = f"numba {m['numba_version']}"
     if m.get("threading_layer"):
-        numba += f" ({m['threading_layer']} threading)"
+        numba += f" (threads: {m['threading_layer']})"
     return (f"{m['cpu_model']} ({m['cores']} cores), {numba}, numpy {m['numpy_version']}, {m['date']}; "
             f"{cfg['rounds']} rounds{' (quick)' if cfg['quick'] else ''}")
 

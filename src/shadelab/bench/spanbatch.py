@@ -14,11 +14,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._jit import MethodTag, kernel
+from .._jit import kernel
 from ..shading.lighting import lighting_for, normalize_range, standard_scene
 from ..shading.stage import OVERSHOOT, StageScratch, no_runs, shade_row
+from ..shading import stage
 from ..spans import batch as spb
-from ..spans.dispatch import method_kind
+from ..spans.dispatch import fill_function
 from ..spans.registry import METHODS, Kind
 
 BLOCK = 2048  # pixels per block: 9 planes x 2048 x 4 B = 72 KiB of G-buffer, in L2
@@ -26,9 +27,10 @@ RAW = int(Kind.RAW)
 
 
 @kernel
-def run_span_batch(method, params, lengths, offsets, a0, da, out, light, scratch, shade):
-    """Run spans offsets[b]..offsets[b+1]-1 of each block b through the shading stage (lit only with
-    `shade`). Returns a float64 checksum of the outputs."""
+def run_span_batch(fill, kind, params, lengths, offsets, a0, da, out, light, scratch, shade):
+    """Run spans offsets[b]..offsets[b+1]-1 of each block b through the shading stage with the method's
+    loop `fill` (a function value, `spans.dispatch`) of kind `kind` (lit only with `shade`). Returns a
+    float64 checksum of the outputs."""
     check = 0.0
     nb = offsets.shape[0] - 1
     most = 1
@@ -47,14 +49,14 @@ def run_span_batch(method, params, lengths, offsets, a0, da, out, light, scratch
             x += lengths[s]
         batch = spb.SpanBatch(s1 - s0, lengths[s0:s1], xs, rows, a0[s0:s1], da[s0:s1])
         if shade:
-            shade_row(method, params, batch, none, out, 0, 0, x, light, scratch)
+            shade_row(fill, kind, params, batch, none, out, 0, 0, x, light, scratch)
             if x > 0:
                 check += scratch.acc[0, x - 1]
         else:
             # the stage without its lighting: fill, and the normalisation a RAW method needs
-            shade_row(method, params, batch, none, out, 0, 0, 0, light, scratch)
+            shade_row(fill, kind, params, batch, none, out, 0, 0, 0, light, scratch)
             if x > 0:
-                if method_kind(method) == RAW:
+                if kind == RAW:
                     normalize_range(out, light.nvec, 0, 0, x)
                 check += out[0, 0, x - 1]
     return check
@@ -78,10 +80,7 @@ def pack_blocks(lengths: np.ndarray, block: int = BLOCK) -> tuple[np.ndarray, in
 
 def stage_scratch(C: int, width: int, na: int, longest: int) -> StageScratch:
     """The shading stage's scratch for a G-buffer of C planes and rows of `width` pixels."""
-    pad = max(m.scratch for m in METHODS.values())
-    return StageScratch(spb.Scratch(np.zeros((C, 1, longest + pad + 2), np.float32), np.zeros(na, np.float32),
-                                    np.zeros(na, np.float32)),
-                        np.zeros((3, width), np.float32), np.zeros((4, width), np.float32), False)
+    return stage.stage_scratch(C, width, na, longest, max(m.scratch for m in METHODS.values()), False)
 
 
 class SeededSpans:
@@ -119,8 +118,8 @@ class SeededSpans:
                 "min_len": int(n.min()) if n.size else 0, "max_len": int(n.max()) if n.size else 0}
 
     def _run(self, spec, offsets, shade: bool) -> float:
-        return run_span_batch(MethodTag(spec.info.id), spec.iparams, self.lengths, offsets, self.a0, self.da,
-                              self.out, self.light, self.scratch, bool(shade))
+        return run_span_batch(fill_function(spec), int(spec.info.kind), spec.iparams, self.lengths, offsets,
+                              self.a0, self.da, self.out, self.light, self.scratch, bool(shade))
 
     def check(self, spec) -> float:
         """Run the first block alone through `spec` on a zeroed buffer and return the largest

@@ -218,10 +218,10 @@ def run_pipeline(spec, n, vectors="N", a0=None, da=None, stages=("interpolate", 
 
     With counted=True, the inputs are Counted object arrays (the counting mode); with counted=False the
     same calls run on float32 arrays (compiled when JIT is on). Returns (g, acc) as float32 arrays."""
-    from .._jit import MethodTag
     from ..shading.lighting import lighting_for, normalize_range, standard_scene
-    from ..shading.stage import OVERSHOOT, StageScratch, no_runs, shade_row
+    from ..shading.stage import OVERSHOOT, StageScratch, no_runs, shade_row, stage_scratch
     from ..spans.batch import Scratch, SpanBatch
+    from ..spans.dispatch import fill_function
     from ..spans.registry import METHODS, Inputs, Kind, parse_method
 
     ms = parse_method(spec)
@@ -249,11 +249,12 @@ def run_pipeline(spec, n, vectors="N", a0=None, da=None, stages=("interpolate", 
     one = np.ones(1, np.int64)
     batch = SpanBatch(1, one * n, one * 0, one * 0, conv(a0p), conv(dap))
     g = conv(None, (C, 1, n + OVERSHOOT))  # methods may write OVERSHOOT pixels past the span
-    spare = max(m.scratch for m in METHODS.values())
-    scratch = StageScratch(Scratch(conv(None, (C, 1, n + spare + 2)), conv(None, (pad,)), conv(None, (pad,))),
-                           conv(None, (3, n)), conv(None, (4, n)), False)
+    # the stage's own scratch, its arrays made counted (or float32) by conv
+    sized = stage_scratch(C, n, pad, n, max(m.scratch for m in METHODS.values()), False)
+    scratch = StageScratch(Scratch(*(conv(None, a.shape) for a in sized.spans)), conv(None, sized.acc.shape),
+                           conv(None, sized.work.shape), False)
     lit = "shade" in stages and not colour
-    shade_row(MethodTag(ms.info.id), ms.iparams, batch, no_runs(one), g, 0, 0, n if lit else 0,
+    shade_row(fill_function(ms), int(ms.info.kind), ms.iparams, batch, no_runs(one), g, 0, 0, n if lit else 0,
               _counted_lighting(light, conv), scratch)
     if counted:
         missing = [i for i in range(n) if any(g[c, 0, i] is UNWRITTEN for c in range(C))]

@@ -4,7 +4,8 @@
 every block and what the operation counter runs for one span, so what is timed, what is counted and what
 renders are the same code:
 
-1. the method fills the row's spans (`spans.dispatch.fill_spans`, one batch): the spans wholly visible at
+1. the method fills the row's spans (its batch loop `fill`, a function value from `spans.dispatch`, one
+   call per row): the spans wholly visible at
    their pixels of G-buffer row `row`, the partly hidden ones whole, past the row's end (the caller's
    choice of columns); methods always see a triangle's whole span (the paper's setting), never a mask;
 2. the visible run of each partly hidden span is copied to its pixels (`copy_runs`);
@@ -20,7 +21,8 @@ filled in x order and the runs copied after, so those pixels are written again o
 hidden spans lie OVERSHOOT apart.
 
 Everything here is inlined into its callers: as calls, the bundles they pass cost reference counts on
-every call (measured: about 1 ns/px on the benchmark's 2048-pixel blocks).
+every call (measured: about 1 ns/px on the benchmark's 2048-pixel blocks). The method's loop is the one
+call per row; its kind (`Kind`, an int) is a run-time value, so this code is compiled once for every method.
 """
 from __future__ import annotations
 
@@ -31,7 +33,6 @@ import numpy as np
 from .._jit import kernel
 from ..clock import ticks
 from ..spans.batch import Scratch
-from ..spans.dispatch import fill_spans, method_kind
 from ..spans.registry import Kind
 from .lighting import normalize_range, shade_range
 
@@ -68,23 +69,17 @@ def copy_runs(runs, nout, g, row):
 
 
 @kernel(inline="always")
-def fill_row(method, params, spans, runs, nvec, nout, g, row, scratch):
-    """Steps 1 and 2: every span of the batch filled, the hidden spans' visible runs copied."""
-    fill_spans(method, params, spans, nvec, g, scratch.spans)
-    copy_runs(runs, nout, g, row)
-
-
-@kernel(inline="always")
-def shade_row(method, params, spans, runs, g, row, xa, xb, light, scratch):
-    """Steps 1-4 of the module doc for one row: the spans of `spans` (a SpanBatch) and the runs of `runs`
-    into row `row` of G-buffer `g`, then pixels xa..xb-1 normalised (RAW) and lit into scratch.acc
-    (not COLOR). Returns the ticks of (fill, normalise, light), zeros unless scratch.timed."""
-    kind = method_kind(method)
+def shade_row(fill, kind, params, spans, runs, g, row, xa, xb, light, scratch):
+    """Steps 1-4 of the module doc for one row: the spans of `spans` (a SpanBatch) filled by `fill` (the
+    method's batch loop, `spans.dispatch`) and the runs of `runs` copied, into row `row` of G-buffer `g`,
+    then pixels xa..xb-1 normalised (kind RAW) and lit into scratch.acc (unless COLOR). Returns the ticks
+    of (fill, normalise, light), zeros unless scratch.timed."""
     nvec = light.nvec
     nout = 3 if kind == COLOR else 3 * nvec
     timed = scratch.timed
     t0 = ticks() if timed else 0
-    fill_row(method, params, spans, runs, nvec, nout, g, row, scratch)
+    fill(params, spans, nvec, g, scratch.spans)
+    copy_runs(runs, nout, g, row)
     t1 = ticks() if timed else 0
     t2 = t1
     t3 = t1
@@ -97,6 +92,16 @@ def shade_row(method, params, spans, runs, g, row, xa, xb, light, scratch):
             shade_range(g, row, xa, xb, light, scratch.acc, scratch.work)
             t3 = ticks() if timed else 0
     return t1 - t0, t2 - t1, t3 - t2
+
+
+@kernel
+def stage_scratch(C, width, na, longest, pad, timed):
+    """The shading stage's scratch for a G-buffer of C planes, rows of `width` pixels, spans of up to
+    `longest` pixels with `na` inputs, and `pad` pixels a method may use past a span (the registry's
+    largest `scratch`): the one place it is sized (band kernel, benchmark, operation counter)."""
+    return StageScratch(Scratch(np.zeros((C, 1, longest + pad + 2), np.float32), np.zeros(na, np.float32),
+                                np.zeros(na, np.float32)),
+                        np.zeros((3, width), np.float32), np.zeros((4, width), np.float32), timed)
 
 
 @kernel(inline="always")

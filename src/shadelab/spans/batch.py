@@ -44,14 +44,14 @@ def load_span(A0, DA, s, a0, da):
 
 
 def generic_batch(span, vectors: bool):
-    """The batch loop `(method, params, b, nvec, out, scratch)` around the span kernel
+    """The batch loop `(b, nvec, out, scratch, params)` around the span kernel
     `span(n, a0, da, c, out, row, x0, tmp, params)` (see the module doc); `vectors`: the method fills
-    nvec vectors (else one colour, c = 0). `spans.dispatch` compiles it once per method: it is never
-    jitted on its own (one function object for every method would share one cache entry)."""
+    nvec vectors (else one colour, c = 0). `spans.dispatch` inlines it into the method's own compiled
+    loop: it is never cached on its own (one function object for every method would share one entry)."""
 
     # the bundles' arrays are taken out first: a field read inside the loop costs a reference count per access
     if vectors:
-        def batch_loop(method, params, b, nvec, out, scratch):
+        def batch_loop(b, nvec, out, scratch, params):
             count, ns, xs, rows, A0, DA = b
             tmp, a0, da = scratch
             if nvec == 1:
@@ -64,7 +64,7 @@ def generic_batch(span, vectors: bool):
                     for j in range(nvec):
                         span(ns[s], a0, da, 3 * j, out, rows[s], xs[s], tmp, params)
     else:
-        def batch_loop(method, params, b, nvec, out, scratch):
+        def batch_loop(b, nvec, out, scratch, params):
             count, ns, xs, rows, A0, DA = b
             tmp, a0, da = scratch
             for s in range(count):

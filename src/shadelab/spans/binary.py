@@ -349,44 +349,78 @@ def _auto_soa(b, nvec, out, tmp, tail, shared, lim):
         soa_batch(sub, nvec, out, tmp, k, tail, shared, STABLE_D1SQ, DEGEN_D1SQ)
 
 
+# The batch loops, one per branch of the parameters (`variant` picks one from a spec, and only that one is
+# compiled: `spans.dispatch`). Each is the span loop found fastest by elimination on the 6-pixel spans of
+# 100-px triangles (docs/design.md): code for a rare case in the span loop, even never run, costs every span
+# (6.5 ns/px without it; 8.6 with the general path's call, 10.0 with the fallback inlined).
+
+
 @kernel(inline="always")
-def binary_batch(b, nvec, out, scratch, params):
-    """layout=scalar: span by span and vector by vector; k <= 2 by `fill_binary_small` in a loop of its
-    own, the rare spans with a zero or antiparallel segment filled again afterwards by `fill_binary`.
-    Found by elimination on the 6-pixel spans of 100-px triangles (docs/design.md): code for a rare case
-    in the span loop, even never run, costs every span (6.5 ns/px without it; 8.6 with the general
-    path's call, 10.0 with the fallback inlined). layout=soa: `binary_soa.soa_batch`. k=auto:
-    `_auto_batch` / `_auto_soa`."""
+def small_batch(b, nvec, out, scratch, params):
+    """layout=scalar, k <= 2: `fill_binary_small` in a loop of its own; the rare spans with a zero or
+    antiparallel segment are filled again afterwards by `fill_binary`."""
     count, ns, xs, rows, A0, DA = b
     tmp, a0, da = scratch
-    k = params[K_AT]
-    if k == AUTO:
-        lim = np.float32(params[BUDGET_AT] * BUDGET_TO_LIMIT)
-        if params[LAYOUT_AT] == SOA:
-            _auto_soa(b, nvec, out, tmp, params[TAIL_AT] == EXACT, params[DIVISOR_AT] == SHARED, lim)
-        else:
-            tail, shared = params[TAIL_AT] == EXACT, params[DIVISOR_AT] == SHARED
-            redo = tmp[tmp.shape[0] - 1, 0]
-            m = _auto_batch(count, ns, xs, rows, A0, DA, nvec, out, tmp, a0, da, tail, shared, lim, redo)
-            for i in range(m):
-                s = int(redo[i])
-                load_span(A0, DA, s, a0, da)
-                kk = choose_k(ns[s], a0, da, nvec, tail, lim)
-                for j in range(nvec):
-                    _fill_k(ns[s], a0, da, 3 * j, out, rows[s], xs[s], tmp, kk, tail, shared)
-    elif params[LAYOUT_AT] == SOA:
-        soa_batch(b, nvec, out, tmp, k, params[TAIL_AT] == EXACT, params[DIVISOR_AT] == SHARED, STABLE_D1SQ,
-                  DEGEN_D1SQ)
-    elif k <= 2:
-        redo = tmp[tmp.shape[0] - 1, 0]  # the last plane: fill_binary's per-point divisors use plane c only
-        m = _small_batch(count, ns, xs, rows, A0, DA, nvec, out, a0, da, params, redo)
-        for i in range(m):
-            s = int(redo[i])
-            load_span(A0, DA, s, a0, da)
-            for j in range(nvec):
-                fill_binary(ns[s], a0, da, 3 * j, out, rows[s], xs[s], tmp, params)
-    else:
-        _general_batch(count, ns, xs, rows, A0, DA, nvec, out, tmp, a0, da, params)
+    redo = tmp[tmp.shape[0] - 1, 0]  # the last plane: fill_binary's per-point divisors use plane c only
+    m = _small_batch(count, ns, xs, rows, A0, DA, nvec, out, a0, da, params, redo)
+    for i in range(m):
+        s = int(redo[i])
+        load_span(A0, DA, s, a0, da)
+        for j in range(nvec):
+            fill_binary(ns[s], a0, da, 3 * j, out, rows[s], xs[s], tmp, params)
+
+
+@kernel(inline="always")
+def general_batch(b, nvec, out, scratch, params):
+    """layout=scalar, k >= 3: every span by the general path."""
+    count, ns, xs, rows, A0, DA = b
+    tmp, a0, da = scratch
+    _general_batch(count, ns, xs, rows, A0, DA, nvec, out, tmp, a0, da, params)
+
+
+@kernel(inline="always")
+def soa_layout_batch(b, nvec, out, scratch, params):
+    """layout=soa, fixed k: `binary_soa.soa_batch`."""
+    soa_batch(b, nvec, out, scratch.tmp, params[K_AT], params[TAIL_AT] == EXACT, params[DIVISOR_AT] == SHARED,
+              STABLE_D1SQ, DEGEN_D1SQ)
+
+
+@kernel(inline="always")
+def auto_batch(b, nvec, out, scratch, params):
+    """k=auto, layout=scalar: `_auto_batch`, then the spans of k <= 2 that need a fallback again."""
+    count, ns, xs, rows, A0, DA = b
+    tmp, a0, da = scratch
+    lim = np.float32(params[BUDGET_AT] * BUDGET_TO_LIMIT)
+    tail, shared = params[TAIL_AT] == EXACT, params[DIVISOR_AT] == SHARED
+    redo = tmp[tmp.shape[0] - 1, 0]
+    m = _auto_batch(count, ns, xs, rows, A0, DA, nvec, out, tmp, a0, da, tail, shared, lim, redo)
+    for i in range(m):
+        s = int(redo[i])
+        load_span(A0, DA, s, a0, da)
+        kk = choose_k(ns[s], a0, da, nvec, tail, lim)
+        for j in range(nvec):
+            _fill_k(ns[s], a0, da, 3 * j, out, rows[s], xs[s], tmp, kk, tail, shared)
+
+
+@kernel(inline="always")
+def auto_soa_batch(b, nvec, out, scratch, params):
+    """k=auto, layout=soa: `_auto_soa`."""
+    lim = np.float32(params[BUDGET_AT] * BUDGET_TO_LIMIT)
+    _auto_soa(b, nvec, out, scratch.tmp, params[TAIL_AT] == EXACT, params[DIVISOR_AT] == SHARED, lim)
+
+
+VARIANTS = {"small": small_batch, "general": general_batch, "soa": soa_layout_batch, "auto": auto_batch,
+            "auto-soa": auto_soa_batch}
+
+
+def variant(values: dict) -> str:
+    """The batch loop a spec's parameters select (a key of VARIANTS)."""
+    soa = values.get("layout") == "soa"
+    if values["k"] == "auto":
+        return "auto-soa" if soa else "auto"
+    if soa:
+        return "soa"
+    return "small" if int(values["k"]) <= 2 else "general"
 
 
 # ------------------------------------------------------------------------------------- closed forms
@@ -535,5 +569,5 @@ BUDGET_TO_LIMIT = FLOAT_UNIT * budget_limit(1.0)  # the encoded budget -> 8 budg
 
 METHOD = register(Method("binary", Kind.UNIT, Inputs.VECTORS,
                          "the paper: DDA to 2^k-pixel segment ends, normalise those, bisect the interior by (1)",
-                         params=PARAMS, batch=binary_batch, counts=counts,
+                         params=PARAMS, variants=VARIANTS, variant=variant, counts=counts,
                          scratch=4 << K.hi))  # soa: a point table of >= 2 segments of 2^k points, x 2

@@ -3,8 +3,9 @@
 Each method is one module in `spans/` that ends with `register(Method(...))`: its name, what it writes
 (`Kind`), what the rasterizer must hand it (`Inputs`), its parameters with their bounds, its batch loop
 (the compiled function that fills a batch of spans) and its closed-form operation counts. `spans.dispatch`
-derives the kernels' dispatch from this list (one compiled specialisation per method, on first use), so a
-method that is registered is routed, counted and documented, and one that is not does not exist.
+derives the kernels' dispatch from this list (each method's loop compiled on its own, on first use, and
+handed to the shading pass as a function value), so a method that is registered is routed, counted and
+documented, and one that is not does not exist.
 
 Spec strings: `NAME[:key=value,...]`, e.g. `binary:k=2,tail=exact`; `split_methods` splits a list of them.
 """
@@ -115,6 +116,8 @@ class Method:
     span:    the span kernel `(n, a0, da, c, out, row, x0, tmp, params)` that fills one vector (components
              c..c+2) of one span; `spans.batch.generic_batch` loops it over a batch (docs/span-interface.md);
     batch:   or a batch loop of the method's own, `(batch, nvec, out, scratch, params)` (phong has one);
+    variants: or several batch loops by name, and `variant(values) -> name` choosing one from the parsed
+             parameters, so a spec compiles only the loop its parameters select (binary: auto, soa, ...);
     counts:  closed-form operation counts `(X, params) -> (interpolate, normalize)` per vector of one span
              of X pixels (`spans.counts` helpers), checked against the counted kernels in the tests;
     scratch: extra pixels past a span's end the method may use in its scratch `tmp`, for its largest
@@ -132,6 +135,8 @@ class Method:
     params: tuple[Param, ...] = ()
     span: Callable | None = field(default=None, compare=False, repr=False)
     batch: Callable | None = field(default=None, compare=False, repr=False)
+    variants: dict | None = field(default=None, compare=False, repr=False)
+    variant: Callable | None = field(default=None, compare=False, repr=False)
     counts: Callable | None = field(default=None, compare=False, repr=False)
     scratch: int = 0
     scene_params: Callable | None = field(default=None, compare=False, repr=False)
@@ -188,28 +193,88 @@ def slots(params: tuple[Param, ...], *names: str) -> tuple[int, ...]:
 DEFAULT_METHODS = ("gouraud", "phong", "phong-scalar", "slerp", "binary:k=2", "binary:k=2,tail=exact",
                    "equal-angle")
 
+#: The package's method modules (in `spans/`), in the order `shadelab methods` lists them; a method's kernel
+#: id is its module's place here.
+METHOD_MODULES = ("flat", "gouraud", "phong", "phong_scalar", "slerp", "binary", "equal_angle", "truth")
+
+
+class _Registry(dict):
+    """A dict that imports the package's method modules the first time it is read, so that what only needs
+    the registry's grammar (`shadelab --help`, spec parsing errors) does not import numba and compile
+    nothing."""
+
+    loaded = False
+
+    @classmethod
+    def load(cls) -> None:
+        if not cls.loaded:
+            cls.loaded = True
+            import importlib
+
+            for name in METHOD_MODULES:
+                importlib.import_module(f"{__package__}.{name}")
+
+    def __getitem__(self, key):
+        self.load()
+        return dict.__getitem__(self, key)
+
+    def __contains__(self, key):
+        self.load()
+        return dict.__contains__(self, key)
+
+    def __iter__(self):
+        self.load()
+        return dict.__iter__(self)
+
+    def __len__(self):
+        self.load()
+        return dict.__len__(self)
+
+    def get(self, key, default=None):
+        self.load()
+        return dict.get(self, key, default)
+
+    def keys(self):
+        self.load()
+        return dict.keys(self)
+
+    def values(self):
+        self.load()
+        return dict.values(self)
+
+    def items(self):
+        self.load()
+        return dict.items(self)
+
+
 #: name -> Method, in registration order (the order of `shadelab methods`).
-METHODS: dict[str, Method] = {}
+METHODS: dict[str, Method] = _Registry()
 #: kernel id -> Method.
-BY_ID: dict[int, Method] = {}
+BY_ID: dict[int, Method] = _Registry()
 
 
 def register(method: Method) -> Method:
     """Add a method to the registry and return it with its kernel id set.
 
-    Methods of this package are numbered in registration order. A method registered from elsewhere (a
-    user's module, a test) gets an id derived from its batch loop's source, so a compiled specialisation
-    of the kernels cached for one version of it is never taken for another."""
-    if method.name in METHODS:
+    Methods of this package are numbered by their module's place in METHOD_MODULES. A method registered
+    from elsewhere (a user's module, a test) gets an id derived from its batch loop's source, so a
+    compiled loop cached for one version of it is never taken for another."""
+    _Registry.load()
+    if dict.__contains__(METHODS, method.name):
         raise MethodSpecError(f"method {method.name!r} is already registered")
     if len(method.params) > MAX_PARAMS:
         raise MethodSpecError(f"method {method.name!r}: at most {MAX_PARAMS} parameters")
-    if (method.span is None) == (method.batch is None):
-        raise MethodSpecError(f"method {method.name!r}: give a span kernel or a batch loop (one of them)")
+    if sum(x is not None for x in (method.span, method.batch, method.variants)) != 1 \
+            or (method.variants is None) != (method.variant is None):
+        raise MethodSpecError(f"method {method.name!r}: give a span kernel, a batch loop, or variants with "
+                              f"their chooser (one of them)")
     fn = method.batch if method.batch is not None else method.span
+    if fn is None:
+        fn = next(iter(method.variants.values()))
     module = getattr(fn, "__module__", "") or ""
-    if module.startswith(__name__.rsplit(".", 1)[0] + "."):
-        mid = len([m for m in BY_ID if m < 1000])
+    package, _, base = module.rpartition(".")
+    if package == __package__ and base in METHOD_MODULES:
+        mid = METHOD_MODULES.index(base)
     else:
         import inspect
 
@@ -219,13 +284,14 @@ def register(method: Method) -> Method:
             src = method.name
         mid = 1000 + zlib.crc32(f"{method.name}\n{src}".encode()) % 1_000_000
     m = Method(**{**method.__dict__, "id": mid})
-    METHODS[m.name] = m
-    BY_ID[mid] = m
+    dict.__setitem__(METHODS, m.name, m)
+    dict.__setitem__(BY_ID, mid, m)
     return m
 
 
 def unregister(name: str) -> None:
     """Remove a method registered from outside the package (for tests and experiments)."""
+    _Registry.load()
     m = METHODS.pop(name)
     BY_ID.pop(m.id, None)
 

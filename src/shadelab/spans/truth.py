@@ -14,7 +14,7 @@ scale, which makes an ellipsoid of the sphere, gets that surface's normal), writ
 and lit by the shading stage as every other method's. L and V are interpolated as Phong does. So the truth
 frame is one frame of the renderer's own pass: same coverage, same depth, same lighting.
 
-The primitive (which surface, R) and the normal matrix come from the scene (`shadelab.analytic.scene_params`):
+The primitive (which surface, R) and the normal matrix come from the scene (`shadelab.analytic.surface_of`, packed by `scene_params`):
 as float64 values behind the kernels' int64 parameters (`encode_surface`), read back with
 `params.view(np.float64)`. Without a scene (the operation counter, the registry's bound checks) the bundle is
 the unit sphere's. Only the built-in `sphere` and `torus` have an analytic surface: any other mesh is a
@@ -26,7 +26,7 @@ from __future__ import annotations
 import numpy as np
 
 from .._jit import ONE, ZERO, kernel
-from ..analytic import scene_params
+from ..analytic import surface_of
 from .batch import load_span
 from .counts import ops
 from .registry import MAX_PARAMS, Inputs, Kind, Method, register
@@ -45,6 +45,14 @@ def encode_surface(surface: str, major_radius: float, normal_matrix) -> np.ndarr
     f[MAX_PARAMS + 1] = major_radius
     f[MAX_PARAMS + 2:] = np.asarray(normal_matrix, np.float64).reshape(9)
     return f.view(np.int64).copy()
+
+
+def scene_params(scene, values: dict) -> np.ndarray:
+    """The kernel parameters for `scene` (Method.scene_params); SceneError where it has no analytic surface.
+    No scene: the unit sphere, untransformed."""
+    if scene is None:
+        return encode_surface("sphere", 0.0, np.eye(3))
+    return encode_surface(*surface_of(scene))
 
 
 @kernel(stage="normalize", inline="always")

@@ -2,7 +2,13 @@
 
 draw order (`mesh.order`) -> vertex stage (`geometry`) -> lighting at vertices or faces where the method
 wants colours (`shading.lighting`) -> clip and project -> bin triangles into bands of rows (`raster.bins`)
--> the band kernel (`band`: depth pass, span pass, the shading stage) -> Frame.
+-> per band, visibility (`raster.visibility`: a `BandSpans` record) then the shading pass (`band`: span
+pass, the method's loop, normalise, light, write) -> Frame.
+
+Visibility is compiled once, and so is the shading pass (the method's loop is a function value): a method
+used for the first time compiles only its loop. The backend keeps the last frame's visibility: a frame
+whose geometry (mesh, transform, camera, image size) is the last one's, in another method or light, is
+only shaded again (`compare`, the viewer's method menu, `Renderer.render` in a loop).
 """
 from __future__ import annotations
 
@@ -11,7 +17,6 @@ import time
 import numba
 import numpy as np
 
-from ..._jit import MethodTag
 from ...errors import ShadelabError
 from ... import clock
 from ...frame import Frame, FrameStats, Redraw, StageSeconds, ThreadSeconds, check_outputs
@@ -20,10 +25,15 @@ from ...geometry.vertex import face_points
 from ...mesh.order import draw_mesh
 from ...raster.bins import bin_triangles
 from ...raster.triangles import setup_triangles
+from ...raster.visibility import BandSpans, band_spans_for
 from ...shading.lighting import light_points, lighting_for, point_light_positions
+from ...spans.dispatch import fill_function
 from ...spans.registry import METHODS, Inputs, parse_method
 from ...threads import thread_count
-from .band import BandParams, Bins, ScreenGeometry, Targets, band_order, render_bands
+from .band import BandParams, Bins, ScreenGeometry, Shader, Targets, band_order, run_bands
+from .schedule import run_on_threads
+
+VISIBILITY, SHADING = 1, 2  # the passes of run_bands
 
 _COMPILED: set[str] = set()  # methods this process has rendered (their kernels are compiled)
 SERIAL_SETUP_FACES = 65536  # meshes with fewer faces are set up on one thread (see render)
@@ -35,23 +45,43 @@ def scratch_pad() -> int:
     return max(m.scratch for m in METHODS.values())
 
 
-def frame_geometry(scene, dm, inputs, light, width: int, height: int):
+def frame_geometry(scene, dm, inputs, light, width: int, height: int, tsetup=None):
     """(ScreenGeometry, TriangleSetup): the draw mesh `dm`'s window-space triangles, with Gouraud's vertex
     colours lit here when the method's inputs are colours, and flat's face colours for the faces of the
-    triangles that survive triangle setup (a pixel centre in their box; the rest cannot be drawn)."""
+    triangles that survive triangle setup (a pixel centre in their box; the rest cannot be drawn).
+    `tsetup`: the triangle setup of these same triangles, when the caller has it (a kept visibility)."""
     wv = world_vertices(scene, dm)
     vert_color = light_points(scene, light, wv.P, wv.N) if inputs == Inputs.VERTEX_COLOR else None
     if inputs == Inputs.POSITION:  # truth: the model-space position rides in the colour's place
         vert_color = np.ascontiguousarray(dm.positions, np.float32)
     geo = ScreenGeometry(*screen_geometry(scene, wv, point_light_positions(scene), vert_color),
                          np.zeros((wv.faces.shape[0], 3), np.float32))
-    tsetup = setup_triangles(geo.X, geo.Y, geo.tris, width, height)
+    if tsetup is None:
+        tsetup = setup_triangles(geo.X, geo.Y, geo.tris, width, height)
     if inputs == Inputs.FACE:
         live = np.unique(geo.tri_face[tsetup.box[:, 0] <= tsetup.box[:, 1]])
         if live.size:
             centroid, fn = face_points(wv.P, wv.faces[live])
             geo.face_color[live] = light_points(scene, light, centroid, fn)
     return geo, tsetup
+
+
+class Visibility:
+    """A frame's visibility as the backend keeps it: the triangle setup, the bins and the `BandSpans`
+    record, with the geometry they were made for (`key`: the draw mesh, transform, camera, image size)."""
+
+    def __init__(self, key, tsetup, bins: Bins, spans: BandSpans):
+        self.key, self.tsetup, self.bins, self.spans = key, tsetup, bins, spans
+
+    def matches(self, key) -> bool:
+        return self.key[0] is key[0] and self.key[1:] == key[1:]
+
+
+def visibility_key(scene, dm) -> tuple:
+    """What a frame's visibility depends on: the mesh (the renderer's draw-order snapshot), its transform,
+    the camera and the image size. Not the method, the lights, the material, the viewer or the
+    interpolation."""
+    return (dm, scene.transform, scene.camera, scene.image.width, scene.image.height)
 
 
 def _device() -> str:
@@ -80,13 +110,15 @@ def _frame_buffers(out: Frame | None, W: int, H: int, background: tuple, normals
 
 
 class SoftwareBackend:
-    """shadelab's numba rasterizer. Keeps nothing between frames but what `out=` hands back."""
+    """shadelab's numba rasterizer. Keeps the last frame's visibility (see the module doc) and nothing
+    else between frames but what `out=` hands back."""
 
     name = "software"
 
     def __init__(self, threads: int | None = None, timed: bool | None = None):
         self.threads = threads
         self.timed = clock.AVAILABLE if timed is None else bool(timed) and clock.AVAILABLE
+        self._visibility: Visibility | None = None
 
     @property
     def methods(self) -> tuple[str, ...]:
@@ -101,35 +133,40 @@ class SoftwareBackend:
         W, H = scene.image.width, scene.image.height
         threads = self.threads if threads is None else threads
         iparams = spec.params_for(scene)  # SceneError first where the method cannot draw this scene
+        fill = fill_function(spec)
+        fill.compile()  # the method's own loop (compiled or loaded from the cache on first use)
         with thread_count(threads) as nthreads:
             t0 = time.perf_counter()
             light = lighting_for(scene)
-            # the setup's eight small parallel kernels run on one thread for a small mesh: each parallel
-            # region wakes every thread, and when another process holds a core that wake-up costs a time
-            # slice (the default teapot's setup: 1.3 ms on one thread, 86-211 ms on two, one core busy)
+            dm = draw_mesh(mesh)
+            key = visibility_key(scene, dm)
+            vis = self._visibility if self._visibility is not None and self._visibility.matches(key) else None
+            # the setup's small parallel kernels run on one thread for a small mesh: each parallel region
+            # wakes every thread, and when another process holds a core that wake-up costs a time slice
+            # (the default teapot's setup: 1.3 ms on one thread, 86-211 ms on two, one core busy); on one
+            # thread they are the serial build (`_jit.SerialOrParallel`), which compiles in a fraction
             with thread_count(1 if mesh.faces.shape[0] < SERIAL_SETUP_FACES else nthreads):
-                geo, tsetup = frame_geometry(scene, draw_mesh(mesh), info.inputs, light, W, H)
-                bins = Bins(*bin_triangles(tsetup.box, H, BAND_H))
+                geo, tsetup = frame_geometry(scene, dm, info.inputs, light, W, H,
+                                             None if vis is None else vis.tsetup)
+                passes = SHADING
+                if vis is None:
+                    bins = Bins(*bin_triangles(tsetup.box, H, BAND_H))
+                    last = None if self._visibility is None else self._visibility.spans
+                    vis = Visibility(key, tsetup, bins, band_spans_for(tsetup, bins, BAND_H, H, W, last))
+                    self._visibility = vis
+                    passes = VISIBILITY | SHADING
             bg = tuple(float(v) for v in np.asarray(scene.image.background, np.float32))
             color, normal, depth, mask, ext = _frame_buffers(out, W, H, bg, normals)
             drawn = np.zeros(mesh.faces.shape[0], np.uint8)
-            nb = bins.offsets.shape[0] - 1
+            nb = vis.bins.offsets.shape[0] - 1
             bp = BandParams(W, H, BAND_H, np.asarray(bg, np.float32), scratch_pad(), band_order(nb, nthreads),
                             self.timed, normals)
             clocks = np.zeros((nb, len(clock.STAGES)), np.int64)
             t_setup = time.perf_counter() - t0
             t0 = time.perf_counter()
-            # bands are handed out one at a time (a thread that finishes early takes the next), so a core
-            # another process holds slows the frame by its share of the bands, not by a fixed half of them.
-            # The chunk size is set around this call only: render_bands' one parallel loop is the band loop
-            # (set around the whole render, every per-pixel prange of the setup scheduled per iteration:
-            # 2x slower). `with numba.parallel_chunksize` inside the kernel cannot be cached.
-            old_chunk = numba.set_parallel_chunksize(1)
-            try:
-                render_bands(MethodTag(info.id), iparams, geo, tsetup, bins, light, bp,
-                             Targets(color, normal, depth, mask, ext, drawn, clocks))
-            finally:
-                numba.set_parallel_chunksize(old_chunk)
+            run_on_threads(run_bands, nthreads, passes, fill, Shader(int(info.kind), int(info.inputs), iparams),
+                           geo, vis.tsetup, vis.bins, light, bp, vis.spans,
+                           Targets(color, normal, depth, mask, ext, drawn, clocks))
             t_raster = time.perf_counter() - t0
         stats = FrameStats(
             backend=self.name, method=str(spec), width=W, height=H, triangles=int(mesh.faces.shape[0]),
@@ -148,5 +185,9 @@ class SoftwareBackend:
         out.method, out.stats, out.redraw = str(spec), stats, Redraw(ext, bg, normals)
         return out
 
+    def visibility(self) -> "Visibility | None":
+        """The last frame's visibility (its `spans` a `raster.visibility.BandSpans`), or None."""
+        return self._visibility
+
     def close(self) -> None:
-        pass
+        self._visibility = None

@@ -1,20 +1,17 @@
-"""The band kernel: depth pass, span pass and the shading stage, per band of rows, in parallel.
+"""The shading pass: per band of rows, the visible runs handed to the method, then the shading stage.
 
-Bands are independent (each owns its rows of every output buffer), so they run in parallel and the image
-does not depend on the thread count. Within a band:
+Visibility (`raster.visibility`) has already settled which triangle wins each pixel and each winner's row
+spans (a `BandSpans` record). Here, along each row of a band, in x order, every run of pixels won by one
+triangle hands that triangle's whole row span (first pixel, pixel count, attribute values at the first
+pixel and per-pixel increments) to the shading stage, in one batch per row; a span that is only partly
+visible is filled whole past the row's end and its visible run copied in. The shading stage
+(`shading.stage.shade_row`) fills, normalises and lights the row in a one-row G-buffer, and the row's
+colour, normal and mask are written once, over the range this frame or the frame before covered
+(`extents`): a reused frame's pixels that stay background are not rewritten.
 
-1. depth (`raster.depth`): every binned triangle's row spans, computed once; then each span depth-tested in
-   submission order, the winner per pixel recorded in a band-local `own` buffer. Visibility is settled before
-   any shading, so hidden pixels cost no lighting.
-2. spans: along each row, in x order, every run of pixels won by one triangle hands that triangle's whole
-   row span (first pixel, pixel count, attribute values at the first pixel and per-pixel increments) to
-   the shading stage, in one batch per row; a span that is only partly visible is filled whole past the
-   row's end and its visible run copied in.
-3. the shading stage (`shading.stage.shade_row`) fills, normalises and lights the row in a one-row
-   G-buffer, and the row's colour, normal and mask are written once, over the range this frame or the
-   frame before covered (`extents`): a reused frame's pixels that stay background are not rewritten.
-
-The kernel is compiled once per span method (its `method` is a MethodTag): only that method's code is in it.
+Compiled once for every method: the method's batch loop arrives as a function value (`spans.dispatch`),
+its kind and inputs as ints (`Shader`). Bands are independent (each owns its rows of every buffer), so
+they run in parallel (`schedule`) and the image does not depend on the thread count.
 """
 from __future__ import annotations
 
@@ -23,13 +20,12 @@ from typing import NamedTuple
 import numba
 import numpy as np
 
-from ..._jit import kernel
+from ..._jit import kernel, next_item
 from ...clock import STAGES, ticks
-from ...raster.depth import band_spans, count_rows, depth_test, reset_rows
 from ...raster.edges import bary_at
-from ...shading.stage import OVERSHOOT, Runs, StageScratch, shade_row
-from ...spans.batch import Scratch, SpanBatch
-from ...spans.dispatch import method_inputs, method_kind
+from ...raster.visibility import visibility_band, write_range
+from ...shading.stage import OVERSHOOT, Runs, shade_row, stage_scratch
+from ...spans.batch import SpanBatch
 from ...spans.registry import Inputs, Kind
 
 VECTORS, FACE = int(Inputs.VECTORS), int(Inputs.FACE)
@@ -37,7 +33,15 @@ VERTEX_COLOR = int(Inputs.VERTEX_COLOR)
 POSITION = int(Inputs.POSITION)
 RAW, COLOR = int(Kind.RAW), int(Kind.COLOR)
 F0, F1 = np.float32(0.0), np.float32(1.0)
-NSTAGES = len(STAGES)  # render_band returns one tick count per stage, in STAGES order
+NSTAGES = len(STAGES)  # one tick count per stage, in STAGES order
+
+
+class Shader(NamedTuple):
+    """What the shading pass needs of the method besides its loop: the registry's values, as ints."""
+
+    kind: int            # Kind: what the loop writes into the G-buffer
+    inputs: int          # Inputs: what the rasterizer hands it per span
+    params: np.ndarray   # (MAX_PARAMS,) int64: its parameters (Method.encode / scene_params)
 
 
 class ScreenGeometry(NamedTuple):
@@ -80,12 +84,9 @@ class Targets(NamedTuple):
 
 
 def band_order(nb: int, nthreads: int) -> np.ndarray:
-    """The order the band loop takes the bands in: k, k + T, k + 2T, ... for k = 0..T-1. Under a static split
-    (numba's default: one contiguous chunk per thread) that loads every thread alike; under the band loop's
-    schedule of one band at a time (see SoftwareBackend.render) it only spreads the first bands taken over
-    the image."""
-    T = max(1, int(nthreads))
-    return np.concatenate([np.arange(k, nb, T, dtype=np.int64) for k in range(T)])
+    """The order the band loop hands out the bands: top to bottom (each worker takes the next band when
+    it is done with one: `schedule`), whatever the thread count."""
+    return np.arange(nb, dtype=np.int64)
 
 
 @kernel(inline="always")
@@ -130,6 +131,37 @@ def _write_background(crow, nrow, mrow, x0, x1, bg, normals):
 
 
 @kernel(inline="always")
+def _copy_depth(drow, vrow, x0, x1):
+    for x in range(x0, x1):
+        u = numba.uint64(x)
+        drow[u] = vrow[u]
+
+
+@kernel(inline="always")
+def _clamped(crow, mrow, u, cov, c0, c1, c2, bg):
+    crow[u, 0] = min(max(c0, F0), F1) if cov else bg[0]
+    crow[u, 1] = min(max(c1, F0), F1) if cov else bg[1]
+    crow[u, 2] = min(max(c2, F0), F1) if cov else bg[2]
+    mrow[u] = cov
+
+
+@kernel
+def _write_colors(crow, mrow, orow, g, acc, xa, xb, bg, lit):
+    """The colour and mask of pixels xa..xb-1: the lit colour (acc, with `lit`) or the colour the method
+    wrote (g) where a triangle won the pixel, clamped; the background elsewhere. Two loops, so neither
+    branches per pixel on `lit` (a run-time value: the pass is compiled once for every method)."""
+    if lit:
+        for x in range(xa, xb):
+            u = numba.uint64(x)
+            i = numba.uint64(x - xa)
+            _clamped(crow, mrow, u, orow[u] >= 0, acc[0, i], acc[1, i], acc[2, i], bg)
+    else:
+        for x in range(xa, xb):
+            u = numba.uint64(x)
+            _clamped(crow, mrow, u, orow[u] >= 0, g[0, 0, u], g[1, 0, u], g[2, 0, u], bg)
+
+
+@kernel(inline="always")
 def _write_row(kind, crow, nrow, mrow, orow, g, acc, xa, xb, wa, wb, bg, normals):
     """A row's colour, mask and (with `normals`) normal over [wa, wb): lit or written colour where a
     triangle won the pixel (own >= 0, within the covered extent [xa, xb)), the background elsewhere."""
@@ -147,41 +179,15 @@ def _write_row(kind, crow, nrow, mrow, orow, g, acc, xa, xb, wa, wb, bg, normals
             nrow[u, 2] = g[2, 0, u] if cov else F0
     elif normals:  # colour methods interpolate no normals
         _zero_normals(nrow, xa, xb)
-    for x in range(xa, xb):
-        u = numba.uint64(x)
-        i = numba.uint64(x - xa)
-        cov = orow[u] >= 0
-        if kind == COLOR:
-            c0, c1, c2 = g[0, 0, u], g[1, 0, u], g[2, 0, u]
-        else:
-            c0, c1, c2 = acc[0, i], acc[1, i], acc[2, i]
-        crow[u, 0] = min(max(c0, F0), F1) if cov else bg[0]
-        crow[u, 1] = min(max(c1, F0), F1) if cov else bg[1]
-        crow[u, 2] = min(max(c2, F0), F1) if cov else bg[2]
-        mrow[u] = cov
-
-
-@kernel(parallel=True)
-def render_bands(method, params, geo, setup, bins, light, bp, out):
-    """Render every band into `out` (Targets); see the module doc. The parallel loop only calls
-    `render_band`: numba's parfor analysis of a body with the method's batch loop inlined into it failed
-    (IndexError in its array analysis), and a small body compiles faster."""
-    clocks = out.clocks
-    for bi in numba.prange(bins.offsets.shape[0] - 1):
-        band = bp.order[bi]
-        t = render_band(method, params, band, geo, setup, bins, light, bp, out)
-        # the band's stage times come back as a value (stored by render_band itself, numba 0.68 dropped
-        # the stores: its LLVM IR had the array as readnone)
-        for k in range(NSTAGES):
-            clocks[band, k] = t[k]
+    _write_colors(crow, mrow, orow, g, acc, xa, xb, bg, kind != COLOR)
 
 
 @kernel
-def render_band(method, params, band, geo, setup, bins, light, bp, out):
-    """One band of rows: depth pass, span pass, shading stage, outputs (see the module doc). Returns the
-    band's thread time per stage in counter ticks (`shadelab.clock.STAGES` order; zeros unless bp.timed)."""
-    kind = method_kind(method)
-    inputs = method_inputs(method)
+def shade_band(band, fill, shader, geo, setup, bins, light, bp, spans, out):
+    """One band of rows: the span pass, the shading stage and the outputs (see the module doc), from the
+    band's `spans` (BandSpans). Returns the band's thread time per stage in counter ticks (STAGES order,
+    the first, visibility, 0; zeros unless bp.timed)."""
+    kind, inputs, params = shader
     width, band_h = bp.width, bp.band_h
     nvec = light.nvec
     nout = 3 if kind == COLOR else 3 * nvec
@@ -189,51 +195,22 @@ def render_band(method, params, band, geo, setup, bins, light, bp, out):
     nin = nout if inputs == VECTORS else (nout + 4 if inputs == POSITION else (4 if inputs == VERTEX_COLOR else 3))
     na = max(nin, 4)
     # every bundle's arrays as locals first: a field read in a loop costs a reference count per access
-    # (and numba 0.68 loses writes made through `bundle.field[i] = v` inside a prange body)
     color, normal, depth, mask, extents, drawn, _ = out
     timed = bp.timed
     normals = bp.normals
-    t_start = ticks() if timed else 0
-    X, Y, Z, attr, tris, tri_face, face_color = geo
-    box, inv_areas = setup
+    tk = ticks() if timed else 0
+    attr, tris, tri_face, face_color = geo.attr, geo.tris, geo.tri_face, geo.face_color
+    inv_areas = setup.inv_area
     offsets, items = bins
+    vdepth, own, extent, edges, _, first, row0, rlo, rhi, _ = spans
     background = bp.background
     y0 = band * band_h
     y1 = min(y0 + band_h, bp.height)
     nr = y1 - y0
-    i0, i1 = offsets[band], offsets[band + 1]
-    ni = i1 - i0
-    ext = np.empty((nr, 2), np.int64)  # this frame's covered extent of each row
-    wr = np.empty((nr, 2), np.int64)   # the range of each row written: this extent and the last one
-    for r in range(nr):
-        ext[r, 0] = width
-        ext[r, 1] = 0
-    E = np.empty((max(ni, 1), 3, 4), np.int64)  # each band item's edge functions, set up once
-    off = np.empty(ni + 1, np.int64)
-    r0 = np.empty(ni, np.int64)
-    nrec = count_rows(box, items, i0, i1, y0, y1, off, r0)
-    rlo = np.empty(nrec, np.int64)
-    rhi = np.empty(nrec, np.int64)
-    rz0 = np.empty(nrec, np.float64)
-    dz = np.empty(ni, np.float64)
-    band_spans(X, Y, Z, tris, box, inv_areas, items, i0, i1, y0, width, E, off, r0, dz, rlo, rhi, rz0, ext)
-    busy = False
-    for r in range(nr):
-        p0, p1 = extents[y0 + r, 0], extents[y0 + r, 1]
-        x0, x1 = ext[r, 0], ext[r, 1]
-        if x0 >= x1:
-            wr[r, 0], wr[r, 1] = p0, p1
-        elif p0 >= p1:
-            wr[r, 0], wr[r, 1] = x0, x1
-        else:
-            wr[r, 0], wr[r, 1] = min(p0, x0), max(p1, x1)
-        busy = busy or wr[r, 0] < wr[r, 1]
-    if not busy:
-        tk = ticks() if timed else 0
-        return tk - t_start, 0, 0, 0, 0, 0
-    own = np.empty((band_h, width), np.int32)
-    reset_rows(own, depth, y0, y1, ext, wr)
-    depth_test(ni, y0, off, r0, dz, rlo, rhi, rz0, depth, own)
+    i0 = offsets[band]
+    wr = np.empty((nr, 2), np.int64)  # the range of each row written: this extent and the last one
+    if not write_range(extents, extent, y0, y1, wr):
+        return 0, (ticks() - tk) if timed else 0, 0, 0, 0, 0
 
     # the span pass and the shading stage, row by row, in a one-row G-buffer whose columns past the row
     # (from gs on) hold the partly hidden spans, filled whole (shading.stage); a row whose hidden spans
@@ -241,10 +218,7 @@ def render_band(method, params, band, geo, setup, bins, light, bp, out):
     gs = width + OVERSHOOT
     room = 2 * width + 2 * OVERSHOOT
     g_band = np.empty((nout, 1, gs + room + OVERSHOOT), np.float32)
-    scratch = StageScratch(
-        Scratch(np.empty((nout, 1, width + bp.scratch_pad + 2), np.float32), np.zeros(na, np.float32),
-                np.zeros(na, np.float32)),
-        np.empty((3, width), np.float32), np.empty((4, width), np.float32), timed)
+    scratch = stage_scratch(nout, width, na, width, bp.scratch_pad, timed)
     sa0 = np.empty((width, na), np.float32)  # the row's spans: inputs, lengths, first columns
     sda = np.empty((width, na), np.float32)
     sn = np.empty(width, np.int64)
@@ -253,14 +227,12 @@ def render_band(method, params, band, geo, setup, bins, light, bp, out):
     run0 = np.empty(width, np.int64)  # the visible run of each partly hidden span, and its shift
     run1 = np.empty(width, np.int64)
     shift = np.empty(width, np.int64)
-    # thread time per stage (shadelab.clock), summed in locals and stored once at the band's end
-    tk = ticks() if timed else 0
-    c_vis = tk - t_start
+    # thread time per stage (shadelab.clock), summed in locals and returned once at the band's end
     c_spans = c_fill = c_norm = c_light = c_write = np.int64(0)
     for r in range(nr):
         j = y0 + r
-        xa, xb = ext[r, 0], ext[r, 1]
-        orow = own[r]
+        xa, xb = extent[j, 0], extent[j, 1]
+        orow = own[j]
         ns = 0
         npart = 0
         pcur = 0
@@ -275,8 +247,9 @@ def render_band(method, params, band, geo, setup, bins, light, bp, out):
             q = px
             while q + 1 < xb and orow[q + 1] == li:
                 q += 1
-            t = items[i0 + li]
-            rec = off[li] + r - r0[li]
+            gi = i0 + li
+            t = items[gi]
+            rec = first[gi] + r - row0[gi]
             lo, hi = rlo[rec], rhi[rec]
             n = hi - lo + 1
             drawn[tri_face[t]] = 1
@@ -287,7 +260,7 @@ def render_band(method, params, band, geo, setup, bins, light, bp, out):
                     sda[ns, k] = 0.0
             else:
                 a, b, c = tris[t, 0], tris[t, 1], tris[t, 2]
-                e = E[li]
+                e = edges[gi]
                 inv_area = inv_areas[t]
                 w0, d0 = bary_at(e, 0, lo, j, inv_area)
                 w1, d1 = bary_at(e, 1, lo, j, inv_area)
@@ -314,7 +287,7 @@ def render_band(method, params, band, geo, setup, bins, light, bp, out):
         if timed:
             t1 = ticks()
             c_spans += t1 - tk
-        tf, tn, tl = shade_row(method, params, SpanBatch(ns, sn, sx, rows0, sa0, sda),
+        tf, tn, tl = shade_row(fill, kind, params, SpanBatch(ns, sn, sx, rows0, sa0, sda),
                                Runs(npart, run0, run1, shift), g, 0, xa, xb, light, scratch)
         c_fill += tf
         c_norm += tn
@@ -323,10 +296,35 @@ def render_band(method, params, band, geo, setup, bins, light, bp, out):
             tk = ticks()
         _write_row(kind, color[j], normal[j], mask[j], orow, g, scratch.acc, xa, xb, wr[r, 0], wr[r, 1],
                    background, normals)
+        _copy_depth(depth[j], vdepth[j], wr[r, 0], wr[r, 1])
         extents[j, 0] = xa if xa < xb else 0
         extents[j, 1] = xb if xa < xb else 0
         if timed:
             t1 = ticks()
             c_write += t1 - tk
             tk = t1
-    return c_vis, c_spans, c_fill, c_norm, c_light, c_write
+    return 0, c_spans, c_fill, c_norm, c_light, c_write
+
+
+@kernel
+def run_bands(counter, passes, fill, shader, geo, setup, bins, light, bp, spans, out):
+    """The frame's band loop, run by every worker thread at once (`schedule`): each takes the next
+    band of `bp.order` (an atomic counter, so a thread another process slows takes fewer bands) and runs
+    visibility (passes & 1) and the shading pass (passes & 2) on it. Each band's stage times go into its
+    row of out.clocks."""
+    order = bp.order
+    clocks = out.clocks
+    nb = order.shape[0]
+    while True:
+        i = next_item(counter)
+        if i >= nb:
+            break
+        band = order[i]
+        tv = 0
+        if passes & 1:
+            tv = visibility_band(band, geo, setup, bins, bp.band_h, bp.width, bp.height, spans, bp.timed)
+        if passes & 2:
+            t = shade_band(band, fill, shader, geo, setup, bins, light, bp, spans, out)
+            for k in range(1, NSTAGES):
+                clocks[band, k] = t[k]
+        clocks[band, 0] = tv
