@@ -34,9 +34,12 @@ def test_one_compiled_visibility_and_shading_pass_for_every_method():
     shadelab.render(small(), "binary:k=3,layout=soa")
     shadelab.render(small(), "binary:k=auto")
     rasterize_ids([[[1, 1], [30, 2], [5, 20]]], 32, 24)
-    assert len(visibility_band.signatures) == 1, visibility_band.signatures
-    assert len(shade_band.signatures) == 1, shade_band.signatures
+    # run_bands is called from Python: its signature is listed whether it was compiled or loaded from the
+    # cache; the two passes are called inside it (and visibility in rasterize_ids), so theirs are listed
+    # only where this process compiled them
     assert len(run_bands.signatures) == 1, run_bands.signatures
+    assert len(visibility_band.signatures) <= 1, visibility_band.signatures
+    assert len(shade_band.signatures) <= 1, shade_band.signatures
 
 
 def test_binary_compiles_only_the_loop_its_parameters_select():

@@ -47,7 +47,8 @@ def test_every_method_is_routed(name):
 def test_every_method_has_counts_kind_and_summary():
     for m in METHODS.values():
         assert callable(m.counts) and m.summary and isinstance(m.kind, Kind) and isinstance(m.inputs, Inputs)
-        assert (m.span is None) != (m.batch is None)
+        assert sum(x is not None for x in (m.span, m.batch, m.variants)) == 1
+        assert (m.variants is None) == (m.variant is None)
         assert m.id >= 0 and METHODS[m.name] is m
     assert [r["name"] for r in methods_table()] == list(METHODS)
 

@@ -35,7 +35,7 @@ def rasterize_ids(xy, width: int, height: int, z=None, band_h: int = 8) -> np.nd
     setup = setup_triangles(X, Y, tris, width, height)
     bins = Bins(*bin_triangles(setup.box, height, band_h))
     spans = band_spans_for(setup, bins, band_h, height, width)
-    visibility_frame(geo, setup, bins, band_h, width, height, spans)
+    visibility_frame(geo, setup, bins, band_h, width, height, spans, False)
     ids = np.empty((height, width), np.int64)
     winners(spans, bins, band_h, ids)
     return ids

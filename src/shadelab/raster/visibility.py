@@ -67,21 +67,35 @@ def whole_rows(height: int, width: int) -> np.ndarray:
     return ext
 
 
+def _room(last, n: int, dtype, tail=()) -> np.ndarray:
+    """An array of n rows (shape (n, *tail)): a view of `last`'s buffer where it has room, else a new buffer
+    with a quarter to spare. Fresh memory for the records every frame cost ~5 ms of page faults on the
+    1600x1200 teapot (11 MB of records), so a backend's records grow and are reused."""
+    if last is not None:
+        buf = last if last.base is None else last.base
+        if buf.shape[0] >= n and buf.shape[1:] == tuple(tail):
+            return buf[:n]
+    return np.empty((n + n // 4 + 16, *tail), dtype)[:n]
+
+
 def band_spans_for(setup, bins, band_h: int, height: int, width: int, last: BandSpans | None = None) -> BandSpans:
-    """A BandSpans record sized for a frame's bins (`raster.bins`), its per-item offsets filled in; the
-    pixel buffers (depth, own, extent) taken over from `last` when it is of the same size (its depth is
-    1.0 outside its extent, which is all the next frame needs of it), else new."""
+    """A BandSpans record sized for a frame's bins (`raster.bins`), its per-item offsets filled in; its
+    buffers taken over from `last` (the backend's previous record, which is then no longer valid) where they
+    are large enough: the pixel buffers (depth, own, extent) when of the same size (its depth is 1.0 outside
+    its extent, which is all the next frame needs of it), the records when they have room."""
     ni = bins.items.shape[0]
-    first = np.empty(ni + 1, np.int64)
-    row0 = np.empty(ni, np.int64)
+    first = _room(None if last is None else last.first, ni + 1, np.int64)
+    row0 = _room(None if last is None else last.row0, ni, np.int64)
     nrec = count_records(setup.box, bins.offsets, bins.items, band_h, height, first, row0)
-    if last is not None and last.depth.shape == (height, width):
-        return BandSpans(last.depth, last.own, last.extent, np.empty((max(ni, 1), 3, 4), np.int64),
-                         np.empty(ni, np.float64), first, row0, np.empty(nrec, np.int64), np.empty(nrec, np.int64),
-                         np.empty(nrec, np.float64))
-    return BandSpans(np.empty((height, width), np.float32), np.empty((height, width), np.int32), whole_rows(height, width),
-                     np.empty((max(ni, 1), 3, 4), np.int64), np.empty(ni, np.float64), first, row0,
-                     np.empty(nrec, np.int64), np.empty(nrec, np.int64), np.empty(nrec, np.float64))
+    keep = last is not None and last.depth.shape == (height, width)
+    rec = [_room(None if last is None else getattr(last, f), nrec, t) for f, t in
+           (("lo", np.int64), ("hi", np.int64), ("z0", np.float64))]
+    edges = _room(None if last is None else last.edges, max(ni, 1), np.int64, (3, 4))
+    dz = _room(None if last is None else last.dz, ni, np.float64)
+    if keep:
+        return BandSpans(last.depth, last.own, last.extent, edges, dz, first, row0, *rec)
+    return BandSpans(np.empty((height, width), np.float32), np.empty((height, width), np.int32),
+                     whole_rows(height, width), edges, dz, first, row0, *rec)
 
 
 @kernel
@@ -135,11 +149,11 @@ def visibility_band(band, geo, setup, bins, band_h, width, height, spans, timed)
 
 
 @kernel
-def visibility_frame(geo, setup, bins, band_h, width, height, spans):
+def visibility_frame(geo, setup, bins, band_h, width, height, spans, timed):
     """Every band's visibility on this thread (`raster.coverage`; the renderer runs `visibility_band`
     on its workers)."""
     for band in range(bins.offsets.shape[0] - 1):
-        visibility_band(band, geo, setup, bins, band_h, width, height, spans, False)
+        visibility_band(band, geo, setup, bins, band_h, width, height, spans, timed)
 
 
 @kernel

@@ -99,9 +99,11 @@ def stage_scratch(C, width, na, longest, pad, timed):
     """The shading stage's scratch for a G-buffer of C planes, rows of `width` pixels, spans of up to
     `longest` pixels with `na` inputs, and `pad` pixels a method may use past a span (the registry's
     largest `scratch`): the one place it is sized (band kernel, benchmark, operation counter)."""
-    return StageScratch(Scratch(np.zeros((C, 1, longest + pad + 2), np.float32), np.zeros(na, np.float32),
+    # np.empty: no method reads scratch it has not written (the operation counter checks), and zeroing it
+    # cost ~3 ms per 1600x1200 frame (a band's scratch is ~200 KB)
+    return StageScratch(Scratch(np.empty((C, 1, longest + pad + 2), np.float32), np.zeros(na, np.float32),
                                 np.zeros(na, np.float32)),
-                        np.zeros((3, width), np.float32), np.zeros((4, width), np.float32), timed)
+                        np.empty((3, width), np.float32), np.empty((4, width), np.float32), timed)
 
 
 @kernel(inline="always")

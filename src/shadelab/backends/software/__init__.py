@@ -30,7 +30,7 @@ from ...shading.lighting import light_points, lighting_for, point_light_position
 from ...spans.dispatch import fill_function
 from ...spans.registry import METHODS, Inputs, parse_method
 from ...threads import thread_count
-from .band import BandParams, Bins, ScreenGeometry, Shader, Targets, band_order, run_bands
+from .band import BandParams, Bins, Drawn, ScreenGeometry, Shader, Targets, band_order, run_bands
 from .schedule import run_on_threads
 
 VISIBILITY, SHADING = 1, 2  # the passes of run_bands
@@ -165,7 +165,7 @@ class SoftwareBackend:
             t_setup = time.perf_counter() - t0
             t0 = time.perf_counter()
             run_on_threads(run_bands, nthreads, passes, fill, Shader(int(info.kind), int(info.inputs), iparams),
-                           geo, vis.tsetup, vis.bins, light, bp, vis.spans,
+                           Drawn(geo, vis.tsetup, vis.bins), light, bp, vis.spans,
                            Targets(color, normal, depth, mask, ext, drawn, clocks))
             t_raster = time.perf_counter() - t0
         stats = FrameStats(

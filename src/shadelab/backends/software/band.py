@@ -83,6 +83,37 @@ class Targets(NamedTuple):
     clocks: np.ndarray   # (nb, len(clock.STAGES)) int64: each band's thread time per stage, in counter ticks
 
 
+class RowScratch(NamedTuple):
+    """What the shading pass of one worker uses row after row (made once per worker and frame: allocated
+    per band, the stage's ~200 KB of scratch came from fresh pages every band)."""
+
+    g: np.ndarray       # (C, 1, columns) float32: the one-row G-buffer (the row, then the hidden spans)
+    stage: object       # shading.stage.StageScratch
+    a0: np.ndarray      # (W, NA) float32: the row's spans' inputs at their first pixel
+    da: np.ndarray      # (W, NA) float32: and per pixel
+    n: np.ndarray       # (W,) int64: their lengths
+    x: np.ndarray       # (W,) int64: their first columns in g
+    rows: np.ndarray    # (W,) int64: zeros (every span fills G-buffer row 0)
+    run0: np.ndarray    # (W,) int64: the visible run of each partly hidden span
+    run1: np.ndarray
+    shift: np.ndarray   # (W,) int64: where its span was filled, relative to its pixels
+
+
+@kernel
+def row_scratch(kind, inputs, nvec, width, pad, timed):
+    """A worker's RowScratch for methods of `kind` and `inputs` with nvec vectors, rows of `width`."""
+    nout = 3 if kind == COLOR else 3 * nvec
+    nin = nout if inputs == VECTORS else (nout + 4 if inputs == POSITION else (4 if inputs == VERTEX_COLOR else 3))
+    na = max(nin, 4)
+    gs = width + OVERSHOOT
+    room = 2 * width + 2 * OVERSHOOT
+    return RowScratch(np.empty((nout, 1, gs + room + OVERSHOOT), np.float32),
+                      stage_scratch(nout, width, na, width, pad, timed), np.empty((width, na), np.float32),
+                      np.empty((width, na), np.float32), np.empty(width, np.int64), np.empty(width, np.int64),
+                      np.zeros(width, np.int64), np.empty(width, np.int64), np.empty(width, np.int64),
+                      np.empty(width, np.int64))
+
+
 def band_order(nb: int, nthreads: int) -> np.ndarray:
     """The order the band loop hands out the bands: top to bottom (each worker takes the next band when
     it is done with one: `schedule`), whatever the thread count."""
@@ -138,27 +169,30 @@ def _copy_depth(drow, vrow, x0, x1):
 
 
 @kernel(inline="always")
-def _clamped(crow, mrow, u, cov, c0, c1, c2, bg):
-    crow[u, 0] = min(max(c0, F0), F1) if cov else bg[0]
-    crow[u, 1] = min(max(c1, F0), F1) if cov else bg[1]
-    crow[u, 2] = min(max(c2, F0), F1) if cov else bg[2]
-    mrow[u] = cov
-
-
-@kernel
 def _write_colors(crow, mrow, orow, g, acc, xa, xb, bg, lit):
     """The colour and mask of pixels xa..xb-1: the lit colour (acc, with `lit`) or the colour the method
     wrote (g) where a triangle won the pixel, clamped; the background elsewhere. Two loops, so neither
-    branches per pixel on `lit` (a run-time value: the pass is compiled once for every method)."""
+    branches per pixel on `lit` (a run-time value: the pass is compiled once for every method), and no
+    helper inside them: an inlined function taking arrays costs their reference counts per call (measured
+    here: 40 ns per pixel)."""
+    b0, b1, b2 = bg[0], bg[1], bg[2]
     if lit:
         for x in range(xa, xb):
             u = numba.uint64(x)
             i = numba.uint64(x - xa)
-            _clamped(crow, mrow, u, orow[u] >= 0, acc[0, i], acc[1, i], acc[2, i], bg)
+            cov = orow[u] >= 0
+            crow[u, 0] = min(max(acc[0, i], F0), F1) if cov else b0
+            crow[u, 1] = min(max(acc[1, i], F0), F1) if cov else b1
+            crow[u, 2] = min(max(acc[2, i], F0), F1) if cov else b2
+            mrow[u] = cov
     else:
         for x in range(xa, xb):
             u = numba.uint64(x)
-            _clamped(crow, mrow, u, orow[u] >= 0, g[0, 0, u], g[1, 0, u], g[2, 0, u], bg)
+            cov = orow[u] >= 0
+            crow[u, 0] = min(max(g[0, 0, u], F0), F1) if cov else b0
+            crow[u, 1] = min(max(g[1, 0, u], F0), F1) if cov else b1
+            crow[u, 2] = min(max(g[2, 0, u], F0), F1) if cov else b2
+            mrow[u] = cov
 
 
 @kernel(inline="always")
@@ -182,18 +216,26 @@ def _write_row(kind, crow, nrow, mrow, orow, g, acc, xa, xb, wa, wb, bg, normals
     _write_colors(crow, mrow, orow, g, acc, xa, xb, bg, kind != COLOR)
 
 
+class Drawn(NamedTuple):
+    """The frame's triangles as both passes read them: window-space geometry, triangle setup, bins."""
+
+    geo: ScreenGeometry
+    setup: object  # raster.triangles.TriangleSetup
+    bins: Bins
+
+
 @kernel
-def shade_band(band, fill, shader, geo, setup, bins, light, bp, spans, out):
+def shade_band(band, fill, shader, drawn_tris, light, bp, spans, out, work):
     """One band of rows: the span pass, the shading stage and the outputs (see the module doc), from the
-    band's `spans` (BandSpans). Returns the band's thread time per stage in counter ticks (STAGES order,
-    the first, visibility, 0; zeros unless bp.timed)."""
+    band's `spans` (BandSpans), in the worker's RowScratch `work`. Returns the band's thread time per stage
+    in counter ticks (STAGES order, the first, visibility, 0; zeros unless bp.timed)."""
     kind, inputs, params = shader
+    geo, setup, bins = drawn_tris
     width, band_h = bp.width, bp.band_h
     nvec = light.nvec
     nout = 3 if kind == COLOR else 3 * nvec
     c0 = 0 if inputs == VECTORS or inputs == POSITION else 3 * nvec
     nin = nout if inputs == VECTORS else (nout + 4 if inputs == POSITION else (4 if inputs == VERTEX_COLOR else 3))
-    na = max(nin, 4)
     # every bundle's arrays as locals first: a field read in a loop costs a reference count per access
     color, normal, depth, mask, extents, drawn, _ = out
     timed = bp.timed
@@ -216,17 +258,7 @@ def shade_band(band, fill, shader, geo, setup, bins, light, bp, spans, out):
     # (from gs on) hold the partly hidden spans, filled whole (shading.stage); a row whose hidden spans
     # need more room than that gets a buffer of its own
     gs = width + OVERSHOOT
-    room = 2 * width + 2 * OVERSHOOT
-    g_band = np.empty((nout, 1, gs + room + OVERSHOOT), np.float32)
-    scratch = stage_scratch(nout, width, na, width, bp.scratch_pad, timed)
-    sa0 = np.empty((width, na), np.float32)  # the row's spans: inputs, lengths, first columns
-    sda = np.empty((width, na), np.float32)
-    sn = np.empty(width, np.int64)
-    sx = np.empty(width, np.int64)
-    rows0 = np.zeros(width, np.int64)  # every span fills G-buffer row 0
-    run0 = np.empty(width, np.int64)  # the visible run of each partly hidden span, and its shift
-    run1 = np.empty(width, np.int64)
-    shift = np.empty(width, np.int64)
+    g_band, scratch, sa0, sda, sn, sx, rows0, run0, run1, shift = work
     # thread time per stage (shadelab.clock), summed in locals and returned once at the band's end
     c_spans = c_fill = c_norm = c_light = c_write = np.int64(0)
     for r in range(nr):
@@ -307,11 +339,13 @@ def shade_band(band, fill, shader, geo, setup, bins, light, bp, spans, out):
 
 
 @kernel
-def run_bands(counter, passes, fill, shader, geo, setup, bins, light, bp, spans, out):
+def run_bands(counter, passes, fill, shader, drawn_tris, light, bp, spans, out):
     """The frame's band loop, run by every worker thread at once (`schedule`): each takes the next
     band of `bp.order` (an atomic counter, so a thread another process slows takes fewer bands) and runs
     visibility (passes & 1) and the shading pass (passes & 2) on it. Each band's stage times go into its
     row of out.clocks."""
+    geo, setup, bins = drawn_tris
+    work = row_scratch(shader.kind, shader.inputs, light.nvec, bp.width, bp.scratch_pad, bp.timed)
     order = bp.order
     clocks = out.clocks
     nb = order.shape[0]
@@ -324,7 +358,7 @@ def run_bands(counter, passes, fill, shader, geo, setup, bins, light, bp, spans,
         if passes & 1:
             tv = visibility_band(band, geo, setup, bins, bp.band_h, bp.width, bp.height, spans, bp.timed)
         if passes & 2:
-            t = shade_band(band, fill, shader, geo, setup, bins, light, bp, spans, out)
+            t = shade_band(band, fill, shader, drawn_tris, light, bp, spans, out, work)
             for k in range(1, NSTAGES):
                 clocks[band, k] = t[k]
         clocks[band, 0] = tv
