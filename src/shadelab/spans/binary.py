@@ -46,7 +46,7 @@ STABLE_D1SQ = np.float32(0.0625)  # d_1 < 0.25
 DEGEN_D1SQ = np.float32(1e-6)     # |A + B| < 1e-3
 
 
-@kernel(stage="normalize", inline="always")
+@kernel(stage="normalize")
 def _midpoint(ax, ay, az, bx, by, bz, d1sq, shared):
     """Level 1 of a segment: d_1 = sqrt(d1sq) and the midpoint (A + B) / d_1 (one reciprocal and 3
     multiplications with a shared divisor, 3 divisions per point otherwise)."""
@@ -190,7 +190,7 @@ def bisect_segment(out, c, row, x0, L0, kk, mlast, ax, ay, az, bx, by, bz, d1sq,
                 qd = d
 
 
-@kernel(stage="normalize", inline="always")
+@kernel(stage="normalize")
 def _next_end(L0, last, S, k, tail, x, y, z, dx, dy, dz, Dx, Dy, Dz):
     """The next segment from span pixel L0: its depth and size, its last in-span offset mlast (= size
     when its end lies in the span), its raw end by the DDA step and that end normalised. No array goes
@@ -205,7 +205,7 @@ def _next_end(L0, last, S, k, tail, x, y, z, dx, dy, dz, Dx, Dy, Dz):
     return kk, size, mlast, x, y, z, bx, by, bz
 
 
-@kernel(stage="normalize", inline="always")
+@kernel(stage="normalize")
 def _segment_d1sq(ax, ay, az, bx, by, bz):
     """2 + 2 cos theta of a segment's unit ends, and whether either end is the zero vector."""
     cs = ax * bx + ay * by + az * bz

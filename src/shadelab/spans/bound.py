@@ -34,7 +34,7 @@ THIRD = np.float32(1.0 / 3.0)
 FOUR = np.float32(4.0)
 
 
-@kernel(stage="normalize", inline="always")
+@kernel(stage="normalize")
 def curvature_max(ax, ay, az, dx, dy, dz, X):
     """max |psi''| (radians per pixel^2) of the directions of a + x d over x in [0, X] (module doc);
     inf where the line passes through the zero vector. The same operations whatever the data (selections,
@@ -60,7 +60,7 @@ def curvature_max(ax, ay, az, dx, dy, dz, X):
     return peak if inside else ends
 
 
-@kernel(inline="always")
+@kernel
 def k_cap(n, exact):
     """The largest k a span of n pixels uses: floor(log2(n - 1)) with tail=exact (a larger segment is cut
     to those anyway), ceil(log2(n - 1)) with tail=extend; at most K_MAX. Integers only."""

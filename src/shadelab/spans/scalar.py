@@ -8,7 +8,7 @@ import numpy as np
 from .._jit import ZERO, kernel
 
 
-@kernel(stage="normalize", inline="always")
+@kernel(stage="normalize")
 def normalize3(x, y, z):
     """Unit vector by sqrt and 3 divisions (the paper's count); a zero vector stays zero."""
     d = x * x + y * y + z * z
@@ -18,7 +18,7 @@ def normalize3(x, y, z):
     return ZERO * x, ZERO * y, ZERO * z
 
 
-@kernel(stage="interpolate", inline="always")
+@kernel(stage="interpolate")
 def step3(x, y, z, dx, dy, dz):
     """One DDA step of an incrementally interpolated vector: 3 additions."""
     return x + dx, y + dy, z + dz
@@ -46,7 +46,7 @@ def span_vector(a0, da, c):
     return a0[c], a0[c + 1], a0[c + 2], da[c], da[c + 1], da[c + 2]
 
 
-@kernel(stage="interpolate", inline="always")
+@kernel(stage="interpolate")
 def raw_at(rx, ry, rz, dx, dy, dz, i):
     """The raw (interpolated, unnormalised) vector at pixel i of a span: a + i d per component."""
     return lerp_at(rx, dx, i), lerp_at(ry, dy, i), lerp_at(rz, dz, i)

@@ -9,13 +9,13 @@ import numpy as np
 from .._jit import kernel
 
 
-@kernel(stage="interpolate", inline="always")
+@kernel(stage="interpolate")
 def scale3(x, y, z, s):
     """The DDA increment over a segment, S dN: 3 multiplications (once per span, or per tail segment)."""
     return x * s, y * s, z * s
 
 
-@kernel(inline="always")
+@kernel
 def segment_size(L0, last, S, k, tail):
     """Depth and size of the segment that starts at span pixel L0 (integers only: no counted work)."""
     if L0 + S > last and tail != 0:
@@ -28,7 +28,7 @@ def segment_size(L0, last, S, k, tail):
     return k, S
 
 
-@kernel(stage="normalize", inline="always")
+@kernel(stage="normalize")
 def plan_segment(L0, last, S, k, tail, dx, dy, dz, Dx, Dy, Dz):
     """Depth, size and DDA step of the segment starting at L0 (Dx..: the full segments' step S dN)."""
     kk, size = segment_size(L0, last, S, k, tail)

@@ -55,7 +55,7 @@ def scene_params(scene, values: dict) -> np.ndarray:
     return encode_surface(*surface_of(scene))
 
 
-@kernel(stage="normalize", inline="always")
+@kernel(stage="normalize")
 def _surface_normal(x, y, z, torus, R):
     """The model-space normal (unnormalised) at the triangle point (x, y, z): see the module doc."""
     if torus:
