@@ -119,7 +119,8 @@ def test_band_height_does_not_change_coverage():
 def test_edge_walk_equals_row_span(tri, shift):
     """The depth pass walks the edges of tall triangles row by row (two integer divisions per edge, then
     additions): every row's span must be exactly what row_span computes from scratch."""
-    from shadelab.raster.edges import edge_bound, edge_step, edge_walk, pixel_range, row_span, triangle_edges
+    from shadelab.raster.edges import (edge_bound, edge_step, edge_tuple, edge_walk, pixel_range, row_span,
+                                       triangle_edges)
 
     P = np.asarray(tri, np.float64) * (1 + shift)  # taller triangles too
     X = np.rint(P[:, 0] * 256).astype(np.int64)
@@ -131,14 +132,15 @@ def test_edge_walk_equals_row_span(tri, shift):
     p0, p1 = pixel_range(X, 0, 1, 2, w)
     j0, j1 = pixel_range(Y, 0, 1, 2, h)
     assume(p0 <= p1 and j0 <= j1)
-    walks = [edge_walk(e, k, j0) for k in range(3)]
+    ed = edge_tuple(e)
+    walks = [edge_walk(ed[k], j0) for k in range(3)]
     for j in range(j0, j1 + 1):
         lo, hi = p0, p1
         for k in range(3):
-            lo, hi = edge_bound(e, k, walks[k][0], lo, hi)
+            lo, hi = edge_bound(ed[k], walks[k][0], lo, hi)
             f, m, a, dq, dr = walks[k]
             walks[k] = (*edge_step(f, m, a, dq, dr), a, dq, dr)
-        want = row_span(e, j, w, p0, p1)
+        want = row_span(ed, j, w, p0, p1)
         if want[0] > want[1]:
             assert lo > hi, (j, (lo, hi), want)
         else:

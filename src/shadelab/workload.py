@@ -91,8 +91,9 @@ def span_lengths(tri: np.ndarray) -> np.ndarray:
     j0, j1 = _edges.pixel_range(Y, 0, 1, 2, _BIG)
     p0, p1 = _edges.pixel_range(X, 0, 1, 2, _BIG)
     out = []
+    ed = _edges.edge_tuple(e)
     for j in range(j0, j1 + 1):
-        lo, hi = _edges.row_span(e, j, _BIG, p0, p1)
+        lo, hi = _edges.row_span(ed, j, _BIG, p0, p1)
         if lo <= hi:
             out.append(hi - lo + 1)
     return np.asarray(out, np.int64)

@@ -16,7 +16,7 @@ import numba
 import numpy as np
 
 from .._jit import kernel
-from .edges import (SCAN_MAX, WALK_MIN_ROWS, bary_at, edge_bound, edge_step, edge_walk, row_span,
+from .edges import (SCAN_MAX, WALK_MIN_ROWS, bary_at, edge_bound, edge_step, edge_tuple, edge_walk, row_span,
                     triangle_edges)
 
 
@@ -47,6 +47,7 @@ def band_spans(X, Y, Z, tris, box, inv_areas, items, i0, i1, y0, width, E, off, 
         a, b, c = tris[t, 0], tris[t, 1], tris[t, 2]
         e = E[li]
         triangle_edges(X, Y, a, b, c, e)
+        ed = edge_tuple(e)
         inv_area = inv_areas[t]
         px0, px1 = box[t, 0], box[t, 1]
         k = off[li]
@@ -55,27 +56,27 @@ def band_spans(X, Y, Z, tris, box, inv_areas, items, i0, i1, y0, width, E, off, 
         d = 0.0
         walk = nq >= WALK_MIN_ROWS and px1 - px0 >= SCAN_MAX
         if walk:
-            f0, m0, a0, q0, s0 = edge_walk(e, 0, j0)
-            f1, m1, a1, q1, s1 = edge_walk(e, 1, j0)
-            f2, m2, a2, q2, s2 = edge_walk(e, 2, j0)
+            f0, m0, a0, q0, s0 = edge_walk(ed[0], j0)
+            f1, m1, a1, q1, s1 = edge_walk(ed[1], j0)
+            f2, m2, a2, q2, s2 = edge_walk(ed[2], j0)
         for q in range(nq):
             j = j0 + q
             if walk:
-                lo, hi = edge_bound(e, 0, f0, px0, px1)
-                lo, hi = edge_bound(e, 1, f1, lo, hi)
-                lo, hi = edge_bound(e, 2, f2, lo, hi)
+                lo, hi = edge_bound(ed[0], f0, px0, px1)
+                lo, hi = edge_bound(ed[1], f1, lo, hi)
+                lo, hi = edge_bound(ed[2], f2, lo, hi)
                 f0, m0 = edge_step(f0, m0, a0, q0, s0)
                 f1, m1 = edge_step(f1, m1, a1, q1, s1)
                 f2, m2 = edge_step(f2, m2, a2, q2, s2)
             else:
-                lo, hi = row_span(e, j, width, px0, px1)
+                lo, hi = row_span(ed, j, width, px0, px1)
             rlo[k + q] = lo
             rhi[k + q] = hi
             if lo > hi:
                 continue
-            w0, d0 = bary_at(e, 0, lo, j, inv_area)
-            w1, d1 = bary_at(e, 1, lo, j, inv_area)
-            w2, d2 = bary_at(e, 2, lo, j, inv_area)
+            w0, d0 = bary_at(ed[0], lo, j, inv_area)
+            w1, d1 = bary_at(ed[1], lo, j, inv_area)
+            w2, d2 = bary_at(ed[2], lo, j, inv_area)
             rz0[k + q] = w0 * Z[a] + w1 * Z[b] + w2 * Z[c]
             d = d0 * Z[a] + d1 * Z[b] + d2 * Z[c]
             r = j - y0

@@ -22,7 +22,7 @@ import numpy as np
 
 from ..._jit import kernel, next_item
 from ...clock import STAGES, ticks
-from ...raster.edges import bary_at
+from ...raster.edges import bary_at, edge_tuple
 from ...raster.visibility import visibility_band, write_range
 from ...shading.stage import OVERSHOOT, Runs, shade_row, stage_scratch
 from ...spans.batch import SpanBatch
@@ -292,11 +292,11 @@ def shade_band(band, fill, shader, drawn_tris, light, bp, spans, out, work):
                     sda[ns, k] = 0.0
             else:
                 a, b, c = tris[t, 0], tris[t, 1], tris[t, 2]
-                e = edges[gi]
+                ed = edge_tuple(edges[gi])
                 inv_area = inv_areas[t]
-                w0, d0 = bary_at(e, 0, lo, j, inv_area)
-                w1, d1 = bary_at(e, 1, lo, j, inv_area)
-                w2, d2 = bary_at(e, 2, lo, j, inv_area)
+                w0, d0 = bary_at(ed[0], lo, j, inv_area)
+                w1, d1 = bary_at(ed[1], lo, j, inv_area)
+                w2, d2 = bary_at(ed[2], lo, j, inv_area)
                 _span_inputs(attr, a, b, c, w0, w1, w2, d0, d1, d2, c0, nin, sa0, sda, ns)
             sn[ns] = n
             if lo == px and hi == q:  # wholly visible: filled at its pixels
