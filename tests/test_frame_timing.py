@@ -26,11 +26,13 @@ def test_counter_calibration_is_plausible():
 def test_every_frame_carries_its_stage_times():
     with shadelab.Renderer(small()) as r:
         r.render("phong")  # compile or load
-        f = r.render("phong")
+        f = r.render("phong", scene=small().with_camera(eye=[0.2, 0.4, 3.1]))  # another view: visibility again
+        again = r.render("gouraud", scene=small().with_camera(eye=[0.2, 0.4, 3.1]))  # the same view: shaded only
     ts = f.stats.thread_seconds
     assert isinstance(ts, ThreadSeconds)
     for name in ("setup", "visibility", "span_setup", "fill", "normalize", "light", "write"):
         assert getattr(ts, name) > 0, name
+    assert again.stats.thread_seconds.visibility == 0.0 and again.stats.thread_seconds.write > 0
     assert ts.method == pytest.approx(ts.fill + ts.normalize + ts.light)
     assert f.stats.method_ns_per_px == pytest.approx(ts.method * 1e9 / f.stats.pixels_shaded)
     d = f.stats.to_dict()

@@ -1,7 +1,8 @@
 """What is compiled, what is not yet, and compiling ahead of time (`shadelab compile`).
 
 numba compiles each kernel on first use and caches it (under `shadelab._jit`'s cache folder, one per
-version of the sources; `_jit.CACHE` says whether it is writable, read-only or unusable); the band kernel is compiled once per span method. A method counts as compiled
+version of the sources; `_jit.CACHE` says whether it is writable, read-only or unusable); the renderer's
+passes are compiled once, and each span method's batch loop once (`spans.dispatch`). A method counts as compiled
 once a frame of it has been rendered with this version of the sources: `mark_compiled` leaves a marker
 file beside numba's cache, written only after the render returned (so an interrupted compile is not
 taken for a finished one). `compiled(name)` reads it; the CLI uses it to say, before it starts, that a
@@ -81,8 +82,8 @@ def compile_notice(names, backend: str = "software", enabled: bool | None = None
         return
     what = ", ".join(todo)
     remark = cache_remark()
-    line = (f"compiling the kernels for {what} (first use with this version of shadelab; about 20-40 s "
-            f"per method on 2 cores, {remark}"
+    line = (f"compiling the kernels for {what} (first use with this version of shadelab: the renderer's "
+            f"passes once, about 30 s on 2 cores, then 1-10 s per method; {remark}"
             + ("; `shadelab compile` does it ahead of time)" if remark == "cached afterwards" else ")"))
     tty = sys.stderr.isatty() if enabled is None else enabled
     if not tty:
