@@ -1,5 +1,6 @@
-"""Every `shadelab ...` command in the README's ``` blocks runs as written and exits 0 (issue 20, item 4),
-at small sizes: options that only shrink the work are appended (a later option wins), nothing else changes.
+"""Every `shadelab ...` command in the ``` blocks of the README and of docs/reference.md (where the README's
+reference material went, issue 30) runs as written and exits 0 (issue 20, item 4), at small sizes: options
+that only shrink the work are appended (a later option wins), nothing else changes.
 The commands run in a scratch folder laid out like the checkout (`examples/`, `../shared`), so their
 outputs land there; `view` runs until it serves its page and is then stopped with Ctrl-C."""
 from __future__ import annotations
@@ -17,6 +18,10 @@ import pytest
 from conftest import need
 
 ROOT = Path(__file__).resolve().parents[1]
+#: the pages whose commands run here: the README, and the reference its details moved to
+PAGES = (ROOT / "README.md", ROOT / "docs" / "reference.md")
+#: the README's two commands, exactly as .ci/run runs the second
+INSTALL, TEST = "pip install -e . && shadelab render", "pip install -e '.[test,gl]' && pytest"
 
 #: lines that need a running Dask cluster (or a machine named HOST): not run here, with the reason
 CLUSTER = ("dask scheduler", "dask worker", "--scheduler tcp://HOST")
@@ -35,10 +40,10 @@ SMALL = {
 SLOW = ("shadelab sweep", "shadelab bench", "--repeat 5", "shadelab ops -m")
 
 
-def readme_commands() -> list[str]:
-    """Each `shadelab ...` command of the README's fenced blocks (continuations joined, comments cut, the
+def readme_commands(pages=PAGES) -> list[str]:
+    """Each `shadelab ...` command of the pages' fenced blocks (continuations joined, comments cut, the
     `shadelab` part of `a && shadelab b`), in order."""
-    text = (ROOT / "README.md").read_text()
+    text = "\n".join(p.read_text() for p in pages)
     out = []
     for block in re.findall(r"^```[^\n]*\n(.*?)^```", text, flags=re.S | re.M):
         for line in block.replace("\\\n", " ").splitlines():
@@ -47,7 +52,7 @@ def readme_commands() -> list[str]:
                 part = part.strip()
                 if part.startswith("shadelab ") or part == "shadelab":
                     out.append(" ".join(part.split()))
-    return out
+    return list(dict.fromkeys(out))  # a command both pages show runs once
 
 
 COMMANDS = readme_commands()
@@ -56,11 +61,25 @@ COMMANDS = readme_commands()
 def test_the_readme_has_the_commands_it_documents():
     """The extraction itself: every section's examples are found (a broken pattern would run nothing)."""
     assert len(COMMANDS) >= 20, COMMANDS
+    readme = readme_commands(PAGES[:1])
     for needle in ("shadelab render examples/bunny.json", "shadelab compare examples/spot.json",
                    "shadelab animate examples/spot.json --motion camera", "shadelab sweep ../shared/meshes",
-                   "shadelab view examples/bunny.json", "shadelab ops --paper", "shadelab bench --quick",
+                   "shadelab view examples/bunny.json", "shadelab ops --paper",
                    "shadelab sweep-report results.parquet"):
-        assert any(c.startswith(needle) for c in COMMANDS), needle
+        assert any(c.startswith(needle) for c in readme), needle  # the README shows each section's command
+    for needle in ("shadelab bench --quick", "shadelab render examples/armadillo.json", "shadelab scene --default",
+                   "shadelab ops -m phong-scalar", "shadelab sweep ../shared/meshes/cube"):
+        assert any(c.startswith(needle) for c in COMMANDS), needle  # ... and the reference the rest
+
+
+def test_the_readme_opens_with_the_two_commands_ci_runs():
+    """The first screen's two commands, exactly; .ci/run runs the second as written."""
+    text = (ROOT / "README.md").read_text()
+    head = text.split("\n## ", 2)
+    assert head[1].startswith("Two commands") and f"```\n{INSTALL}\n```" in head[1] and \
+        f"```\n{TEST}\n```" in head[1], head[1][:400]
+    ci = [line.strip() for line in (ROOT / ".ci" / "run").read_text().splitlines() if line.strip()]
+    assert ci[-1] == TEST
 
 
 @pytest.fixture(scope="module")

@@ -3,7 +3,7 @@ existing Dask cluster reached at a scheduler address.
 
 Local workers get `NUMBA_NUM_THREADS=1` and the parent's `SHADELAB_CACHE_DIR` (and mesh folder), so they
 load the kernels the parent's cache holds instead of each compiling them. Remote workers are started by
-whoever runs the cluster (`dask worker ... --nthreads 1`, see the README).
+whoever runs the cluster (`dask worker ... --nthreads 1`, see docs/reference.md).
 """
 from __future__ import annotations
 
