@@ -45,6 +45,8 @@ MAX_TOTAL = 4_000_000
 #: the methods of the side-by-side figure: the paper's and its neighbours, and the true surface
 METHODS = ["flat", "gouraud", "phong", "binary:k=2", "binary:k=auto", "equal-angle:k=2", "truth"]
 TILE = 128
+#: what the angle-map tile of a method without per-pixel normals says
+NO_NORMALS = {"flat": "one colour\nper face:\nno normals", "gouraud": "colour\ninterpolated:\nno normals"}
 
 
 class GalleryError(Exception):
@@ -192,7 +194,7 @@ def side_by_side(tiles, gap: int = 4, bg="white"):
     return out
 
 
-def row_label(img, text: str, width: int = 92):
+def row_label(img, text: str, width: int = 112):
     """`img` with a label column on its left (wrapped at spaces)."""
     from PIL import Image, ImageDraw
 
@@ -270,7 +272,7 @@ def make_comparison(work: Work) -> dict[str, bytes]:
             if m == ref:
                 t = blank(size, "the reference")
             elif a is None:
-                t = blank(size, "colour\ninterpolated:\nno normals")
+                t = blank(size, NO_NORMALS.get(m, "no normals"))
             else:
                 outside = ~(frames[m].mask | frames[ref].mask)
                 t = Image.fromarray(scale.colour(a, outside=outside))
@@ -350,40 +352,37 @@ def make_sweep(work: Work) -> dict[str, bytes]:
     return {"sweep.png": png_bytes(_fit(_open(work.repo / "sweep-report" / "speed-vs-error.png"), 760))}
 
 
-STAGE_METHODS = "gouraud,phong,phong-scalar,binary:k=2,binary:k=2,tail=exact"
+FRAME_TIMING = "benchmarks/results/frame_timing.json"
 
 
 def make_stages(work: Work) -> dict[str, bytes]:
-    """The frame's stages per method, thread milliseconds (`shadelab bench --suite frame --json`)."""
+    """The frame's stages per method, thread milliseconds, from the committed results of
+    benchmarks/frame_timing.py (a measurement wants a quiet machine, which a gallery run need not have)."""
     import matplotlib
 
     matplotlib.use("Agg")
     from matplotlib.figure import Figure as MplFigure
 
-    from shadelab.clock import STAGES
-
-    out = work.repo / "frame.json"
-    work.shadelab("bench", "--suite", "frame", "--quick", "--methods", STAGE_METHODS, "--json", str(out))
-    rep = json.loads(out.read_text())
-    cases = rep["suites"]["frame"]["cases"]
-    scene = cases[0]["group"]
-    cases = [c for c in cases if c["group"] == scene]
-    fig = MplFigure(figsize=(7.2, 0.42 * len(cases) + 1.4), dpi=100)
+    res = json.loads((ROOT / FRAME_TIMING).read_text())
+    stages = res["stages"]  # {method: {stage: thread ms}}
+    names = list(next(iter(stages.values())))
+    methods = list(stages)[::-1]
+    fig = MplFigure(figsize=(7.2, 0.42 * len(methods) + 1.5), dpi=100)
     ax = fig.subplots()
-    colours = ["#8c8c8c", "#4c72b0", "#937860", "#dd8452", "#55a868", "#c44e52", "#8172b3"]
-    labels = [c["label"] for c in cases][::-1]
-    left = [0.0] * len(labels)
-    for si, st in enumerate(STAGES):
-        vals = [c["extras"].get(f"thread_{st}_ms", {}).get("median", 0.0) for c in cases][::-1]
-        ax.barh(range(len(labels)), vals, left=left, color=colours[si % len(colours)], label=st, height=0.65)
+    colours = ["#c9c9c9", "#8c8c8c", "#4c72b0", "#937860", "#dd8452", "#55a868", "#c44e52"]
+    left = [0.0] * len(methods)
+    for si, st in enumerate(names):
+        vals = [stages[m].get(st, 0.0) for m in methods]
+        ax.barh(range(len(methods)), vals, left=left, color=colours[si % len(colours)], label=st, height=0.65)
         left = [a + b for a, b in zip(left, vals)]
-    ax.set_yticks(range(len(labels)))
-    ax.set_yticklabels(labels, fontsize=8)
-    ax.set_xlabel("thread milliseconds per frame (summed over threads), median of the rounds")
-    m = rep["machine"]
-    ax.set_title(f"Where a frame's time goes: {scene}, {m['cores']} cores ({m['cpu_model']})", fontsize=10,
-                 loc="left")
-    ax.legend(fontsize=7, ncol=len(STAGES), loc="upper center", bbox_to_anchor=(0.5, -0.28), frameon=False)
+    ax.set_yticks(range(len(methods)))
+    ax.set_yticklabels(methods, fontsize=8)
+    ax.set_xlabel("thread milliseconds per frame (summed over threads)")
+    m = res["machine"]
+    load = ", ".join(f"{x:.1f}" for x in m.get("loadavg", [])[:1])
+    ax.set_title(f"Where a frame's time goes: {res['scene']} {res['size']}, {m['cores']} cores ({m['cpu_model']}"
+                 f"{', load ' + load if load else ''})", fontsize=10, loc="left")
+    ax.legend(fontsize=7, ncol=len(names), loc="upper center", bbox_to_anchor=(0.5, -0.3), frameon=False)
     ax.grid(axis="x", alpha=0.3)
     fig.tight_layout()
     buf = io.BytesIO()
@@ -421,6 +420,24 @@ def _frames_at_least(page, n: int, timeout=240_000):
                            timeout=timeout)
 
 
+def _settled(page):
+    """Orbit a little (the next frames are warm ones), then wait for the operation counts of the stats line."""
+    box = page.locator(".shadelab-viewer .sl-view").bounding_box()
+    x, y = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
+    n = int(page.evaluate("document.querySelector('.shadelab-viewer').dataset.frames"))
+    page.mouse.move(x, y)
+    page.mouse.down()
+    for i in range(1, 6):
+        page.mouse.move(x + 8 * i, y + 2 * i)
+        page.wait_for_timeout(40)
+    page.mouse.up()
+    _frames_at_least(page, n + 1)
+    page.wait_for_timeout(1500)  # the drag's last frame, then the full-resolution refine
+    page.wait_for_function("!(document.querySelector('.shadelab-viewer .sl-stats')?.textContent || 'counting')"
+                           ".includes('counting')", timeout=240_000)
+    page.wait_for_timeout(500)
+
+
 def make_viewer(work: Work) -> dict[str, bytes]:
     """`shadelab view` in headless Chromium: gouraud and phong split either side of the line."""
     proc = subprocess.Popen([sys.executable, "-m", "shadelab", "view", "--no-browser", "--port", "0"],
@@ -431,7 +448,8 @@ def make_viewer(work: Work) -> dict[str, bytes]:
             raise GalleryError(f"shadelab view did not start: {line.strip() or proc.stderr.read()[-300:]}")
         url = "http://" + line.split("http://", 1)[1].split()[0].rstrip("/,.") + "/"
         with _browser() as browser:
-            page = browser.new_page(viewport={"width": 1000, "height": 680})
+            # the page's CSP forbids eval, which Playwright's wait_for_function uses (as tests/test_viewer.py)
+            page = browser.new_page(viewport={"width": 1000, "height": 680}, bypass_csp=True)
             page.goto(url, timeout=120_000)
             _frames_at_least(page, 1)
             page.select_option(".sl-method-a", "gouraud")
@@ -439,7 +457,7 @@ def make_viewer(work: Work) -> dict[str, bytes]:
             page.select_option(".sl-method-b", "phong")
             page.wait_for_function("(document.querySelector('.sl-stats')?.textContent || '').includes('phong')",
                                    timeout=240_000)
-            page.wait_for_timeout(1500)
+            _settled(page)
             shot = page.screenshot(type="png")
     finally:
         proc.send_signal(signal.SIGINT)
@@ -499,7 +517,7 @@ def make_widget(work: Work) -> dict[str, bytes]:
                     raise GalleryError("JupyterLab did not start") from None
                 time.sleep(0.5)
         with _browser() as browser:
-            page = browser.new_page(viewport={"width": 1100, "height": 760})
+            page = browser.new_page(viewport={"width": 1400, "height": 900})
             page.goto(f"{base}/lab/tree/widget.ipynb?token={token}", timeout=120_000)
             page.wait_for_function("window.jupyterapp && document.querySelector('.jp-Notebook .jp-Cell')",
                                    timeout=120_000)
@@ -512,7 +530,8 @@ def make_widget(work: Work) -> dict[str, bytes]:
             page.select_option(".sl-method-a", "binary")
             page.wait_for_function("(document.querySelector('.shadelab-viewer .sl-stats')?.textContent || '')"
                                    ".startsWith('binary')", timeout=120_000)
-            page.wait_for_timeout(1000)
+            _settled(page)
+            page.evaluate("document.querySelectorAll('.Toastify, .jp-toast-container').forEach(e => e.remove())")
             cell = page.locator(".jp-Notebook .jp-Cell").nth(1)
             cell.scroll_into_view_if_needed()
             shot = cell.screenshot(type="png")
@@ -536,7 +555,8 @@ FIGURES: dict[str, Figure] = {f.name: f for f in [
            "The built-in torus (48 segments) under each method. Below each image, the angle between the "
            "normal it shaded with and the reference's: against `phong` (the exact interpolated normal) and "
            "against `truth` (the normal of the surface the mesh approximates), on one logarithmic scale. Flat "
-           "and Gouraud interpolate colours, not normals, so they have no angle map.", make_comparison,
+           "lights each face once and Gouraud interpolates colours, so neither has a normal per pixel to "
+           "measure.", make_comparison,
            code="scene = shadelab.load_scene(\"examples/torus.json\")  # at 128×128\n"
                 f"cmp = shadelab.compare_methods(scene, {json.dumps(METHODS)}, reference=\"truth\")\n"
                 "shadelab.metrics.angle_map_deg(cmp.frames[m], cmp.frames[ref])  # ref: \"phong\", \"truth\"\n"
@@ -571,10 +591,12 @@ FIGURES: dict[str, Figure] = {f.name: f for f in [
            "built-in meshes seen from three views at 128×128 (a small sweep: its speeds are noisy).",
            make_sweep),
     Figure("stages", "Where a frame's time goes", ["stages.png"],
-           [f"shadelab bench --suite frame --quick --methods '{STAGE_METHODS}' --json frame.json"],
-           "The frame suite's in-frame stage timers (`Frame.stats.thread_seconds`, the `thread_<stage>_ms` of "
-           "each case in the JSON), summed over threads: the rasterizer's visibility pass, which every "
-           "method pays alike, next to each method's own fill, normalise and light.", make_stages),
+           [f"python benchmarks/frame_timing.py --json {FRAME_TIMING}  # on a quiet machine; "
+            "the figure reads the committed file"],
+           "The in-frame stage timers (`Frame.stats.thread_seconds`) of one frame per method on the "
+           "pixel-bound teapot-fill scene, summed over threads, as `benchmarks/frame_timing.py` stored them "
+           "(its part 3): the rasterizer's setup and visibility pass, which every method pays alike, next "
+           "to each method's own span setup, fill, normalise, light and write.", make_stages),
     Figure("viewer", "`shadelab view` in a browser", ["viewer.webp"],
            ["shadelab view --no-browser --port 0  # then in the page: gouraud, split, phong"],
            "The live viewer (headless Chromium) with Gouraud left and Phong right of the split line, the "
@@ -640,7 +662,13 @@ def build(names: list[str], out: Path, log=print) -> dict[str, int]:
             f = FIGURES[n]
             t0 = time.monotonic()
             work = make_work(Path(tmp) / n)
-            files = f.make(work)
+            try:
+                files = f.make(work)
+            except (GalleryError, KeyboardInterrupt):
+                raise
+            except Exception as exc:  # a browser that timed out, a file that did not appear: one line
+                line = (str(exc).strip().splitlines() or [""])[0]
+                raise GalleryError(f"{n}: {type(exc).__name__}: {line}") from exc
             if sorted(files) != sorted(f.files):
                 raise GalleryError(f"{n}: made {sorted(files)}, its table names {sorted(f.files)}")
             for name, data in files.items():
