@@ -12,6 +12,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from conftest import mesh_path
+
 ROOT = Path(__file__).resolve().parents[1]
 IMAGES = ROOT / "docs" / "images"
 DOCS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
@@ -88,6 +90,7 @@ def test_the_script_makes_the_pair_again_as_committed(tmp_path):
     more than 1 level off."""
     from PIL import Image
 
+    mesh_path("sphere/sphere-cylcoords-1k.obj")  # examples/sphere-lowpoly.json draws the shared sphere
     r = _run("pair", "-o", str(tmp_path))
     assert r.returncode == 0, r.stderr
     assert [p.name for p in tmp_path.iterdir()] == ["pair.png"]
