@@ -347,8 +347,8 @@ SWEEP_METHODS = "gouraud;phong-scalar;phong;binary:k=2;binary:k=2,tail=exact;bin
 def make_sweep(work: Work) -> dict[str, bytes]:
     """The sweep report's speed-against-error plot."""
     work.shadelab("sweep", "primitive:torus", "primitive:sphere", "primitive:teapot", "-m", SWEEP_METHODS,
-                  "--sizes", "128", "--views", "3", "--workers", "1", "-o", "results.parquet",
-                  "--report", "sweep-report", timeout=1800)
+                  "--sizes", "128", "--views", "3", "--workers", "1", "-o", "results.parquet", timeout=1800)
+    work.shadelab("sweep-report", "results.parquet", "-o", "sweep-report")
     return {"sweep.png": png_bytes(_fit(_open(work.repo / "sweep-report" / "speed-vs-error.png"), 760))}
 
 
@@ -586,7 +586,8 @@ FIGURES: dict[str, Figure] = {f.name: f for f in [
            "longer segments within the same error budget.", make_kauto),
     Figure("sweep", "The sweep's speed against error", ["sweep.png"],
            [f"shadelab sweep primitive:torus primitive:sphere primitive:teapot -m '{SWEEP_METHODS}' "
-            "--sizes 128 --views 3 --workers 1 -o results.parquet --report sweep-report"],
+            "--sizes 128 --views 3 --workers 1 -o results.parquet",
+            "shadelab sweep-report results.parquet -o sweep-report"],
            "The report's `speed-vs-error.png`: each method's time against its worst angle error, over three "
            "built-in meshes seen from three views at 128×128 (a small sweep: its speeds are noisy).",
            make_sweep),
