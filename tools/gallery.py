@@ -293,7 +293,7 @@ def make_compare(work: Work) -> dict[str, bytes]:
     names = json.loads((out / "metrics.json").read_text())["files"]
     heat = _fit(_open(out / names["binary:k=2"]["angle"]), 560)
     grid = _fit(_open(out / "grid.png"), 760)
-    return {"compare-angle.png": png_bytes(heat.quantize(256) if False else heat),
+    return {"compare-angle.png": png_bytes(heat),
             "compare-crops.png": png_bytes(grid)}
 
 
@@ -736,4 +736,8 @@ def main(argv=None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    try:
+        sys.exit(main())
+    except BrokenPipeError:  # `--list | head`: the reader went away
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        sys.exit(1)
