@@ -120,6 +120,70 @@ def compile_notice(names, backend: str = "software", enabled: bool | None = None
         mark_compiled(n, backend)
 
 
+def _passes_marker() -> Path | None:
+    d = _marker_dir()
+    return None if d is None else d / "software-passes"
+
+
+def warm_passes() -> float:
+    """Compile (or load from the cache) the software backend's two passes, the kernels every method shares
+    (`backends.software.band.run_bands`), for the types of every frame; seconds taken."""
+    import numba
+
+    from .backends.software.band import example_arguments, run_bands
+
+    t0 = time.perf_counter()
+    from .spans.dispatch import FillFunction
+
+    run_bands.compile(tuple(numba.types.FunctionType(a.signature()) if isinstance(a, FillFunction) else
+                            numba.typeof(a) for a in example_arguments()))
+    p = _passes_marker()
+    if p is not None:
+        try:
+            p.parent.mkdir(parents=True, exist_ok=True)
+            p.touch()
+        except OSError:
+            pass
+    return time.perf_counter() - t0
+
+
+def start_warming_passes():
+    """When this version's shared passes are not compiled yet and the cache can keep them, start compiling
+    them in a second process (`python -m shadelab.compiling passes`) and return it (else None).
+
+    Why: numba compiles on one thread, and the first frame's compile is two nearly equal halves that do not
+    depend on each other: the shared passes, and everything else the frame needs (the setup kernels, the
+    method's loop). On two cores the second process compiles the passes while this one compiles the rest,
+    then this one loads them from the cache (`await_passes`)."""
+    import subprocess
+
+    from ._jit import CACHE
+
+    p = _passes_marker()
+    if CACHE.mode != "write" or p is None or p.is_file() or os.environ.get("SHADELAB_WARM_CHILD") == "1":
+        return None
+    if len(os.sched_getaffinity(0)) < 2 if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1) < 2:
+        return None
+    env = dict(os.environ, SHADELAB_WARM_CHILD="1", SHADELAB_CACHE_DIR=CACHE.root)
+    try:
+        return subprocess.Popen([sys.executable, "-m", "shadelab.compiling", "passes"], env=env,
+                                stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    except OSError:
+        return None
+
+
+def await_passes(child, timeout: float = 600.0) -> bool:
+    """Wait for the process `start_warming_passes` started (its kernels then load from the cache); False
+    when it failed or ran out of time, in which case this process compiles them itself."""
+    if child is None:
+        return False
+    try:
+        return child.wait(timeout) == 0
+    except Exception:  # noqa: BLE001  (a timeout or an interrupted wait: compile here instead)
+        child.kill()
+        return False
+
+
 def warm_scene():
     """A small scene that exercises every path of the software pipeline: the near plane cuts the mesh
     (clipping), its triangles give short, long and partly hidden spans, it has a point and a directional
@@ -201,3 +265,11 @@ def compile_methods(names=None, jobs: int = 1, progress: bool | None = None) -> 
 
 def default_jobs() -> int:
     return max(1, min(len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1, 4))
+
+
+if __name__ == "__main__":
+    if sys.argv[1:] == ["passes"]:
+        warm_passes()
+    else:
+        print("usage: python -m shadelab.compiling passes", file=sys.stderr)
+        raise SystemExit(2)

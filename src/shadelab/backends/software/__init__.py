@@ -36,6 +36,7 @@ from .schedule import run_on_threads
 VISIBILITY, SHADING = 1, 2  # the passes of run_bands
 
 _COMPILED: set[str] = set()  # methods this process has rendered (their kernels are compiled)
+_PASSES_READY: list = []  # non-empty once this process has drawn a frame (the shared passes are compiled)
 SERIAL_SETUP_FACES = 65536  # meshes with fewer faces are set up on one thread (see render)
 BAND_H = 8  # rows per band (a thread takes one band at a time); its G-buffer is one row, reused row by row
 
@@ -133,6 +134,11 @@ class SoftwareBackend:
         W, H = scene.image.width, scene.image.height
         threads = self.threads if threads is None else threads
         iparams = spec.params_for(scene)  # SceneError first where the method cannot draw this scene
+        warming = None
+        if not _PASSES_READY:  # this process's first frame: the shared passes compile in a second process
+            from ...compiling import start_warming_passes
+
+            warming = start_warming_passes()
         fill = fill_function(spec)
         fill.compile()  # the method's own loop (compiled or loaded from the cache on first use)
         with thread_count(threads) as nthreads:
@@ -162,6 +168,11 @@ class SoftwareBackend:
             bp = BandParams(W, H, BAND_H, np.asarray(bg, np.float32), scratch_pad(), band_order(nb, nthreads),
                             self.timed, normals)
             clocks = np.zeros((nb, len(clock.STAGES)), np.int64)
+            if warming is not None:
+                from ...compiling import await_passes
+
+                await_passes(warming)
+            _PASSES_READY.append(True)
             t_setup = time.perf_counter() - t0
             t0 = time.perf_counter()
             run_on_threads(run_bands, nthreads, passes, fill, Shader(int(info.kind), int(info.inputs), iparams),

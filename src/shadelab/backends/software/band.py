@@ -362,3 +362,28 @@ def run_bands(counter, passes, fill, shader, drawn_tris, light, bp, spans, out):
             for k in range(1, NSTAGES):
                 clocks[band, k] = t[k]
         clocks[band, 0] = tv
+
+
+def example_arguments(threads_counter: bool = True) -> tuple:
+    """Arguments of `run_bands` with the types of every real frame's (tiny arrays, nothing run): what its
+    compiled signature is made of ahead of a frame (`compiling.warm_passes`)."""
+    from ...raster.triangles import TriangleSetup
+    from ...raster.visibility import BandSpans
+    from ...scene import default_scene
+    from ...shading.lighting import lighting_for
+    from ...spans.dispatch import fill_function
+    from ...spans.registry import MAX_PARAMS
+
+    i64, f32, f64 = np.int64, np.float32, np.float64
+    geo = ScreenGeometry(np.zeros(3, i64), np.zeros(3, i64), np.zeros(3, f64), np.zeros((3, 4), f32),
+                         np.zeros((1, 3), i64), np.zeros(1, i64), np.zeros((1, 3), f32))
+    drawn = Drawn(geo, TriangleSetup(np.zeros((1, 4), np.int32), np.zeros(1, f64)),
+                  Bins(np.zeros(2, i64), np.zeros(1, i64)))
+    bp = BandParams(8, 8, 8, np.zeros(3, f32), 0, np.zeros(1, i64), False, False)
+    spans = BandSpans(np.zeros((1, 8), f32), np.zeros((1, 8), np.int32), np.zeros((1, 2), i64),
+                      np.zeros((1, 3, 4), i64), np.zeros(1, f64), np.zeros(2, i64), np.zeros(1, i64),
+                      np.zeros(1, i64), np.zeros(1, i64), np.zeros(1, f64))
+    out = Targets(np.zeros((1, 8, 3), f32), np.zeros((1, 8, 3), f32), np.zeros((1, 8), f32),
+                  np.zeros((1, 8), np.bool_), np.zeros((1, 2), i64), np.zeros(1, np.uint8), np.zeros((1, 6), i64))
+    return (np.zeros(1, i64), 3, fill_function("flat"), Shader(2, 2, np.zeros(MAX_PARAMS, i64)), drawn,
+            lighting_for(default_scene()), bp, spans, out)
