@@ -1,14 +1,21 @@
 """Golden hashes of every image the image tests pin: the 8-bit colour, the depth and the coverage of each
-scene x method pair of tests/test_pinned_images.py, rendered at 1, 2 and 3 threads.
+scene x method pair of tests/test_pinned_images.py, rendered at 1, 2 and 3 threads, under two compile
+histories.
 
     python tools/golden_hashes.py            # write tests/data/golden_hashes.json (this CPU's entry)
     python tools/golden_hashes.py --check    # compare with it: every hash must be equal (exit 1 if not)
 
 Why: the kernel reshape (visibility compiled once, each method a small kernel) must not change one pixel.
-The file holds one set per CPU (numba compiles for the host: vector widths and FMA differ), each made
-from the code before the reshape; `--check` also says whether the three thread counts agree. A float
-colour difference from compile history (<= 2.3e-6, docs/design.md) cannot move an 8-bit value except at
-a rounding boundary: such a pixel would show here as a changed hash and is counted by --check.
+The file holds one set per CPU (numba compiles for the host: vector widths and FMA differ) and history,
+each made from the code before the reshape; `--check` also says whether the three thread counts agree.
+
+Histories: numba's machine code for the same source differs at the ulp level with the compile history
+(docs/design.md), and at a rounding boundary that moves an 8-bit value. Measured on the code before the
+reshape (209cc81): its images compiled in the process that draws them and its images loaded from its
+cache differ in 8-bit colour in 9 of the 96 (binary, equal-angle, phong-scalar on the teapot scenes).
+So each history is compared with its own: "compiled" (a fresh cache folder, everything compiled in the
+drawing process: the first frame's second compile process is switched off, SHADELAB_WARM_CHILD=1) and
+"cached" (the same folder again: everything loaded).
 """
 from __future__ import annotations
 
@@ -57,23 +64,54 @@ def current(threads=THREADS) -> dict:
     return out, disagree
 
 
+HISTORIES = ("compiled", "cached")
+
+
+def _child(path: str) -> int:
+    now, disagree = current()
+    Path(path).write_text(json.dumps({"images": now, "disagree": disagree}))
+    return 0
+
+
+def histories() -> tuple[dict, list]:
+    """{history: images} and the cases whose thread counts disagreed, each history in a process of its own."""
+    import subprocess
+    import tempfile
+
+    out, disagree = {}, []
+    with tempfile.TemporaryDirectory(prefix="golden-") as tmp:
+        env = dict(os.environ, SHADELAB_CACHE_DIR=str(Path(tmp) / "cache"), SHADELAB_WARM_CHILD="1")
+        for h in HISTORIES:
+            res = Path(tmp) / f"{h}.json"
+            subprocess.run([sys.executable, __file__, "--child", str(res)], env=env, check=True)
+            got = json.loads(res.read_text())
+            out[h] = got["images"]
+            disagree += [f"{h}: {c}" for c in got["disagree"]]
+    return out, disagree
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--check", action="store_true", help="compare with the file instead of writing it")
+    ap.add_argument("--child", help=argparse.SUPPRESS)
     a = ap.parse_args(argv)
+    if a.child:
+        return _child(a.child)
     import test_pinned_images as pins
 
     cpu = pins._cpu()
-    now, disagree = current()
+    now, disagree = histories()
     for case in disagree:
         print(f"threads disagree: {case}")
     saved = json.loads(DATA.read_text()) if DATA.is_file() else {}
     if a.check:
-        if cpu not in saved:
+        if cpu not in saved or set(saved[cpu]) != set(HISTORIES):
             print(f"golden_hashes: no set for {cpu} in {DATA.name}", file=sys.stderr)
             return 1
-        bad = [f"{case}: {k}" for case, h in saved[cpu].items() for k in h if now.get(case, {}).get(k) != h[k]]
-        print(f"{cpu}: {len(saved[cpu])} images x 3 hashes, {len(bad)} differ, thread counts "
+        bad = [f"{hist}: {case}: {k}" for hist in HISTORIES for case, h in saved[cpu][hist].items() for k in h
+               if now[hist].get(case, {}).get(k) != h[k]]
+        n = sum(len(v) for v in saved[cpu].values())
+        print(f"{cpu}: {n} images ({', '.join(HISTORIES)}) x 3 hashes, {len(bad)} differ, thread counts "
               f"{'agree' if not disagree else 'DISAGREE'}" + "".join(f"\n  {b}" for b in bad))
         return 1 if bad or disagree else 0
     if disagree:

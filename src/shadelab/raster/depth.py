@@ -21,38 +21,27 @@ from .edges import (SCAN_MAX, WALK_MIN_ROWS, bary_at, edge_bound, edge_step, edg
 
 
 @kernel(inline="always")
-def count_rows(box, items, i0, i1, y0, y1, off, r0):
-    """off[li]: first record of band item li (li = 0..i1-i0-1, off[i1-i0] = the total); r0[li]: its first
-    row within the band."""
-    k = 0
-    for li in range(i1 - i0):
-        t = items[i0 + li]
-        j0 = max(box[t, 2], y0)
-        j1 = min(box[t, 3], y1 - 1)
-        off[li] = k
-        r0[li] = j0 - y0
-        k += j1 - j0 + 1
-    off[i1 - i0] = k
-    return k
-
-
-@kernel(inline="always")
-def band_spans(X, Y, Z, tris, box, inv_areas, items, i0, i1, y0, width, E, off, r0, dz, rlo, rhi, rz0, ext):
-    """Step 1 of the module doc: records rlo/rhi/rz0 at off[li].. for each band item li, dz[li], its edge
-    functions E[li] (kept for the span pass, which needs them again for the visible spans), and the
-    covered extent [ext[r, 0], ext[r, 1]) of each band row r (updated). `box` and `inv_areas` are the
-    arrays of `raster.triangles.TriangleSetup`."""
-    for li in range(i1 - i0):
-        t = items[i0 + li]
+def band_spans(geo, setup, bins, band, y0, width, spans, ext):
+    """Step 1 of the module doc for band `band` (first row y0): each band item i's row records
+    spans.lo/hi/z0 from spans.first[i] on, its depth step spans.dz[i] and its edge functions
+    spans.edges[i] (kept for the span pass, which needs them again for the visible spans), and the
+    covered extent [ext[r, 0], ext[r, 1]) of each band row r (updated). `geo` is the frame's
+    ScreenGeometry, `setup` its TriangleSetup, `bins` its Bins, `spans` its BandSpans."""
+    X, Y, Z, tris = geo.X, geo.Y, geo.Z, geo.tris
+    box, inv_areas = setup
+    offsets, items = bins
+    E, dz, first, row0, rlo, rhi, rz0 = spans.edges, spans.dz, spans.first, spans.row0, spans.lo, spans.hi, spans.z0
+    for gi in range(offsets[band], offsets[band + 1]):
+        t = items[gi]
         a, b, c = tris[t, 0], tris[t, 1], tris[t, 2]
-        e = E[li]
+        e = E[gi]
         triangle_edges(X, Y, a, b, c, e)
         ed = edge_tuple(e)
         inv_area = inv_areas[t]
         px0, px1 = box[t, 0], box[t, 1]
-        k = off[li]
-        j0 = y0 + r0[li]
-        nq = off[li + 1] - k
+        k = first[gi]
+        j0 = y0 + row0[gi]
+        nq = first[gi + 1] - k
         d = 0.0
         walk = nq >= WALK_MIN_ROWS and px1 - px0 >= SCAN_MAX
         if walk:
@@ -84,7 +73,7 @@ def band_spans(X, Y, Z, tris, box, inv_areas, items, i0, i1, y0, width, E, off, 
                 ext[r, 0] = lo
             if hi + 1 > ext[r, 1]:
                 ext[r, 1] = hi + 1
-        dz[li] = d
+        dz[gi] = d
 
 
 @kernel(inline="always")

@@ -123,11 +123,8 @@ def visibility_band(band, geo, setup, bins, band_h, width, height, spans, timed)
     in place over the band's rows (cleared to 1.0 where this frame or the last covered). Returns the
     band's thread time in counter ticks (0 unless `timed`)."""
     t_start = ticks() if timed else 0
-    X, Y, Z = geo.X, geo.Y, geo.Z
-    tris = geo.tris
-    box, inv_areas = setup
-    offsets, items = bins
-    depth, own, extent, edges, dz, first, row0, rlo, rhi, rz0 = spans
+    offsets = bins.offsets
+    depth, own, extent, _, dz, first, row0, rlo, rhi, rz0 = spans
     y0 = band * band_h
     y1 = min(y0 + band_h, height)
     i0, i1 = offsets[band], offsets[band + 1]
@@ -136,15 +133,12 @@ def visibility_band(band, geo, setup, bins, band_h, width, height, spans, timed)
     for r in range(y1 - y0):
         ext[r, 0] = width
         ext[r, 1] = 0
-    off = first[i0:i1 + 1]
-    r0 = row0[i0:i1]
-    band_spans(X, Y, Z, tris, box, inv_areas, items, i0, i1, y0, width, edges[i0:max(i1, i0 + 1)], off, r0,
-               dz[i0:i1], rlo, rhi, rz0, ext)
+    band_spans(geo, setup, bins, band, y0, width, spans, ext)
     wr = np.empty((y1 - y0, 2), np.int64)
     if write_range(prev, ext, 0, y1 - y0, wr):
         orows = own[y0:y1]
         reset_rows(orows, depth, y0, y1, ext, wr)
-        depth_test(i1 - i0, y0, off, r0, dz[i0:i1], rlo, rhi, rz0, depth, orows)
+        depth_test(i1 - i0, y0, first[i0:i1 + 1], row0[i0:i1], dz[i0:i1], rlo, rhi, rz0, depth, orows)
     return (ticks() - t_start) if timed else 0
 
 

@@ -8,7 +8,7 @@ import numpy as np
 from .._jit import ZERO, kernel
 
 
-@kernel(stage="normalize")
+@kernel(stage="normalize", inline="always")
 def normalize3(x, y, z):
     """Unit vector by sqrt and 3 divisions (the paper's count); a zero vector stays zero."""
     d = x * x + y * y + z * z
@@ -18,7 +18,7 @@ def normalize3(x, y, z):
     return ZERO * x, ZERO * y, ZERO * z
 
 
-@kernel(stage="interpolate")
+@kernel(stage="interpolate", inline="always")
 def step3(x, y, z, dx, dy, dz):
     """One DDA step of an incrementally interpolated vector: 3 additions."""
     return x + dx, y + dy, z + dz
