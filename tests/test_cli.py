@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -208,6 +209,32 @@ def test_scene_file_with_default_is_refused(tmp_path):
 def test_methods_prints_choices_as_a_user_reads_them():
     r = run_cli("methods")
     assert r.returncode == 0 and "extend|exact" in r.stdout and "['" not in r.stdout, r.stdout
+    # the project's issue numbers mean nothing to a user (`truth` once said "the reference of issue 24")
+    assert not re.search(r"\bissue\s*#?\d", r.stdout, re.I), r.stdout
+
+
+def test_no_user_visible_text_of_the_package_cites_an_issue_number():
+    """Method summaries, help texts, messages, pages: no "issue 24" in a string literal of the package (a
+    comment or docstring may say where a rule came from; a user never reads those)."""
+    import ast
+
+    pkg = Path(shadelab.__file__).parent
+    found = []
+    for f in sorted(pkg.rglob("*")):
+        if f.suffix == ".py":
+            tree = ast.parse(f.read_text())
+            docs = {id(n.body[0].value) for n in ast.walk(tree)
+                    if isinstance(n, (ast.Module, ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef))
+                    and n.body and isinstance(n.body[0], ast.Expr) and isinstance(n.body[0].value, ast.Constant)}
+            texts = [(n.lineno, n.value) for n in ast.walk(tree)
+                     if isinstance(n, ast.Constant) and isinstance(n.value, str) and id(n) not in docs]
+        elif f.suffix in {".js", ".html", ".css", ".j2", ".txt"}:
+            texts = [(i, line) for i, line in enumerate(f.read_text().splitlines(), 1)
+                     if not line.lstrip().startswith(("//", "/*", "*"))]
+        else:
+            continue
+        found += [f"{f.relative_to(pkg)}:{i}: {t!r}" for i, t in texts if re.search(r"\bissue\s*#?\d", t, re.I)]
+    assert not found, "\n".join(found)
 
 
 def test_usage_errors_are_one_line(tmp_path):

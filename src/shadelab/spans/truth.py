@@ -97,5 +97,6 @@ def counts(X, p):
 
 
 METHOD = register(Method("truth", Kind.RAW, Inputs.POSITION,
-                         "the analytic surface's exact normal (sphere, torus): the reference of issue 24",
+                         "the analytic surface's exact normal (sphere, torus): the reference to measure the "
+                         "others against",
                          batch=truth_batch, counts=counts, scene_params=scene_params))
