@@ -325,6 +325,19 @@ def test_bad_files_raise_mesh_error_naming_file(tmp_path, name, content, needle)
     assert msg.startswith(str(p.resolve())) and needle in msg and "\n" not in msg, msg
 
 
+@pytest.mark.parametrize("content, needle", [
+    # the third `v` line, after a comment and a normal: OBJ counts vertices from 1, and the line is named
+    ("# a cube corner\nv 0 0 0\nvn 0 0 1\nv 1 0 0\nv nan 1 0\nv 0 1 0\nf 1//1 2//1 4//1\nf 2//1 3//1 4//1\n",
+     "(first: vertex 3, line 5:"),
+    ("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 1e39\nf 1 2 3\nf 2 3 4\n", "(first: vertex 4, line 4:"),
+])
+def test_obj_bad_vertex_is_named_as_the_file_counts_it(tmp_path, content, needle):
+    p = _write(tmp_path, "bad.obj", content)
+    with pytest.raises(MeshError) as ei:
+        load_mesh_file(p)
+    assert needle in str(ei.value), str(ei.value)
+
+
 def test_nan_in_binary_ply(tmp_path):
     p = tmp_path / "nan.ply"
     p.write_bytes(_ply_bytes("binary_little_endian", False, last_vertex=(0, np.nan, 1)))

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import MeshError, MeshWarning
-from ..scene.values import MESH_EXTENSIONS, NORMALS_MODES
+from ..scene.values import FLOAT32_MAX, MESH_EXTENSIONS, NORMALS_MODES
 from ..textfile import encoding_message, foreign_encoding, read_text
 from .model import Mesh, build_mesh
 
@@ -32,6 +32,7 @@ def read_obj(path: Path) -> tuple[list[tuple], int]:
     # can only be in comments and names, which are ignored
     text = read_text(path, MeshError, "mesh file", strict=False)
     pos: list[list[float]] = []
+    pos_lines: list[int] = []  # the line number of each `v` line, to name a bad vertex as the file counts it
     nrm: list[list[float]] = []
     corners: list[tuple[int, int]] = []  # (v index, vn index or -1) per triangle corner
     group, groups_used = "", set()  # `o`/`g` names that have faces: reported as stats["parts"]
@@ -46,6 +47,7 @@ def read_obj(path: Path) -> tuple[list[tuple], int]:
         try:
             if tag == "v":
                 pos.append([float(x) for x in parts[1:4]])
+                pos_lines.append(lineno)
                 if len(parts) < 4:
                     raise ValueError("a vertex needs 3 coordinates")
             elif tag == "vn":
@@ -87,6 +89,7 @@ def read_obj(path: Path) -> tuple[list[tuple], int]:
         return [], 0
     nparts = len(groups_used)
     positions = np.asarray(pos, dtype=np.float64)
+    _check_obj_positions(path, positions, pos_lines)
     c = np.asarray(corners, dtype=np.int64)
     if not np.any(c[:, 1] >= 0):
         return [(positions, c[:, 0].reshape(-1, 3), None, None)], nparts
@@ -101,6 +104,18 @@ def read_obj(path: Path) -> tuple[list[tuple], int]:
     if nrm:
         normals_arr[has] = np.asarray(nrm, dtype=np.float64)[vert[has, 1]]
     return [(positions[vert[:, 0]], rank[inv.reshape(-1)].reshape(-1, 3), normals_arr, has)], nparts
+
+
+def _check_obj_positions(path: Path, positions: np.ndarray, lines: list[int]) -> None:
+    """MeshError for NaN, infinite or beyond-float32 positions, naming the first as the file counts it: vertex
+    k (OBJ numbers its `v` lines from 1) on line n (`build_mesh` would name a row of the reindexed array)."""
+    for bad, what in ((~np.isfinite(positions).all(axis=1), "are NaN or infinite"),
+                      ((np.abs(positions) > FLOAT32_MAX).any(axis=1),
+                       "are beyond float32 range (magnitude <= 3.4e38: the renderer computes in float32)")):
+        if bad.any():
+            i = int(np.flatnonzero(bad)[0])
+            raise MeshError(f"{path}: {int(bad.sum())} vertex position(s) {what} "
+                            f"(first: vertex {i + 1}, line {lines[i]}: {positions[i].tolist()})")
 
 
 def _obj_index(field_text: str, count: int, what: str) -> int:

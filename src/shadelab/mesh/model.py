@@ -54,12 +54,13 @@ def build_mesh(positions: np.ndarray, faces: np.ndarray, name: str, normals: str
     if bad.any():
         i = int(np.flatnonzero(bad)[0])
         raise MeshError(f"{where}: {int(bad.sum())} vertex position(s) are NaN or infinite "
-                        f"(first: vertex {i}, {positions[i].tolist()})")
+                        f"(first: vertex {i} counting from 0, {positions[i].tolist()})")
     big = (np.abs(positions) > FLOAT32_MAX).any(axis=1)  # finite, but inf (then NaN) in float32 arithmetic
     if big.any():
         i = int(np.flatnonzero(big)[0])
         raise MeshError(f"{where}: {int(big.sum())} vertex position(s) are beyond float32 range (magnitude "
-                        f"<= 3.4e38: the renderer computes in float32) (first: vertex {i}, {positions[i].tolist()})")
+                        f"<= 3.4e38: the renderer computes in float32) "
+                        f"(first: vertex {i} counting from 0, {positions[i].tolist()})")
     if faces.min() < 0 or faces.max() >= len(positions):
         raise MeshError(f"{where}: face indices out of range 0..{len(positions) - 1}")
     faces = faces.astype(np.int64)

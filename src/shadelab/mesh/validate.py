@@ -51,4 +51,4 @@ def check_mesh_arrays(mesh) -> None:
         if not ok.all():
             i = int(np.flatnonzero(~ok)[0])
             raise MeshError(f"{_name(mesh)}: {int((~ok).sum())} vertex {what}(s) are NaN or infinite "
-                            f"(first: vertex {i}, {a[i].tolist()})")
+                            f"(first: {what}s[{i}] = {a[i].tolist()})")
