@@ -309,3 +309,18 @@ def test_ops_shows_progress_on_a_terminal_only():
     assert rc == 0 and "counting operations" in out, out[:500]
     piped = run_cli("ops", "--span", 100, "-m", "phong")
     assert piped.returncode == 0 and piped.stderr == "" and "counting" not in piped.stdout
+
+
+def test_render_line_says_what_the_mesh_reader_dropped_or_replaced(tmp_path):
+    """Faces dropped as degenerate and file normals recomputed are said on the render line, not only in
+    --stats-json: a quad, two degenerate faces (a repeated vertex, zero area) and one zero-length normal."""
+    obj = tmp_path / "degenerate.obj"
+    obj.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nv 2 2 0\nvn 0 0 1\nvn 0 0 0\n"
+                   "f 1//1 2//1 3//1\nf 2//1 4//2 3//1\nf 1//1 1//1 2//1\nf 1//1 4//1 5//1\n")
+    r = run_cli("render", obj, "-o", tmp_path / "d.png", "--width", 32, "--height", 24)
+    assert r.returncode == 0, r.stderr
+    assert "2 triangles (2 degenerate faces skipped; 1 bad file normal recomputed)," in r.stdout, r.stdout
+    clean = tmp_path / "clean.obj"
+    clean.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+    r = run_cli("render", clean, "-o", tmp_path / "c.png", "--width", 32, "--height", 24)
+    assert r.returncode == 0 and "1 triangles, " in r.stdout and "skipped" not in r.stdout, r.stdout

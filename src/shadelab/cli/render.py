@@ -33,6 +33,19 @@ def load_cli_input(path: Optional[Path], width: Optional[int], height: Optional[
     return scene, None, ""
 
 
+def mesh_note(stats) -> str:
+    """What the mesh reader changed, for the line after "N triangles": faces dropped as degenerate (zero area
+    or a repeated vertex) and bad file normals replaced by smooth ones; "" when it changed nothing."""
+    notes = []
+    if stats.degenerate_skipped:
+        n = stats.degenerate_skipped
+        notes.append(f"{n} degenerate face{'s' if n != 1 else ''} skipped")
+    if stats.normals_recomputed:
+        n = stats.normals_recomputed
+        notes.append(f"{n} bad file normal{'s' if n != 1 else ''} recomputed")
+    return f" ({'; '.join(notes)})" if notes else ""
+
+
 @command()
 def render(
     scene: Optional[Path] = typer.Argument(None, help="Scene JSON file (default: the built-in teapot), or a mesh "
@@ -82,7 +95,7 @@ def render(
                 method_ns.append(warm.method_ns_per_px)
     frame.save(output)
     data = s.to_dict()
-    line = (f"{s.method} [{s.backend}]: {s.width}x{s.height}, {s.triangles} triangles, "
+    line = (f"{s.method} [{s.backend}]: {s.width}x{s.height}, {s.triangles} triangles{mesh_note(s)}, "
             f"{s.pixels_shaded} pixels shaded, {s.seconds.total * 1e3:.1f} ms")
     if cold:
         line += " (including the kernels' compilation)"
