@@ -324,3 +324,33 @@ def test_render_line_says_what_the_mesh_reader_dropped_or_replaced(tmp_path):
     clean.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
     r = run_cli("render", clean, "-o", tmp_path / "c.png", "--width", 32, "--height", 24)
     assert r.returncode == 0 and "1 triangles, " in r.stdout and "skipped" not in r.stdout, r.stdout
+
+
+@pytest.mark.parametrize("size", [(64, 48), (40, 64)])
+def test_a_mesh_file_is_framed_whole_whatever_its_shape(tmp_path, size):
+    """`shadelab render box.obj` frames the bounding sphere, so boxes long along x, y and z, in a wide and a
+    tall image, cover no pixel of the image border (the camera at 0.9 r / tan(fov/2) cut a 1x2x0.5 box off
+    at the top and bottom), yet fill it (the box spans at least a third of its narrower side: seen along
+    its length, a 4x1x1 box is small within its bounding sphere)."""
+    import numpy as np
+    import trimesh
+
+    calls = []
+    for axis in range(3):
+        extents = [1.0, 1.0, 1.0]
+        extents[axis] = 4.0
+        path = tmp_path / f"box-{'xyz'[axis]}.obj"
+        trimesh.creation.box(extents=extents).export(path)
+        calls.append(("render", path, "-o", path.with_suffix(".png"), "--width", size[0], "--height", size[1]))
+    for call, r in zip(calls, run_many(*calls)):
+        assert r.returncode == 0, r.stderr
+        img = np.asarray(Image.open(call[3]).convert("RGB"))
+        edge = np.concatenate([img[0], img[-1], img[:, 0], img[:, -1]])
+        colours, counts = np.unique(edge, axis=0, return_counts=True)
+        bg = colours[counts.argmax()]  # the background: most of the border, even where the mesh reaches it
+        covered = (img != bg).any(axis=2)
+        border = np.concatenate([covered[0], covered[-1], covered[:, 0], covered[:, -1]])
+        assert not border.any(), f"{call[1].name} at {size}: {int(border.sum())} border pixels covered"
+        ys, xs = np.nonzero(covered)
+        span = max(xs.max() - xs.min() + 1, ys.max() - ys.min() + 1)
+        assert span >= min(size) / 3, (call[1].name, size, span)

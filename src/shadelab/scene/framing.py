@@ -12,6 +12,24 @@ import numpy as np
 from .defaults import default_scene_dict
 
 FOV_DEG = 35.0
+#: The bounding sphere fills this much of the narrower half-field (in tangent): where the sphere touched
+#: the frustum, a box corner on it could still cover a border pixel's centre.
+FILL = 0.95
+
+
+def _narrow_half_angle(width: int, height: int) -> float:
+    """Half the narrower of the two fields of view (radians): the vertical FOV_DEG, or the horizontal one
+    where the image is taller than wide (tan(h/2) = aspect tan(v/2))."""
+    half_y = math.radians(FOV_DEG / 2)
+    return min(half_y, math.atan(math.tan(half_y) * width / height))
+
+
+def framing_distance(radius: float, width: int, height: int) -> float:
+    """How far from the centre of a sphere of `radius` the camera must be for the whole sphere to be in a
+    width x height image: r / sin(a), a the narrower half-FOV narrowed to FILL of it (in tangent), where the
+    view cone touches the sphere. (At 0.9 r / tan(fov/2) it cut the sphere off, and with it the box corners,
+    which lie on the bounding sphere.)"""
+    return radius / math.sin(math.atan(FILL * math.tan(_narrow_half_angle(width, height))))
 
 
 def framed_scene_dict(mesh_path, width: int, height: int, bounds, view=(0.0, 0.25, 1.0)) -> dict:
@@ -21,10 +39,7 @@ def framed_scene_dict(mesh_path, width: int, height: int, bounds, view=(0.0, 0.2
     lo, hi = (np.asarray(v, np.float64) for v in bounds)
     c = (lo + hi) / 2
     r = float(np.linalg.norm(hi - lo) / 2) or 1.0
-    aspect = width / height
-    half = np.radians(FOV_DEG / 2)
-    fit = min(np.tan(half), np.tan(half) * aspect)
-    dist = 0.9 * r / fit  # the bounding sphere is looser than the box: 0.9 still keeps the mesh inside
+    dist = framing_distance(r, width, height)  # the box's bounding sphere wholly in view
     view = np.asarray(view, np.float64)
     view /= np.linalg.norm(view)
     eye = c + dist * view
