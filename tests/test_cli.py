@@ -354,3 +354,34 @@ def test_a_mesh_file_is_framed_whole_whatever_its_shape(tmp_path, size):
         ys, xs = np.nonzero(covered)
         span = max(xs.max() - xs.min() + 1, ys.max() - ys.min() + 1)
         assert span >= min(size) / 3, (call[1].name, size, span)
+
+
+@pytest.mark.slow
+def test_ctrl_c_in_the_first_compile_is_one_line_130_no_image_and_a_usable_cache(tmp_path):
+    """`shadelab render examples/sphere.json -m slerp` with an empty kernel cache, SIGINT after a few
+    seconds (at several points of numba's first compile): every time one line ("shadelab: interrupted",
+    after the compile notice), exit 130, no image and nothing else in the output folder; then a run that is
+    left alone succeeds from the cache so made, and the one after it compiles nothing. (Before: sometimes a
+    75-line traceback ending "no compiled object yet for <Library '_renumber'>", exit 1; sometimes the
+    interrupt was swallowed in a ctypes callback and the render ran on and wrote the image.)"""
+    import signal
+    import time
+
+    sphere = Path(__file__).resolve().parents[1] / "examples" / "sphere.json"
+    out = tmp_path / "out"
+    out.mkdir()
+    env = {**os.environ, "SHADELAB_CACHE_DIR": str(tmp_path / "cache")}
+    args = [sys.executable, "-m", "shadelab", "render", str(sphere), "-m", "slerp", "-o", str(out / "s.png")]
+    for delay in (3.0, 5.0, 6.0, 9.0, 12.0):
+        proc = subprocess.Popen(args, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        time.sleep(delay)
+        proc.send_signal(signal.SIGINT)
+        stdout, stderr = proc.communicate(timeout=120)
+        lines = [ln for ln in stderr.splitlines() if not ln.startswith("shadelab: compiling the kernels")]
+        assert proc.returncode == 130 and lines == ["shadelab: interrupted"], (delay, proc.returncode, stderr)
+        assert stdout == "" and not list(out.iterdir()), (delay, stdout, list(out.iterdir()))
+    r = subprocess.run(args, env=env, capture_output=True, text=True, timeout=900)
+    assert r.returncode == 0 and "Traceback" not in r.stderr, r.stderr
+    assert [p.name for p in out.iterdir()] == ["s.png"]
+    r = subprocess.run(args, env=env, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0 and "compiling" not in r.stderr and "compilation" not in r.stdout, (r.stdout, r.stderr)

@@ -54,8 +54,11 @@ def check_output_path(path: str | Path, what: str = "output") -> Path:
     except OSError as e:
         raise ShadelabError(f"{what} {p}: cannot write there: {e.strerror or e}") from None
     else:
-        os.close(fd)
-        os.unlink(p)
+        from .atomic import pending
+
+        with pending(p):  # a Ctrl-C here must not leave the empty probe behind
+            os.close(fd)
+            os.unlink(p)
     return p
 
 
@@ -272,8 +275,11 @@ class Frame:
         p = check_output_path(path, "image")
         fmt = image_format(p)
         opts = {"quality": 95} if fmt in ("JPEG", "WEBP") else {}
-        try:
-            Image.fromarray(self.rgb8()).save(p, format=fmt, **opts)
+        from .atomic import write_atomic
+
+        rgb = self.rgb8()
+        try:  # under a temporary name, renamed when whole: a stopped save leaves no partial image
+            write_atomic(p, lambda tmp: Image.fromarray(rgb).save(tmp, format=fmt, **opts))
         except OSError as e:
             raise ShadelabError(f"image {p}: cannot write: {e.strerror or e}") from None
         return p

@@ -19,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..atomic import PENDING
 from ..errors import ShadelabError
 from ..frame import check_output_path
 
@@ -51,6 +52,7 @@ class AnimationWriter:
         self.size, self.fps = (int(size[0]), int(size[1])), float(fps)
         self.frames = 0
         fd, tmp = tempfile.mkstemp(prefix=f".{self.path.stem}-", suffix=self.ext, dir=self.path.parent)
+        PENDING.add(tmp)  # removed by the command line's Ctrl-C handler if the process is stopped
         os.close(fd)
         self._tmp = Path(tmp)
         self._gif: list = []
@@ -112,6 +114,7 @@ class AnimationWriter:
             os.replace(self._tmp, self.path)
         finally:
             self._tmp.unlink(missing_ok=True)
+            PENDING.discard(str(self._tmp))
         return self.path
 
     def abort(self) -> None:
@@ -124,6 +127,7 @@ class AnimationWriter:
                 pass
         self._gif = []
         self._tmp.unlink(missing_ok=True)
+        PENDING.discard(str(self._tmp))
 
     def __enter__(self) -> AnimationWriter:
         return self

@@ -24,7 +24,53 @@ def register_commands() -> None:
 
 def main(args: list[str] | None = None) -> int:
     """Run the command line; returns the exit status. Every failure is one line on stderr: bad input
-    (ShadelabError) and usage errors (unknown option, bad value) exit 2, Ctrl-C exits 130."""
+    (ShadelabError) and usage errors (unknown option, bad value) exit 2, Ctrl-C exits 130.
+
+    Ctrl-C (SIGINT) ends the process at once, whatever it is doing (`_interrupted`): a KeyboardInterrupt
+    raised inside numba's first compile could leave its state half-made (a 75-line traceback ending "no
+    compiled object yet for <Library ...>") or be swallowed by a ctypes callback (the render ran on). The
+    kernel cache stays usable (numba writes each file under a temporary name and renames it, data before
+    index) and outputs are renamed into place when whole (`shadelab.atomic`). Commands that stop
+    gracefully on Ctrl-C (`sweep` writes its finished rows) put Python's handler back for their run."""
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():  # signals reach the main thread only
+        return _main(args)
+    previous = signal.signal(signal.SIGINT, _interrupted)
+    try:
+        return _main(args)
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+def _interrupted(signum, frame) -> None:
+    """The command line's SIGINT handler: remove the outputs being written, say "interrupted" in one line,
+    exit 130 now (os._exit: no Python code that the interrupt caught half-way runs again)."""
+    import os
+    import sys
+
+    from ..atomic import remove_pending
+
+    remove_pending()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except Exception:  # noqa: BLE001 - the interrupt may have come inside a write to it
+            pass
+    line = "shadelab: interrupted\n"
+    try:
+        if sys.stderr.isatty():  # a spinner may be on the line, its cursor hidden
+            line = "\r\x1b[2K\x1b[?25h" + line
+    except Exception:  # noqa: BLE001
+        pass
+    try:
+        os.write(2, line.encode())
+    finally:
+        os._exit(130)
+
+
+def _main(args: list[str] | None) -> int:
     import sys
     import warnings
 

@@ -110,8 +110,10 @@ def render(
         line += f"; method {mns:.1f} ns/px (fill + normalise + light)"
     typer.echo(f"{line} -> {output}" + (f" ({note})" if note else ""))
     if stats_json is not None:
+        from ..atomic import write_atomic
+
         try:
-            stats_json.write_text(json.dumps(data, indent=2) + "\n")
+            write_atomic(stats_json, lambda tmp: tmp.write_text(json.dumps(data, indent=2) + "\n"))
         except OSError as e:
             fail(f"--stats-json {stats_json}: cannot write: {e.strerror or e}")
 

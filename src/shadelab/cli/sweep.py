@@ -54,6 +54,9 @@ def sweep(
     if report is not None:
         check_report_dir(report)
     old = signal.signal(signal.SIGTERM, _terminate)
+    # Ctrl-C stops the sweep through KeyboardInterrupt, which writes the finished rows (not the command
+    # line's immediate exit); the client compiles nothing, the workers do
+    old_int = signal.signal(signal.SIGINT, signal.default_int_handler)
     try:
         summary = run_sweep(meshes, ",".join(DEFAULT_METHODS) if methods is None else methods, sizes=sizes,
                             views=views, reference=reference, output=output, resume=resume, workers=workers,
@@ -64,6 +67,7 @@ def sweep(
         raise typer.Exit(130)
     finally:
         signal.signal(signal.SIGTERM, old)
+        signal.signal(signal.SIGINT, old_int)
     typer.echo(summary.line())
     for line in summary.failure_lines():
         typer.echo(f"shadelab: {line}", err=True)
