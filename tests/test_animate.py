@@ -292,3 +292,17 @@ def test_save_renders_again_when_frames_were_not_kept(tmp_path):
     assert np.array_equal(_decoded(a), _decoded(b))
     html = kept._repr_html_()
     assert html.count("<video") == 1 and "data:video/mp4;base64," in html and "<script" not in html
+
+
+def test_camera_motion_notes_once_and_the_mesh_note_stays_on_the_line(tmp_path):
+    """`animate --motion camera` printed "temporal error not measured" twice (the loop over the notes reused
+    the name of the mesh-file note, so the last line ended with it too) and lost the framed-mesh note."""
+    from shadelab.renderer import FRAMED_NOTE
+
+    obj = tmp_path / "tri.obj"
+    obj.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n")
+    r = run_cli("animate", obj, "--motion", "camera", "-m", "gouraud,phong", "--frames", 2, "--width", 24,
+                "--height", 24, "-o", tmp_path / "a.gif")
+    assert r.returncode == 0, r.stderr
+    assert (r.stdout + r.stderr).count("temporal error not measured") == 1, (r.stdout, r.stderr)
+    assert FRAMED_NOTE in r.stdout.strip().splitlines()[-1], r.stdout

@@ -60,8 +60,8 @@ def animate(
     anim = run(sc, specs, frames=frames, motion=motion, degrees=degrees, fps=fps, error=error, threads=threads,
                mesh=mesh, keep_frames=False, output=output, reference=reference)
 
-    for note in anim.notes:
-        typer.echo(f"note: {note}", err=True)
+    for line in anim.notes:  # not `note`: that is the mesh file's note, for the last line
+        typer.echo(f"note: {line}", err=True)
     for spec, m in anim.metrics.items():
         if spec == anim.reference:
             continue
