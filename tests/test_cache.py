@@ -123,3 +123,22 @@ def test_a_read_only_cache_that_holds_the_kernels_is_used(tmp_path):
     assert "(including the kernels' compilation)" not in r.stdout
     assert sorted((str(p), p.stat().st_mtime_ns) for p in root.rglob("*")) == listing
     assert numba_files() == before
+
+
+def test_compile_says_loaded_when_every_method_came_from_the_cache():
+    """`shadelab compile` said "compiled 8 methods in 4.0 s" when every one came from the cache."""
+    shadelab.render(shadelab.scene.default_scene().with_image_size(16, 16), "flat")  # compiled and marked
+    r = subprocess.run([sys.executable, "-m", "shadelab", "compile", "-m", "flat", "-j", "1"], capture_output=True,
+                       text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    lines = r.stdout.strip().splitlines()
+    assert lines[0].startswith("flat: ") and lines[0].endswith(" s (loaded from the cache)"), lines
+    assert lines[-1].startswith("loaded 1 method from the kernel cache in "), lines
+    assert "compiled" not in r.stdout, r.stdout
+
+
+def test_compile_line_counts_what_was_compiled_and_what_loaded():
+    from shadelab.cli.compile import done_line
+
+    assert done_line(3, 0) == "compiled 3 methods" and done_line(0, 1) == "loaded 1 method from the kernel cache"
+    assert done_line(1, 7) == "compiled 1 method and loaded 7 from the kernel cache"

@@ -34,8 +34,26 @@ def compile_cmd(
         fail(f"--jobs: must be >= 1, got {jobs}")
     import time
 
+    from ..compiling import compiled
+    from ..spans.registry import METHODS
+
+    # which were compiled before (a marker beside the cache): those are loaded from it, not compiled
+    cached = {n for n in (list(METHODS) if names is None else names) if compiled(n)}
     t0 = time.perf_counter()
     res = compile_methods(names, jobs=jobs or default_jobs())
     for n, s in res.items():
-        typer.echo(f"{n}: {s:.1f} s")
-    typer.echo(f"compiled {len(res)} methods in {time.perf_counter() - t0:.1f} s")
+        typer.echo(f"{n}: {s:.1f} s" + (" (loaded from the cache)" if n in cached else ""))
+    typer.echo(f"{done_line(len(res) - len(cached & set(res)), len(cached & set(res)))} "
+               f"in {time.perf_counter() - t0:.1f} s")
+
+
+def done_line(compiled_now: int, loaded: int) -> str:
+    """"compiled 3 methods", "loaded 8 methods from the kernel cache", or both."""
+    def n(k: int) -> str:
+        return f"{k} method{'s' if k != 1 else ''}"
+
+    if not loaded:
+        return f"compiled {n(compiled_now)}"
+    if not compiled_now:
+        return f"loaded {n(loaded)} from the kernel cache"
+    return f"compiled {n(compiled_now)} and loaded {loaded} from the kernel cache"
