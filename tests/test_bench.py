@@ -171,3 +171,46 @@ def test_cli_methods_grammar():
     """`bench --methods` reads the one method-list grammar (spans.registry.split_methods)."""
     r = run_cli("bench", "--quick", "--suite", "normalization", "--methods", "binary:k=2;tail=exact")
     assert r.returncode == 2 and "no method before it" in r.stderr
+
+
+def _report(load, end_load, ratio_samples):
+    """A bench report with one normalization case: binary:k=2 against phong-scalar, paired per round."""
+    ratio = {"median": statistics.median(ratio_samples), "min": min(ratio_samples), "max": max(ratio_samples),
+             "samples": ratio_samples}
+    case = {"group": "short spans 2 vectors", "label": "binary:k=2",
+            "ratios": {"phong-scalar": ratio, "phong": {"median": 1.0, "min": 0.98, "max": 1.02}}}
+    base = {"group": "short spans 2 vectors", "label": "phong-scalar",
+            "ratios": {"phong-scalar": {"median": 1.0, "min": 1.0, "max": 1.0}}}
+    return {"machine": {"cores": 2, "affinity_cores": 2, "loadavg": [load, 1, 1], "loadavg_end": [end_load, 1, 1]},
+            "suites": {"normalization": {"cases": [base, case]}}}
+
+
+def test_bench_warns_when_the_machine_is_busy_or_the_rounds_disagree():
+    """`bench --quick` gave no warning under load while its ratios contradicted each other (binary:k=2
+    2.66x faster than phong-scalar in one round, 0.77x in another)."""
+    from shadelab.bench.report import trust_warnings
+
+    assert trust_warnings(_report(0.3, 0.9, [1.9, 2.0, 2.1])) == []
+    busy = trust_warnings(_report(4.4, 3.9, [1.9, 2.0, 2.1]))
+    assert len(busy) == 1 and "busy (load average 4.4 then 3.9 on 2 cores)" in busy[0], busy
+    split = trust_warnings(_report(0.3, 0.5, [0.77, 1.5, 2.66]))
+    assert len(split) == 1 and "rounds disagree: in 1 of 2 comparisons" in split[0], split
+    assert "binary:k=2 against phong-scalar: 0.77x to 2.66x" in split[0], split
+
+
+def test_bench_cli_prints_the_warnings_after_its_tables(monkeypatch):
+    """Through the command (its run replaced by a fixed report): each warning one line on stderr."""
+    from typer.testing import CliRunner
+
+    import shadelab.bench as bench
+    from shadelab.cli import app, register_commands
+
+    register_commands()
+    rep = _report(4.4, 3.9, [0.77, 1.5, 2.66])
+    rep["machine"].update(cpu_model="AMD EPYC", numba_version="0", numpy_version="0", date="today")
+    rep["config"] = {"rounds": 3, "quick": True}
+    rep["suites"] = {}
+    monkeypatch.setattr(bench, "run_benchmarks", lambda *a, **k: rep)
+    r = CliRunner().invoke(app, ["bench", "--quick"])
+    assert r.exit_code == 0, r.output
+    assert "shadelab: warning: the machine was busy (load average 4.4 then 3.9 on 2 cores)" in r.output, r.output

@@ -142,5 +142,8 @@ def run_benchmarks(suites=("normalization",), quick: bool = False, rounds: int |
                                         "note": "ratio = OpenGL frame time / shadelab frame time, paired per "
                                                 "round (> 1: shadelab is faster)"}
     report["machine"]["threading_layer"] = threading_layer()
+    import os
+
+    report["machine"]["loadavg_end"] = list(os.getloadavg()) if hasattr(os, "getloadavg") else None
     report["machine"]["peak_rss_bytes"] = peak_rss_bytes()
     return report

@@ -170,3 +170,39 @@ def tables(report: dict) -> list:
                            _ratio(r["_sl"], r["label"]) if r["_sl"] else "-",
                            num(agree.get(r["scene"], {}).get("psnr_db")))))
     return out
+
+
+#: A load average (1 minute) above this fraction of the cores, at the start or the end of the run, is a
+#: busy machine: other work took turns on the cores the cases were timed on.
+BUSY_LOAD = 0.5
+#: A paired per-round ratio counts as contradicting itself when its rounds fall on both sides of 1 by more
+#: than this (some rounds say "faster", others "slower" by 10 % or more).
+DISAGREE = 0.10
+
+
+def trust_warnings(report: dict) -> list[str]:
+    """Why the figures of `report` may not hold, one line each (empty when nothing is wrong): the machine
+    was busy (load average against the cores, at the start and the end), or the rounds of a comparison
+    disagree (its paired ratio below 1 - DISAGREE in one round and above 1 + DISAGREE in another)."""
+    out = []
+    m = report.get("machine", {})
+    cores = m.get("affinity_cores") or m.get("cores") or 1
+    loads = [x[0] for x in (m.get("loadavg"), m.get("loadavg_end")) if x]
+    if loads and max(loads) > BUSY_LOAD * cores:
+        out.append(f"the machine was busy (load average {' then '.join(f'{x:.1f}' for x in loads)} on {cores} "
+                   f"cores): other work shared the cores the cases were timed on, so the times and ratios "
+                   f"may not hold; run it again on a quiet machine")
+    split = []
+    for suite, s in report.get("suites", {}).items():
+        for r in s.get("cases", []):
+            for base, x in (r.get("ratios") or {}).items():
+                if base != r.get("label") and x and x["min"] < 1 - DISAGREE and x["max"] > 1 + DISAGREE:
+                    split.append((x["max"] / max(x["min"], 1e-12), suite, r, base, x))
+    if split:
+        n = sum(b != r.get("label") for s in report.get("suites", {}).values() for r in s.get("cases", [])
+                for b in (r.get("ratios") or {}))
+        _, suite, r, base, x = max(split, key=lambda t: t[0])
+        out.append(f"the rounds disagree: in {len(split)} of {n} comparisons some rounds say faster and others "
+                   f"slower (the widest: {suite} {r['group']}, {r['label']} against {base}: "
+                   f"{x['min']:.2f}x to {x['max']:.2f}x); give more --rounds or a quieter machine")
+    return out

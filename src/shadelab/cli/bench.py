@@ -33,7 +33,7 @@ def bench(
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
     from ..bench import SUITES, run_benchmarks
-    from ..bench.report import tables
+    from ..bench.report import tables, trust_warnings
     from ..frame import check_output_path
     from ..jsonutil import to_jsonable
     from ..spans.registry import split_methods
@@ -68,6 +68,8 @@ def bench(
     out = text_console()
     for t in tables(report):
         out.print(t)
+    for line in trust_warnings(report):  # after the tables, where they are read
+        typer.echo(f"shadelab: warning: {line}", err=True)
     if json_out is not None:
         json_out.write_text(json.dumps(to_jsonable(report), indent=1) + "\n")
         out.print(f"json -> {json_out}")
