@@ -18,6 +18,14 @@ from .summary import SweepStats, median_error
 COLORS = ["#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf",
           "#7f7f7f", "#bcbd22"]
 
+#: The Pareto front's line and the rings round its points: a colour no point has (COLORS holds a red,
+#: which the front, then drawn dark orange, was mistaken for), named in the title and the report's caption.
+FRONT_COLOR, FRONT_COLOR_NAME = "#000000", "black"
+assert FRONT_COLOR not in COLORS
+
+#: What the speed figure's x axis shows, for its label and the report's caption (one text, so they agree).
+SPEED_QUANTITY = "the method's own time (fill, normalise, light) per shaded pixel inside the frame"
+
 #: Axis labels of the error figures.
 METRIC_LABELS = {
     "angle_max_deg": "largest normal angle error (°)", "angle_mean_deg": "mean normal angle error (°)",
@@ -121,15 +129,15 @@ def speed_vs_error_figure(stats: SweepStats):
     front = [pts[m] for m in stats.pareto if m in pts]
     if len(front) > 1:
         fx, fy = zip(*front)
-        ax.step(fx, fy, where="post", color="#b4451f", lw=1.2, alpha=0.8, label="Pareto front", zorder=1)
+        ax.step(fx, fy, where="post", color=FRONT_COLOR, lw=1.2, alpha=0.8, label="Pareto front", zorder=1)
     for i, (m, (x, y)) in enumerate(pts.items()):
         on = m in stats.pareto
         ax.plot([x], [y], MARKERS[(i // len(COLORS)) % len(MARKERS)], ms=8 if on else 6,
-                color=COLORS[i % len(COLORS)], mec="#b4451f" if on else "none", mew=1.6, ls="none",
+                color=COLORS[i % len(COLORS)], mec=FRONT_COLOR if on else "none", mew=1.6, ls="none",
                 label=method_label(m) + (" (Pareto)" if on else ""), zorder=2)
-    ax.set_xlabel("the method's own time per shaded pixel inside the frame, median (ns)")
+    ax.set_xlabel(f"{SPEED_QUANTITY}, median (ns)")
     ax.set_ylabel(METRIC_LABELS[stats.metric] + ", median over meshes")
-    ax.set_title("Speed against error (lower left is better; Pareto front in red)", fontsize=10)
+    ax.set_title(f"Speed against error (lower left is better; Pareto front in {FRONT_COLOR_NAME})", fontsize=10)
     ax.grid(alpha=0.3)
     ax.margins(0.08)
     wide = max(len(method_label(m)) for m in pts) > 36

@@ -56,8 +56,9 @@ def figures(stats: SweepStats) -> list[dict]:
          f"median over meshes of a mesh's worst {m} over its views and sizes, the band runs from the best to "
          f"the worst mesh. Dashed: methods without k (the same median)."),
         ("speed-vs-error", "Speed against error", plots.speed_vs_error_png(stats),
-         f"One point per method: median warm frame time per shaded pixel (one numba thread per worker) "
-         f"against the median over meshes of the worst {m}. Red: the Pareto front."),
+         f"One point per method: the median of {plots.SPEED_QUANTITY} (one numba thread per worker) against "
+         f"the median over meshes of the worst {m}. The Pareto front: the {plots.FRONT_COLOR_NAME} step line, "
+         f"its methods ringed in {plots.FRONT_COLOR_NAME}."),
         ("worst-meshes", "Worst meshes per method", plots.worst_meshes_png(stats),
          f"Each method's five meshes with the largest {m} (worst view and size)."),
     ]
