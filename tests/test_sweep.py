@@ -349,6 +349,34 @@ def test_speed_vs_error_labels_stay_in_the_image_and_apart():
             assert not b.overlaps(boxes[j]), (labels[i], labels[j])
 
 
+def test_speed_figure_caption_axis_and_colours_agree():
+    """The caption said "median warm frame time per shaded pixel" while the axis is the method's own time,
+    and "Pareto front in red" while the front was drawn #b4451f and the one red point, binary:k=2, was off
+    it. Now: the caption names the axis' quantity; the front's line and rings are one colour, the one the
+    title and caption name, and no point is drawn in it."""
+    from matplotlib.colors import to_hex
+
+    from shadelab.sweep import plots
+    from shadelab.sweep.report import figures
+
+    methods = {"phong": (2.0, [0, 0]), "gouraud": (1.0, [20, 30]), "binary:k=2": (5.0, [7, 9]),
+               "slerp": (6.0, [0, 1]), "flat": (0.5, [40, 50])}
+    st = _stats_of(methods)
+    assert "binary:k=2" not in st.pareto and {"phong", "gouraud", "flat"} <= set(st.pareto)
+    ax = plots.speed_vs_error_figure(st).axes[0]
+    front, *points = ax.get_lines()
+    assert front.get_label() == "Pareto front" and to_hex(front.get_color()) == plots.FRONT_COLOR
+    for line, m in zip(points, methods):
+        assert to_hex(line.get_color()) != plots.FRONT_COLOR, m  # no point looks like the front
+        ring = line.get_markeredgecolor()
+        assert (m in st.pareto) == (ring != "none" and to_hex(ring) == plots.FRONT_COLOR), (m, ring)
+    assert f"Pareto front in {plots.FRONT_COLOR_NAME}" in ax.get_title()
+    assert plots.SPEED_QUANTITY in ax.get_xlabel()
+    caption = next(f["caption"] for f in figures(st) if f["id"] == "speed-vs-error")
+    assert plots.SPEED_QUANTITY in caption and "frame time" not in caption, caption
+    assert plots.FRONT_COLOR_NAME in caption and "red" not in caption.lower(), caption
+
+
 def test_report_tables_fit_the_page_at_1280_and_1920_px(swept, tmp_path):
     from conftest import table_overflow
     from shadelab.sweep import write_report
@@ -400,6 +428,38 @@ def _wait_for_rows(proc, out: Path, n: int, timeout: float = 120) -> list[dict]:
 def _sweep_args(meshes, out, views):
     return ["sweep", *meshes, "-m", METHODS, "--sizes", SIZE, "--views", views, "--workers", 2, "-o", out,
             "--flush-seconds", 0]
+
+
+def test_compiles_are_planned_once_per_shared_cache_folder():
+    from shadelab.sweep.cluster import plan_compiles
+
+    cold = {"tcp://a:1": {"host": "a", "folder": "/c/numba-x", "cold": ["flat", "phong", "slerp"]},
+            "tcp://a:2": {"host": "a", "folder": "/c/numba-x", "cold": ["flat", "phong", "slerp"]},
+            "tcp://b:1": {"host": "b", "folder": None, "cold": ["phong"]},  # its own cache (memory)
+            "tcp://c:1": {"host": "c", "folder": "/c/numba-x", "cold": []}}
+    assert plan_compiles(cold) == [("tcp://a:1", "flat"), ("tcp://a:2", "phong"), ("tcp://a:1", "slerp"),
+                                   ("tcp://b:1", "phong")]
+    assert plan_compiles({"tcp://c:1": cold["tcp://c:1"]}) == []
+
+
+@pytest.mark.slow
+def test_cli_sweep_on_cold_workers_says_they_compile_and_they_use_the_clients_cache(meshes, tmp_path):
+    """With fresh caches a sweep printed nothing on a non-terminal for minutes while each worker compiled
+    every method. Now it says "workers compiling kernels (n of m)" as they go, each method once for the
+    workers that share the client's folder (where the markers appear); a second sweep compiles nothing."""
+    cache = tmp_path / "cache"
+    env = {**os.environ, "SHADELAB_CACHE_DIR": str(cache)}
+    args = ["sweep", meshes[0], "-m", "flat", "--reference", "gouraud", "--sizes", 16, "--views", 1,
+            "--workers", 2, "--no-progress"]
+    r = run_cli(*args, "-o", tmp_path / "a.parquet", env=env, timeout=900)
+    assert r.returncode == 0, r.stderr
+    lines = [ln for ln in r.stderr.splitlines() if "workers compiling kernels" in ln]
+    assert lines[0].startswith("shadelab: workers compiling kernels (0 of 2: ") and lines[1:] == [
+        "shadelab: workers compiling kernels (1 of 2)", "shadelab: workers compiling kernels (2 of 2)"], r.stderr
+    markers = {p.name.split("-")[1] for p in cache.glob("numba-*/compiled/software-*")}
+    assert {"flat", "gouraud"} <= markers, markers
+    r = run_cli(*args, "-o", tmp_path / "b.parquet", env=env, timeout=300)
+    assert r.returncode == 0 and "compiling" not in r.stderr, r.stderr
 
 
 def test_cli_sweep_survives_a_killed_worker(meshes, tmp_path):

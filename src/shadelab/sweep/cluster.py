@@ -1,9 +1,12 @@
 """Where a sweep's tasks run: a `LocalCluster` of worker processes (one numba thread each), or an
 existing Dask cluster reached at a scheduler address.
 
-Local workers get `NUMBA_NUM_THREADS=1` and the parent's `SHADELAB_CACHE_DIR` (and mesh folder), so they
+Local workers get `NUMBA_NUM_THREADS=1` and the parent's kernel cache folder (and mesh folder), so they
 load the kernels the parent's cache holds instead of each compiling them. Remote workers are started by
-whoever runs the cluster (`dask worker ... --nthreads 1`, see the README).
+whoever runs the cluster (`dask worker ... --nthreads 1`, see the README); each is offered the client's
+cache folder before it imports the kernels (`adopt_cache`: used where it sees that folder, a shared file
+system). Before the first task, `Cluster.warm` compiles what the workers still lack, one method once per
+shared folder, saying "workers compiling kernels (n of m)" as it goes.
 """
 from __future__ import annotations
 
@@ -31,8 +34,74 @@ def default_workers() -> int:
 
 def worker_env() -> dict[str, str]:
     env = {k: os.environ[k] for k in PASSED_ENV if os.environ.get(k)}
+    env["SHADELAB_CACHE_DIR"] = client_cache_root()  # the folder this process uses, whatever chose it
     env["NUMBA_NUM_THREADS"] = "1"
     return env
+
+
+def _kernel_cache():
+    """`shadelab._jit.CACHE`, by importlib (a module whose text imports the kernels' module is hashed into
+    their cache key, and a sweep module must not be: test_sweep.py)."""
+    import importlib
+
+    return importlib.import_module("shadelab._jit").CACHE
+
+
+def client_cache_root() -> str:
+    """This process's kernel cache folder (`SHADELAB_CACHE_DIR`, else numba's or the XDG default), absolute:
+    what the workers are offered, so that a cache warmed here (`shadelab compile`) serves them too."""
+    return os.path.abspath(_kernel_cache().root)
+
+
+def adopt_cache(root: str) -> str:
+    """On a worker, before it imports the kernels: use the client's cache folder `root` when this worker
+    sees it (a shared file system, or the same machine), so it loads the kernels compiled there instead of
+    compiling its own. A worker that has imported them already keeps its folder (numba's cache is fixed at
+    import). Returns the folder this worker's kernels will use."""
+    import sys
+
+    jit = sys.modules.get("shadelab._jit")
+    if jit is not None:
+        return jit.CACHE.root
+    if os.path.isdir(root) and os.access(root, os.R_OK | os.X_OK):
+        os.environ["SHADELAB_CACHE_DIR"] = root
+    return _kernel_cache().root
+
+
+def cold_methods(names: list[str]) -> dict:
+    """On a worker: its host, its kernel cache folder and which of `names` it has not compiled yet."""
+    import socket
+
+    from ..compiling import compiled
+
+    CACHE = _kernel_cache()
+    return {"host": socket.gethostname(), "folder": CACHE.folder if CACHE.mode == "write" else None,
+            "cold": [n for n in names if not compiled(n)]}
+
+
+def compile_on_worker(name: str) -> float:
+    """On a worker: compile (or load) method `name`'s kernels; seconds."""
+    from ..compiling import compile_method
+
+    return compile_method(name)
+
+
+def plan_compiles(cold: dict[str, dict]) -> list[tuple[str, str]]:
+    """(worker address, method) compiles for `cold` (address -> `cold_methods`' answer): each method once
+    per cache folder that workers share (same host, same writable folder: one compiles, the others load),
+    spread over those workers in turn; once per worker where its folder is its own."""
+    groups: dict = {}
+    for addr in sorted(cold):
+        c = cold[addr]
+        key = (c["host"], c["folder"]) if c["folder"] else (addr,)
+        groups.setdefault(key, []).append(addr)
+    out = []
+    for addrs in groups.values():
+        todo = list(dict.fromkeys(n for a in addrs for n in cold[a]["cold"]))
+        for i, name in enumerate(todo):
+            have = [a for a in addrs if name in cold[a]["cold"]]
+            out.append((have[i % len(have)], name))
+    return out
 
 
 def worker_info() -> dict:
@@ -68,12 +137,33 @@ class Cluster:
         return sum(self.client.nthreads().values())
 
     def info(self) -> dict:
-        """worker address -> worker_info(); ShadelabError when the workers cannot run shadelab."""
+        """worker address -> worker_info(); ShadelabError when the workers cannot run shadelab. First each
+        worker is offered this process's kernel cache folder (`adopt_cache`)."""
         try:
+            self.client.run(adopt_cache, client_cache_root())
             return self.client.run(worker_info)
         except Exception as e:  # noqa: BLE001  (an import error on a worker comes back as itself)
             raise ShadelabError(f"the workers at {self.address} cannot run shadelab "
                                 f"({type(e).__name__}: {str(e).splitlines()[0] if str(e) else ''})") from None
+
+    def warm(self, names: list[str], note=None) -> int:
+        """Compile the kernels of `names` on the workers that lack them, before any task, saying so:
+        "workers compiling kernels (n of m)" as each finishes (each method once per shared cache folder).
+        Returns m (0: every worker had them)."""
+        from distributed import as_completed
+
+        names = list(dict.fromkeys(names))
+        todo = plan_compiles(self.client.run(cold_methods, names))
+        if not todo:
+            return 0
+        say = note or (lambda line: None)
+        say(f"workers compiling kernels (0 of {len(todo)}: {', '.join(dict.fromkeys(n for _, n in todo))})")
+        futs = [self.client.submit(compile_on_worker, name, workers=[addr], allow_other_workers=False,
+                                   pure=False) for addr, name in todo]
+        for i, fut in enumerate(as_completed(futs), 1):
+            fut.result()  # a compile that fails is the sweep's error, as a task's would be
+            say(f"workers compiling kernels ({i} of {len(todo)})")
+        return len(todo)
 
     def close(self, quiet: bool = False) -> None:
         """Close the client (and the LocalCluster); `quiet`: without Dask's warnings about the tasks

@@ -130,6 +130,8 @@ def run_sweep(meshes, methods, *, sizes="256", views: int = 12, reference: str =
             cluster = Cluster(cluster, None, cluster.scheduler.address)
         try:
             cluster.info()  # every worker can import shadelab (else one line, before any task)
+            # the kernels first, with a line as each is done (a cold cluster was silent for minutes)
+            cluster.warm([parse_method(s).name for s in [*specs, ref]], note)
             start_seconds = time.perf_counter() - t_start
             n_workers = cluster.workers
             writer = store.ResultsWriter(out, flush_seconds)
