@@ -3,6 +3,7 @@ browser; the front end in JupyterLab is tests/test_notebook.py's."""
 from __future__ import annotations
 
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -168,3 +169,33 @@ def test_bad_arguments_to_widget_name_the_problem(tmp_path):
         shadelab.widget({"version": 1, "nonsense": 1})
     with pytest.raises(shadelab.MeshError, match="missing.obj"):
         shadelab.widget(tmp_path / "missing.obj")
+
+
+def test_traits_python_set_before_the_first_request_win_over_the_pages_first_request():
+    """Run All on the README's block: the cell after the widget's sets method, azimuth and width while the
+    page is still loading, so the kernel's frame for them reaches no page, and the page's first request
+    carries the traits it was made with (phong, 48 x 48). That request is answered with Python's values,
+    and its echo does not reset the traits; the canvas takes the frame's size (viewer.js `draw`)."""
+    wid = shadelab.widget(default_scene(), methods=["phong", "gouraud", "binary"], size=SIZE)
+    try:
+        wid.method = "binary:k=3"
+        wid.azimuth = 40.0
+        wid.width = 2 * SIZE
+        time.sleep(0.5)  # the kernel's own frames go to a page that is not there yet
+        front = Front(wid)
+        stale = {"id": 1, "method": "phong", "azimuth": 0.0, "elevation": 0.0, "distance": wid.distance,
+                 "width": SIZE, "height": SIZE, "view": "shaded", "format": "png"}
+        front.request(**stale)
+        meta, _ = front.wait(lambda c: c.get("type") == "frame" and c["id"] == 1, timeout=600)  # a compile
+        assert meta["method"].startswith("binary:k=3") and (meta["width"], meta["height"]) == (2 * SIZE, SIZE)
+        wid._on_custom(wid, {"type": "saved", "id": 1, "view": {k: stale[k] for k in
+                                                                ("method", "view", "azimuth", "elevation",
+                                                                 "distance")}}, [])
+        assert wid.method.startswith("binary:k=3") and wid.azimuth == 40.0 and wid.width == 2 * SIZE
+        front.request(id=2, method="gouraud", width=SIZE, height=SIZE)  # later requests are the page's own
+        meta, _ = front.wait(lambda c: c.get("type") == "frame" and c["id"] == 2)
+        assert meta["method"] == "gouraud" and meta["width"] == SIZE
+    finally:
+        wid.close()
+    js = (Path(shadelab.__file__).parent / "viewer" / "static" / "viewer.js").read_text()
+    assert "full ? a.meta.width" in js  # the canvas follows the frame drawn, not the traits

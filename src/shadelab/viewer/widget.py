@@ -120,6 +120,9 @@ class ViewerWidget(anywidget.AnyWidget):
         self._source = source
         self._counter = OpsCounter(scene_vectors(source.scene))
         self._from_front = False
+        self._front_asked = False  # the front end's first request has come
+        self._python_set = False   # Python set a view trait before it did
+        self._overridden: set = set()  # ids of front-end requests answered with Python's values instead
         self._ids = itertools.count(1)
         self._closed = False
         self._colorbars_asked = False
@@ -163,9 +166,27 @@ class ViewerWidget(anywidget.AnyWidget):
         if not isinstance(content, dict) or self._closed:
             return
         if content.get("type") == "request":
-            self._loop.call_soon_threadsafe(self._stream.submit, content.get("request"))
+            self._loop.call_soon_threadsafe(self._stream.submit, self._first_wins(content.get("request")))
         elif content.get("type") == "saved" and isinstance(content.get("view"), dict):
+            if content.get("id") is not None and content["id"] in self._overridden:
+                return  # the echo of a request answered with Python's values: its own are stale
             self._saved(content["view"])
+
+    def _first_wins(self, req):
+        """The front end's first request, with the view traits Python set before it came (Run All: the
+        cell after the widget's sets them while the page is still loading; the kernel's frame for them
+        reached no page, and the page's first request carries the traits it was created with). Other
+        requests as they are."""
+        if self._front_asked or not isinstance(req, dict):
+            return req
+        self._front_asked = True
+        if not self._python_set:
+            return req
+        self._overridden.add(req.get("id"))
+        req = {**req, **self._request()}
+        if not self.split:
+            req.pop("split", None)
+        return req
 
     def _saved(self, view: dict) -> None:
         """The view the user chose, once drawn, into the traits: no frame is sent back, and the values are
@@ -211,6 +232,7 @@ class ViewerWidget(anywidget.AnyWidget):
     def _on_view_change(self, change) -> None:
         if self._from_front or self._closed:
             return
+        self._python_set = True
         req = {**self._request(), "id": f"py{next(self._ids)}"}
         self._loop.call_soon_threadsafe(self._stream.submit, req)
 

@@ -79,6 +79,7 @@ const state = {
   decoding: Promise.resolve(), // decodes run in arrival order
   ops: {},                      // "method|span" -> ops message
   sent: new Map(),              // id -> full-size request whose frame has not arrived (transport.saved)
+  low: new Set(),               // ids of the reduced-size requests sent while dragging (the last 64)
   drag: null, refineTimer: null, shown: 0, shownAt: [],
 };
 
@@ -177,6 +178,9 @@ function ask(low) {
   if (!low) {
     state.sent.set(msg.id, msg);
     if (state.sent.size > 64) state.sent.delete(state.sent.keys().next().value);
+  } else {
+    state.low.add(msg.id);
+    if (state.low.size > 64) state.low.delete(state.low.keys().next().value);
   }
 }
 
@@ -226,7 +230,11 @@ function showError(msg) {
 function draw() {
   const a = state.images.a;
   if (!a) return;
-  const W = state.scene.width, H = state.scene.height;
+  // the canvas takes the size of the frame drawn (a full-size one; a frame asked at reduced size while
+  // dragging is stretched over the canvas as it is): sized from the traits instead, a frame of the old
+  // size was stretched into the new canvas when the size changed before its frame came
+  const full = !state.low.has(a.meta.id);
+  const W = full ? a.meta.width : canvas.width, H = full ? a.meta.height : canvas.height;
   if (canvas.width !== W || canvas.height !== H) { canvas.width = W; canvas.height = H; }
   ctx.imageSmoothingEnabled = true;
   const b = state.split ? state.images.b : null;

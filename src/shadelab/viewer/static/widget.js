@@ -21,7 +21,7 @@ export default {
       saved: (req) => {  // the user's view, once drawn, into the kernel's traits (Python reads it back)
         const view = {};
         for (const k of SAVED) view[k] = k === "split" ? (req.split || "") : req[k];
-        if (alive) model.send({type: "saved", view});
+        if (alive) model.send({type: "saved", id: req.id, view});
       },
     });
     const onMessage = (msg, buffers) => {
