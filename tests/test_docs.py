@@ -193,3 +193,54 @@ def test_design_notes_name_the_machine_of_every_stored_result():
     assert "rocketlake" in cpus
     for cpu, files in cpus.items():
         assert f"`{cpu}`" in head, f"docs/design.md's opening does not name {cpu}, the machine of {files}"
+
+
+def test_readme_figures_are_the_stored_results_of_their_own_commands():
+    """Each figure the README quotes from a run of its own commands (Gouraud's pops on the teapot, spot's
+    binary:k=2 errors) is the one `python tools/readme_figures.py` stored in
+    benchmarks/results/readme_figures.json, written as that file says, beside its command. (The README had
+    said 5977 pops where its command gives 5978, and "5° and 7 levels" where it gives 5.15° and 11.)"""
+    import json
+
+    stored = json.loads((REPO / "benchmarks" / "results" / "readme_figures.json").read_text())
+    readme = " ".join((REPO / "README.md").read_text().split())
+    assert stored["figures"]
+    for f in stored["figures"]:
+        assert f["text"], f"readme_figures.json: {f['what']} has no text the README could say ({f['value']})"
+        assert f["text"] in readme, f"README.md does not say {f['text']!r} ({f['what']}: {f['value']})"
+        assert f["command"] in readme, f"README.md does not name the command of {f['what']}: {f['command']}"
+    assert "readme_figures.json" in readme
+
+
+def test_the_first_render_time_comes_from_its_results_file():
+    """The first render's compile time is benchmarks/results/cold_start.json's (a fresh-clone run) once that
+    file exists, quoted as its `readme_text` says; until then the README gives no number for it (it said
+    "26 s" where 46.6 s quiet and 72 s under load were measured)."""
+    import json
+
+    readme = " ".join((REPO / "README.md").read_text().split())
+    i = readme.index("The first run compiles the numba kernels of the method it renders")
+    sentence = readme[i:readme.index(")", i) + 1]
+    cold = REPO / "benchmarks" / "results" / "cold_start.json"
+    if cold.exists():
+        text = json.loads(cold.read_text())["readme_text"]
+        assert text in sentence, f"README.md's first-render sentence does not say {text!r}: {sentence}"
+    else:
+        assert not re.search(r"\d\s*s for the default", sentence), sentence
+
+
+def test_methods_md_teapot_temporal_rows_are_the_stored_run():
+    """docs/methods.md's default-teapot rows of the temporal table (the same command as the README's) are
+    readme_figures.json's `animate_teapot`: pops and max exactly, mean and p99 as rounded there."""
+    import json
+
+    stored = json.loads((REPO / "benchmarks" / "results" / "readme_figures.json").read_text())["animate_teapot"]
+    rows = re.findall(r"^\| default teapot \| `([^`]+)` \| ([\d.]+) \| ([\d.]+) \| (\d+) \| (\d+) \|",
+                      (REPO / "docs" / "methods.md").read_text(), flags=re.M)
+    assert len(rows) == 4, rows
+    for method, mean, p99, tmax, pops in rows:
+        m = stored[method]
+        assert (int(pops), int(tmax)) == (m["pops"], m["temporal_max"]), (method, pops, tmax, m)
+        digits = len(mean.split(".")[1]) if "." in mean else 0
+        assert abs(float(mean) - m["temporal_mean"]) <= 0.5 * 10 ** -digits + 1e-12, (method, mean, m)
+        assert float(p99) == m["temporal_p99"], (method, p99, m)
