@@ -88,6 +88,14 @@ def lab(tmp_path_factory):
     nb.cells += [c for c in tour.cells if {"setup", "widget"} & set(c.metadata.get("tags", []))]
     nb.cells.append(nbformat.v4.new_code_cell('print("traits:", w.method, round(w.azimuth, 1))'))
     nbformat.write(nb, root / "widget.ipynb")
+    # the README's widget block as a user pastes it, one line a cell, for Run All
+    readme = nbformat.v4.new_notebook(metadata=tour.metadata)
+    readme.cells = [nbformat.v4.new_code_cell(f"import os\nos.chdir({str(EXAMPLES.parent)!r})\nimport shadelab"),
+                    nbformat.v4.new_code_cell('w = shadelab.widget("examples/bunny.json", '
+                                              'methods=["phong", "gouraud", "binary"], size=256)'),
+                    nbformat.v4.new_code_cell("w"),
+                    nbformat.v4.new_code_cell('w.method = "binary:k=3"; w.azimuth = 40; w.width = 512')]
+    nbformat.write(readme, root / "readme.ipynb")
     port, token = _free_port(), secrets.token_hex(16)
     env = {**os.environ, "JUPYTER_CONFIG_DIR": str(root / "config"), "JUPYTER_RUNTIME_DIR": str(root / "rt"),
            "JUPYTERLAB_WORKSPACES_DIR": str(root / "workspaces")}
@@ -194,4 +202,34 @@ def test_widget_in_jupyterlab_orbits_switches_methods_and_says_when_disconnected
             os.kill(k, signal.SIGKILL)
         page.wait_for_function("document.querySelector('.sl-stats').textContent.includes('disconnected')",
                                timeout=120_000)
+        assert not errors, errors
+
+
+def test_run_all_on_the_readme_block_draws_what_python_set_last(lab):
+    """Run All on the README's widget block: the cell after `w` sets method, azimuth and width while the page
+    is still loading. The widget used to show `binary k=3` in its selector over the first 256 x 256 phong
+    frame stretched into a 512 x 256 canvas, and never redraw; now the frame drawn is binary:k=3 at
+    512 x 256 and the canvas has that size."""
+    mesh_path("bunny/bun_zipper.ply")
+    base, token, _ = lab
+    with chromium_browser() as browser:
+        page = browser.new_page(viewport={"width": 1200, "height": 900})
+        errors = []
+        page.on("pageerror", lambda e: errors.append(str(e)))
+        page.goto(f"{base}/lab/tree/readme.ipynb?token={token}", timeout=120_000)
+        page.wait_for_function("window.jupyterapp && document.querySelector('.jp-Notebook .jp-Cell')",
+                               timeout=120_000)
+        page.wait_for_function("window.jupyterapp.shell.currentWidget?.sessionContext?.session?.kernel"
+                               "?.status === 'idle'", timeout=120_000)
+        page.evaluate("window.jupyterapp.commands.execute('notebook:run-all-cells')")
+        page.wait_for_function("Number(document.querySelector('.shadelab-viewer')?.dataset.frames) >= 1",
+                               timeout=300_000)
+        _stats_starts(page, "binary:k=3", timeout=300_000)
+        page.wait_for_timeout(1000)  # nothing stale comes after it
+        stats = page.text_content(".sl-stats")
+        size = page.evaluate("(() => { const c = document.querySelector('.shadelab-viewer .sl-view');"
+                             " return [c.width, c.height]; })()")
+        assert stats.startswith("binary:k=3") and "512×256" in stats, stats
+        assert size == [512, 256], size
+        assert page.input_value(".sl-method-a") == "binary"
         assert not errors, errors
