@@ -216,8 +216,10 @@ def test_run_all_on_the_readme_block_draws_what_python_set_last(lab):
         page = browser.new_page(viewport={"width": 1200, "height": 900})
         errors = []
         page.on("pageerror", lambda e: errors.append(str(e)))
-        page.goto(f"{base}/lab/tree/readme.ipynb?token={token}", timeout=120_000)
-        page.wait_for_function("window.jupyterapp && document.querySelector('.jp-Notebook .jp-Cell')",
+        # a workspace of its own, reset: Lab would otherwise restore the other test's notebook beside it
+        page.goto(f"{base}/lab/workspaces/readme/tree/readme.ipynb?token={token}&reset", timeout=120_000)
+        page.wait_for_function("window.jupyterapp && document.querySelector('.jp-Notebook .jp-Cell') && "
+                               "window.jupyterapp.shell.currentWidget?.context?.path === 'readme.ipynb'",
                                timeout=120_000)
         page.wait_for_function("window.jupyterapp.shell.currentWidget?.sessionContext?.session?.kernel"
                                "?.status === 'idle'", timeout=120_000)
