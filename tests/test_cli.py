@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -208,6 +209,32 @@ def test_scene_file_with_default_is_refused(tmp_path):
 def test_methods_prints_choices_as_a_user_reads_them():
     r = run_cli("methods")
     assert r.returncode == 0 and "extend|exact" in r.stdout and "['" not in r.stdout, r.stdout
+    # the project's issue numbers mean nothing to a user (`truth` once said "the reference of issue 24")
+    assert not re.search(r"\bissue\s*#?\d", r.stdout, re.I), r.stdout
+
+
+def test_no_user_visible_text_of_the_package_cites_an_issue_number():
+    """Method summaries, help texts, messages, pages: no "issue 24" in a string literal of the package (a
+    comment or docstring may say where a rule came from; a user never reads those)."""
+    import ast
+
+    pkg = Path(shadelab.__file__).parent
+    found = []
+    for f in sorted(pkg.rglob("*")):
+        if f.suffix == ".py":
+            tree = ast.parse(f.read_text())
+            docs = {id(n.body[0].value) for n in ast.walk(tree)
+                    if isinstance(n, (ast.Module, ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef))
+                    and n.body and isinstance(n.body[0], ast.Expr) and isinstance(n.body[0].value, ast.Constant)}
+            texts = [(n.lineno, n.value) for n in ast.walk(tree)
+                     if isinstance(n, ast.Constant) and isinstance(n.value, str) and id(n) not in docs]
+        elif f.suffix in {".js", ".html", ".css", ".j2", ".txt"}:
+            texts = [(i, line) for i, line in enumerate(f.read_text().splitlines(), 1)
+                     if not line.lstrip().startswith(("//", "/*", "*"))]
+        else:
+            continue
+        found += [f"{f.relative_to(pkg)}:{i}: {t!r}" for i, t in texts if re.search(r"\bissue\s*#?\d", t, re.I)]
+    assert not found, "\n".join(found)
 
 
 def test_usage_errors_are_one_line(tmp_path):
@@ -282,3 +309,79 @@ def test_ops_shows_progress_on_a_terminal_only():
     assert rc == 0 and "counting operations" in out, out[:500]
     piped = run_cli("ops", "--span", 100, "-m", "phong")
     assert piped.returncode == 0 and piped.stderr == "" and "counting" not in piped.stdout
+
+
+def test_render_line_says_what_the_mesh_reader_dropped_or_replaced(tmp_path):
+    """Faces dropped as degenerate and file normals recomputed are said on the render line, not only in
+    --stats-json: a quad, two degenerate faces (a repeated vertex, zero area) and one zero-length normal."""
+    obj = tmp_path / "degenerate.obj"
+    obj.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nv 2 2 0\nvn 0 0 1\nvn 0 0 0\n"
+                   "f 1//1 2//1 3//1\nf 2//1 4//2 3//1\nf 1//1 1//1 2//1\nf 1//1 4//1 5//1\n")
+    r = run_cli("render", obj, "-o", tmp_path / "d.png", "--width", 32, "--height", 24)
+    assert r.returncode == 0, r.stderr
+    assert "2 triangles (2 degenerate faces skipped; 1 bad file normal recomputed)," in r.stdout, r.stdout
+    clean = tmp_path / "clean.obj"
+    clean.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+    r = run_cli("render", clean, "-o", tmp_path / "c.png", "--width", 32, "--height", 24)
+    assert r.returncode == 0 and "1 triangles, " in r.stdout and "skipped" not in r.stdout, r.stdout
+
+
+@pytest.mark.parametrize("size", [(64, 48), (40, 64)])
+def test_a_mesh_file_is_framed_whole_whatever_its_shape(tmp_path, size):
+    """`shadelab render box.obj` frames the bounding sphere, so boxes long along x, y and z, in a wide and a
+    tall image, cover no pixel of the image border (the camera at 0.9 r / tan(fov/2) cut a 1x2x0.5 box off
+    at the top and bottom), yet fill it (the box spans at least a third of its narrower side: seen along
+    its length, a 4x1x1 box is small within its bounding sphere)."""
+    import numpy as np
+    import trimesh
+
+    calls = []
+    for axis in range(3):
+        extents = [1.0, 1.0, 1.0]
+        extents[axis] = 4.0
+        path = tmp_path / f"box-{'xyz'[axis]}.obj"
+        trimesh.creation.box(extents=extents).export(path)
+        calls.append(("render", path, "-o", path.with_suffix(".png"), "--width", size[0], "--height", size[1]))
+    for call, r in zip(calls, run_many(*calls)):
+        assert r.returncode == 0, r.stderr
+        img = np.asarray(Image.open(call[3]).convert("RGB"))
+        edge = np.concatenate([img[0], img[-1], img[:, 0], img[:, -1]])
+        colours, counts = np.unique(edge, axis=0, return_counts=True)
+        bg = colours[counts.argmax()]  # the background: most of the border, even where the mesh reaches it
+        covered = (img != bg).any(axis=2)
+        border = np.concatenate([covered[0], covered[-1], covered[:, 0], covered[:, -1]])
+        assert not border.any(), f"{call[1].name} at {size}: {int(border.sum())} border pixels covered"
+        ys, xs = np.nonzero(covered)
+        span = max(xs.max() - xs.min() + 1, ys.max() - ys.min() + 1)
+        assert span >= min(size) / 3, (call[1].name, size, span)
+
+
+@pytest.mark.slow
+def test_ctrl_c_in_the_first_compile_is_one_line_130_no_image_and_a_usable_cache(tmp_path):
+    """`shadelab render examples/sphere.json -m slerp` with an empty kernel cache, SIGINT after a few
+    seconds (at several points of numba's first compile): every time one line ("shadelab: interrupted",
+    after the compile notice), exit 130, no image and nothing else in the output folder; then a run that is
+    left alone succeeds from the cache so made, and the one after it compiles nothing. (Before: sometimes a
+    75-line traceback ending "no compiled object yet for <Library '_renumber'>", exit 1; sometimes the
+    interrupt was swallowed in a ctypes callback and the render ran on and wrote the image.)"""
+    import signal
+    import time
+
+    sphere = Path(__file__).resolve().parents[1] / "examples" / "sphere.json"
+    out = tmp_path / "out"
+    out.mkdir()
+    env = {**os.environ, "SHADELAB_CACHE_DIR": str(tmp_path / "cache")}
+    args = [sys.executable, "-m", "shadelab", "render", str(sphere), "-m", "slerp", "-o", str(out / "s.png")]
+    for delay in (3.0, 5.0, 6.0, 9.0, 12.0):
+        proc = subprocess.Popen(args, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        time.sleep(delay)
+        proc.send_signal(signal.SIGINT)
+        stdout, stderr = proc.communicate(timeout=120)
+        lines = [ln for ln in stderr.splitlines() if not ln.startswith("shadelab: compiling the kernels")]
+        assert proc.returncode == 130 and lines == ["shadelab: interrupted"], (delay, proc.returncode, stderr)
+        assert stdout == "" and not list(out.iterdir()), (delay, stdout, list(out.iterdir()))
+    r = subprocess.run(args, env=env, capture_output=True, text=True, timeout=900)
+    assert r.returncode == 0 and "Traceback" not in r.stderr, r.stderr
+    assert [p.name for p in out.iterdir()] == ["s.png"]
+    r = subprocess.run(args, env=env, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0 and "compiling" not in r.stderr and "compilation" not in r.stdout, (r.stdout, r.stderr)
