@@ -11,8 +11,18 @@ y_w = (1 - y_ndc)·H/2 of SCENE.md, and GL row 0 (the first row glReadPixels ret
 rows are read back in order, never flipped. GL's tie rule, applied to these window coordinates,
 is then the top-left rule in image terms (tests/test_gl.py checks exact pixel-centre ties).
 
-The mesh is drawn in the software renderer's draw order (`shadelab.mesh.order`), so depth ties resolve
-alike in both backends.
+Draw order. llvmpipe tests depth before it runs the fragment shader, so a fragment hidden by one drawn
+earlier costs only its depth test, while one drawn before the surface that hides it is shaded for nothing.
+The software backend's order (`shadelab.mesh.order`: a Z-order curve of face centroids, x, y, z from the
+low coordinates up, the top split along z) keeps llvmpipe's vertex work local (the 346K-face armadillo:
+2x faster than in file order), but it visits the low-z half of a mesh first whatever the view: seen from
++z, the teapot-fill frame drawn in it shades 3.74 fragments per covered pixel (1.26 in file order) and
+takes 2.3x as long (`python benchmarks/gl_floor.py`). So the backend draws that curve with each axis walked
+from the viewer's side (`ORDERS`, "view", the default): the same faces and the same locality, near half first at
+every level of the curve; one index order per octant of the view direction (in model space), made when
+first needed and kept. Depth ties (two triangles at the same float depth on a pixel; the first drawn wins
+in both backends) can then resolve differently from the software backend's image: tests/test_gl.py
+measures how many pixels that moves.
 """
 from __future__ import annotations
 
@@ -24,12 +34,18 @@ import numpy as np
 from ... import camera as cam
 from ...errors import MethodSpecError, ShadelabError
 from ...frame import Frame, FrameStats, StageSeconds, check_outputs
-from ...mesh.order import draw_mesh
+from ...mesh.order import _morton_codes, draw_mesh
 from .context import shared_context
 from .glsl import shader_sources
 
 #: The methods this backend draws.
 GL_METHODS = ("phong", "gouraud")
+#: Draw orders (`GLRenderer(order=)`): "view": the software backend's Z-order curve walked from the viewer's
+#: side along each axis (see the module docstring); "z": that curve as the software backend draws it;
+#: "file": the mesh's own face order.
+ORDERS = ("view", "z", "file")
+#: The bits of each axis in a 30-bit Z-order code (x at bit 0, y at 1, z at 2 of every triple).
+_AXIS_BITS = tuple(0x9249249 << k for k in range(3))
 #: Most lights a scene may have here (two vec4-sized uniforms per light; llvmpipe allows 16384 floats).
 MAX_LIGHTS = 1024
 
@@ -123,18 +139,26 @@ class GLRenderer:
     context itself is shared and stays); a GLRenderer is also a context manager.
     """
 
-    def __init__(self, mesh, threads: int | None = None):
+    def __init__(self, mesh, threads: int | None = None, order: str = "view"):
         t0 = time.perf_counter()
+        if order not in ORDERS:
+            raise ShadelabError(f"order: must be one of {', '.join(ORDERS)}, got {order!r}")
         self._glc = shared_context(threads)
         ctx = self._glc.ctx
-        self.mesh = mesh
-        drawn = draw_mesh(mesh)  # the software renderer's draw order, so depth ties resolve alike
-        faces = np.ascontiguousarray(drawn.faces, dtype=np.int32)
-        self.triangles = int(faces.shape[0])
+        self.mesh, self.order = mesh, order
+        drawn = self._drawn = draw_mesh(mesh)  # validated, vertices renumbered along the Z-order curve
+        self.triangles = int(drawn.faces.shape[0])
         inter = np.empty((drawn.positions.shape[0], 6), dtype=np.float32)
         inter[:, :3], inter[:, 3:] = drawn.positions, drawn.normals
         self._vbo = ctx.buffer(inter.tobytes())
-        self._ibo = ctx.buffer(faces.tobytes())
+        self._orders: dict[tuple, bytes] = {}   # face order (int32 index bytes) per octant of the view
+        self._codes = None
+        lo, hi = drawn.positions.min(axis=0), drawn.positions.max(axis=0)
+        self._centre = (lo + hi) / 2.0
+        self._octant = (False, False, False) if order == "z" else None
+        self._ibo = ctx.buffer(self._faces_for(self._octant) if order != "file" else
+                               np.ascontiguousarray(drawn.faces[np.argsort(drawn.face_ids, kind="stable")],
+                                                    dtype=np.int32).tobytes())
         self._vaos: dict[tuple, Any] = {}
         self._targets: _Targets | None = None
         self.upload_seconds = time.perf_counter() - t0
@@ -154,6 +178,38 @@ class GLRenderer:
         return None if self._targets is None else self._targets.depth_bits
 
     # ----------------------------------------------------------------- internals
+
+    def _faces_for(self, octant) -> bytes:
+        """Index bytes of the faces along the Z-order curve with the axes `octant` marks walked downwards
+        (None: upwards, the software backend's order)."""
+        key = octant or (False, False, False)
+        got = self._orders.get(key)
+        if got is None:
+            faces = self._drawn.faces
+            if any(key):
+                if self._codes is None:
+                    self._codes = _morton_codes(self._drawn.positions, faces)
+                flip = sum(b for b, f in zip(_AXIS_BITS, key) if f)
+                faces = faces[np.argsort(self._codes ^ flip, kind="stable")]
+            got = self._orders[key] = np.ascontiguousarray(faces, dtype=np.int32).tobytes()
+        return got
+
+    def _orient(self, scene) -> None:
+        """For order "view": the face order for the octant of the view direction in model space (each axis
+        walked from the eye's side of the mesh's centre), written into the index buffer when it changes."""
+        if self.order != "view":
+            return
+        tr = scene.transform
+        model = cam.model_matrix(tr.scale, tr.rotate_deg, tr.translate)
+        try:
+            eye = np.linalg.solve(model, np.append(np.asarray(scene.camera.eye, dtype=np.float64), 1.0))
+        except np.linalg.LinAlgError:  # a flattened model: keep the order there is
+            return
+        d = self._centre - eye[:3] / eye[3]
+        octant = tuple(bool(v < 0.0) for v in d)
+        if octant != self._octant:
+            self._ibo.write(self._faces_for(octant))
+            self._octant = octant
 
     def _check_scene(self, scene) -> None:
         n = len(scene.lights)
@@ -194,6 +250,7 @@ class GLRenderer:
         self._check_scene(scene)
         w, h = scene.image.width, scene.image.height
         t = self._targets_for(w, h, color_only, color_dtype)
+        self._orient(scene)
         vao = self._vao(method, scene.interpolation, len(scene.lights), color_only)
         prog = vao.program
         for name, value in scene_uniforms(scene, w, h, t.kx, t.ky).items():
