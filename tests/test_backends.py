@@ -6,6 +6,7 @@ import dataclasses
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -105,3 +106,36 @@ def test_cli_unsupported_method_exits_2(backend, tmp_path):
         r = run_cli("render", "--backend", backend, "-m", "binary:k=2", "-o", str(tmp_path / "x.png"))
     assert r.returncode == 2 and r.stderr.count("\n") == 1 and "Traceback" not in r.stderr
     assert not (tmp_path / "x.png").exists()
+
+
+def _leaf_keys(d: dict, prefix: str = "") -> set:
+    out = set()
+    for k, v in d.items():
+        out |= _leaf_keys(v, f"{prefix}{k}.") if isinstance(v, dict) else {prefix + k}
+    return out
+
+
+def test_cli_stats_json_has_the_same_keys_for_every_backend(tmp_path):
+    """One stats contract (docs/stats.md): `render --stats-json` writes every key for every backend, null
+    where the backend cannot measure it (OpenGL: the stage thread times and the method's own time)."""
+    ok, why = gl_status()
+    need("gl", ok, why)
+    got = {}
+    for b in BACKENDS:
+        js = tmp_path / f"{b}.json"
+        r = run_cli("render", "--backend", b, "-m", "phong", "--width", "64", "--height", "48", "--repeat", "1",
+                    "-o", str(tmp_path / f"{b}.png"), "--stats-json", str(js))
+        assert r.returncode == 0, r.stderr
+        got[b] = json.loads(js.read_text())
+    keys = {b: _leaf_keys(d) for b, d in got.items()}
+    assert keys["software"] == keys["opengl"], {b: sorted(k ^ keys["software"]) for b, k in keys.items()}
+    from shadelab.frame import STATS_KEYS
+
+    assert set(STATS_KEYS) <= keys["software"]
+    sw, gl = got["software"], got["opengl"]
+    assert all(isinstance(v, float) for v in sw["thread_seconds"].values()) and sw["method_ns_per_px"] > 0
+    assert all(v is None for v in gl["thread_seconds"].values())
+    assert gl["method_ns_per_px"] is None and gl["raster_ns_per_px"] is None
+    assert gl["repeat"]["method_ns_per_px_median"] is None and sw["repeat"]["method_ns_per_px_median"] > 0
+    doc = (Path(__file__).resolve().parents[1] / "docs" / "stats.md").read_text()
+    assert not [k for k in sorted(keys["software"]) if f"`{k}`" not in doc], "keys docs/stats.md does not name"

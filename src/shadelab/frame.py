@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import io
 import os
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 
 import numpy as np
@@ -170,6 +170,9 @@ class FrameStats:
     thread_seconds:  each stage's thread time (`ThreadSeconds`; None where a backend cannot measure it);
     method_ns_per_px: the span method's own thread time (fill, normalisation, lighting) per shaded pixel,
                      the figure to compare methods by (the frame's wall time mostly measures the raster).
+
+    `to_dict` (what `--stats-json` writes) has the same keys for every backend, `STATS_KEYS`, with None
+    (JSON null) where a backend cannot measure a value; docs/stats.md says which are null where, and why.
     """
 
     backend: str
@@ -203,12 +206,26 @@ class FrameStats:
         return self._ns_per_px("raster")
 
     def to_dict(self) -> dict:
+        """The stats as plain values, with every key of `STATS_KEYS`: a value the backend could not measure
+        is None (a backend without stage thread times: `thread_seconds` with every stage None)."""
         d = asdict(self)
         if self.thread_seconds is not None:
             d["thread_seconds"].update(method=self.thread_seconds.method, raster=self.thread_seconds.raster)
+        else:
+            d["thread_seconds"] = dict.fromkeys(THREAD_SECONDS_KEYS)
         d["method_ns_per_px"] = self.method_ns_per_px
         d["raster_ns_per_px"] = self.raster_ns_per_px
         return d
+
+
+#: The keys of `FrameStats.to_dict()["thread_seconds"]`: each stage, then the sums `method` and `raster`.
+THREAD_SECONDS_KEYS = tuple(f.name for f in fields(ThreadSeconds)) + ("method", "raster")
+#: Every key `FrameStats.to_dict()` writes, for every backend (nested ones as "seconds.load").
+STATS_KEYS = tuple(
+    [k for f in fields(FrameStats) for k in (
+        [f"seconds.{g.name}" for g in fields(StageSeconds)] if f.name == "seconds" else
+        [f"thread_seconds.{t}" for t in THREAD_SECONDS_KEYS] if f.name == "thread_seconds" else [f.name])]
+    + ["method_ns_per_px", "raster_ns_per_px"])
 
 
 @dataclass
