@@ -365,6 +365,71 @@ def test_agrees_with_software_renderer(method, name, rel, rot):
     assert abs(sw.stats.triangles_drawn - gl.stats.triangles_drawn) <= 0.002 * sw.stats.triangles_drawn + 2
 
 
+@pytest.mark.parametrize("name,rel,rot", SCENES)
+def test_the_view_draw_order_moves_no_pixel_of_the_match_scenes(name, rel, rot):
+    """The backend draws the software backend's Z-order curve walked from the viewer's side (order="view");
+    depth ties (the first triangle drawn wins) could then resolve otherwise than in the software backend's
+    order ("z"). Measured: not one pixel of colour, depth, coverage or normal moves, in these four scenes
+    with both methods, nor in the 8-bit images of the bench scenes teapot-fill, armadillo and bunny; so the
+    agreement above (PSNR, levels, coverage) is what it was in the software backend's order."""
+    from shadelab.mesh import load_mesh
+    from shadelab.scene import default_scene
+
+    sc = default_scene().with_image_size(256, 256)
+    if rel is not None:
+        sc = _mesh_scene(sc, mesh_path(rel), rot)
+    mesh = load_mesh(sc.mesh, sc.normals)
+    for method in ("phong", "gouraud"):
+        with GLRenderer(mesh, order="view") as a, GLRenderer(mesh, order="z") as b:
+            fa, fb = a.render(sc, method), b.render(sc, method)
+        assert np.array_equal(fa.rgb8(), fb.rgb8()) and np.array_equal(fa.depth, fb.depth)
+        assert np.array_equal(fa.mask, fb.mask) and np.array_equal(fa.normal, fb.normal)
+        assert fa.stats.triangles_drawn == fb.stats.triangles_drawn
+
+
+def _fragments_shaded(r, sc):
+    """GL_SAMPLES_PASSED of one colour-only draw: the fragments llvmpipe shaded (it tests depth first)."""
+    ctx = r._glc.ctx
+    q = ctx.query(samples=True)
+    with q:
+        r.time_frames(sc, "phong", 0, color_only=True)   # its warm-up draw only
+    return q.samples
+
+
+def test_the_view_draw_order_shades_the_near_surface_first():
+    """Two stacked sheets, each a grid of quads, seen from either side: in order "view" each pixel is shaded
+    once (the near sheet is drawn first, the far one fails the depth test before shading); the software
+    backend's order ("z") walks from low z up, so seen from +z the far sheet is drawn, and shaded, first."""
+    w, h = 32, 32
+    n = 4
+    pos, faces = [], []
+    for z in (-8.0, 8.0):   # as far apart as they are wide: the curve's first split separates them
+        base = len(pos)
+        pos += [(x, y, z) for y in np.linspace(-8, 8, n + 1) for x in np.linspace(-8, 8, n + 1)]
+        for j in range(n):
+            for i in range(n):
+                v = base + j * (n + 1) + i
+                faces += [(v, v + 1, v + n + 2), (v, v + n + 2, v + n + 1)]
+    mesh = Mesh(positions=np.array(pos, dtype=np.float64), normals=np.tile([0.0, 0.0, 1.0], (len(pos), 1)),
+                faces=np.array(faces, dtype=np.int64), name="sheets")
+    for eye in ((0.0, 0.0, 20.0), (0.0, 0.0, -20.0)):
+        sc = replace(make_scene(w, h), camera=Camera(eye=eye, target=(0.0, 0.0, 0.0), up=(0.0, 1.0, 0.0),
+                                                     fov_y_deg=FOV, near=0.1, far=100.0))
+        with GLRenderer(mesh, order="view") as v, GLRenderer(mesh, order="z") as z:
+            covered = v.render(sc, "phong").stats.pixels_shaded
+            assert covered == w * h
+            assert _fragments_shaded(v, sc) == covered
+            if eye[2] > 0:   # "z" draws the sheet at z = -8 first: here the far one, shaded where it shows
+                assert _fragments_shaded(z, sc) > 1.2 * covered
+            else:
+                assert _fragments_shaded(z, sc) == covered
+
+
+def test_unknown_draw_order_is_refused():
+    with pytest.raises(ShadelabError, match="order: must be one of view, z, file"):
+        GLRenderer(make_mesh(8, 8, [[(1, 1), (7, 1), (1, 7)]]), order="random")
+
+
 def test_colour_only_frames_give_the_same_image_and_read_back_only_what_is_asked():
     """Without normals the GL frame is drawn colour-only into RGBA8 (what the peer suite times for the
     image) and gives the full frame's 8-bit image; without depth, no coverage is read back."""
