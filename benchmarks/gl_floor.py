@@ -15,12 +15,14 @@ in each round. The backend (`GLRenderer.time_frames(scene, "phong", color_only=T
 DEPTH_COMPONENT32F, its guard band and its shaders) is timed in its draw order, "view", and, to show the
 cause of its old 2x, in the software backend's Z-order ("z") and in file order. Fragments shaded per
 covered pixel (GL_SAMPLES_PASSED over the covered pixels) are counted once per draw order.
+The backend's readback (its whole `render()` of the image, colour + depth) is timed after the rounds.
 `--candidates` adds the floor with one of the backend's differences at a time: its shaders (branches on
 uniforms), its guard band (viewport 2^k times the image), an RGBA32F colour target, a DEPTH32F depth.
 
 Busy: the same rounds again with a busy loop pinned to the last core (a separate process, as
-benchmarks/busy_core.py makes it). Medians over rounds of the median of `--frames` frames; ratios are
-paired per round (`shadelab.bench.runner`).
+benchmarks/busy_core.py makes it). Medians over rounds of the median of `--frames` frames; "/ floor" is
+the median over rounds of each case against that round's floor (paired, as `shadelab.bench.runner` pairs
+ratios), "fastest" the fastest round of a case against the fastest floor (what a loaded machine blurs least).
 """
 from __future__ import annotations
 
@@ -243,8 +245,19 @@ def main(argv=None) -> int:
         floor = [min(x, y) for x, y in zip(by[baselines[0]]["samples"], by[baselines[1]]["samples"])]
         for r in res:
             r["over_floor"] = float(np.median([v / f for v, f in zip(r["samples"], floor)]))
+            r["min_over_floor_min"] = r["min"] / min(floor)   # fastest round against the fastest floor
             r["fragments_per_pixel"] = shaded.get(r["label"])
         results[cond] = res
+    # readback, which time_frames leaves out: the backend's whole render() of the image (colour + depth)
+    with bctx:
+        fr = None
+        rb = []
+        for _ in range(2 + a.frames):
+            fr = backend["view"].render(sc, "phong", out=fr, outputs=("color", "depth"))
+            rb.append((fr.stats.seconds.raster_shade, fr.stats.seconds.readback, fr.stats.seconds.total))
+        rb = np.median(np.array(rb[2:]), axis=0) * 1e3
+    readback = {"raster_shade_ms": float(rb[0]), "readback_ms": float(rb[1]), "total_ms": float(rb[2]),
+                "load_average": os.getloadavg()[0]}
     for g in backend.values():
         g.release()
     fctx.release()
@@ -256,9 +269,14 @@ def main(argv=None) -> int:
               f"{', busy loop on core ' + str((os.cpu_count() or 1) - 1) if cond == 'busy' else ''}):")
         for r in res:
             print(f"    {r['label']:28s} {r['median']:7.2f} ms [{r['min']:.2f}-{r['max']:.2f}]  "
-                  f"/ floor {r['over_floor']:.2f}   fragments/px {r['fragments_per_pixel']:.3f}")
+                  f"/ floor {r['over_floor']:.2f} (fastest {r['min_over_floor_min']:.2f})   "
+                  f"fragments/px {r['fragments_per_pixel']:.3f}")
+    print(f"  backend render() of the image (colour + depth read back), median of {a.frames}: draw "
+          f"{readback['raster_shade_ms']:.2f} ms, readback {readback['readback_ms']:.2f} ms, total "
+          f"{readback['total_ms']:.2f} ms (load average {readback['load_average']:.2f})")
     if a.json:
         a.json.write_text(json.dumps({"machine": machine_info(), "scene": bs.name, "size": bs.size,
+                                      "backend_render_image": readback,
                                       "covered_pixels": px, "device": backend["view"].device,
                                       "lp_num_threads": os.environ["LP_NUM_THREADS"], "rounds": a.rounds,
                                       "frames": a.frames, "load_average": loads, "results": results},
