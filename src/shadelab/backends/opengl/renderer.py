@@ -14,15 +14,15 @@ is then the top-left rule in image terms (tests/test_gl.py checks exact pixel-ce
 Draw order. llvmpipe tests depth before it runs the fragment shader, so a fragment hidden by one drawn
 earlier costs only its depth test, while one drawn before the surface that hides it is shaded for nothing.
 The software backend's order (`shadelab.mesh.order`: a Z-order curve of face centroids, x, y, z from the
-low coordinates up, the top split along z) keeps llvmpipe's vertex work local (the 346K-face armadillo:
-2x faster than in file order), but it visits the low-z half of a mesh first whatever the view: seen from
-+z, the teapot-fill frame drawn in it shades 3.74 fragments per covered pixel (1.26 in file order) and
-takes 2.3x as long (`python benchmarks/gl_floor.py`). So the backend draws that curve with each axis walked
-from the viewer's side (`ORDERS`, "view", the default): the same faces and the same locality, near half first at
-every level of the curve; one index order per octant of the view direction (in model space), made when
-first needed and kept. Depth ties (two triangles at the same float depth on a pixel; the first drawn wins
-in both backends) can then resolve differently from the software backend's image: tests/test_gl.py
-measures how many pixels that moves.
+low coordinates up, the top split along z) keeps llvmpipe's vertex work local (the 346K-face armadillo
+draws 1.7x faster in it than in file order), but it visits the low-z half of a mesh first whatever the
+view: seen from +z, teapot-fill drawn in it shades 3.74 fragments per covered pixel (1.26 in file order)
+and takes 2.3x as long (`python benchmarks/gl_floor.py`). So the backend draws that curve with each axis
+walked from the viewer's side (`ORDERS`: "view", the default): the same faces and locality, the near half
+first at every level of the curve; one index order per octant of the view direction in model space, made
+when first needed and kept. Depth ties (two triangles at the same float depth on a pixel: the first drawn
+wins, in both backends) could then resolve otherwise than in the software backend's image; measured, not
+one pixel moves in the GL match tests' scenes (tests/test_gl.py) nor in the bench scenes.
 """
 from __future__ import annotations
 
