@@ -14,7 +14,8 @@ from shadelab.errors import MethodSpecError
 from shadelab.ops import count_many
 from shadelab.ops.counting import default_inputs
 from shadelab.spans.binary import auto_counts
-from shadelab.spans.bound import budget_limit, choose_all, curvature_max64, k_cap, segment_bound
+from shadelab.spans.bound import (budget_limit, choose_all, choose_all_walk, chosen_k64, curvature_max64, k_cap,
+                                 segment_bound)
 from shadelab.spans.registry import parse_method
 
 from test_binary_soa import fill
@@ -144,7 +145,7 @@ def test_auto_counts_are_exact():
         a0, da = default_inputs(X, 1)
         kk = int(_choose(s, [X], a0[None, :3], da[None, :3])[0])
         seen.add(kk)
-        ip, nm = auto_counts(X, ms.params, kk, k_cap(X, exact))
+        ip, nm = auto_counts(X, ms.params, kk)
         for stage, f in (("interpolate", ip), ("normalize", nm)):
             assert {o: v for o, v in f.items() if v} == {o: v for o, v in r[stage].items() if v}, (s, X, stage)
     assert len(seen) >= 4  # the workloads reach several k
@@ -200,6 +201,71 @@ def test_every_shared_mesh_within_the_budget(shared_meshes):
                     worst[path.parent.name, size, spec] = c["angle_max_deg"]
                     assert c["angle_max_deg"] <= budget, (path.name, size, spec, c["angle_max_deg"])
     assert max(worst.values()) > 0  # the frames differ from phong: the comparison measured something
+
+
+def _choose_both(ns, A0, DA, nvec, exact, lim):
+    out = []
+    for fn in (choose_all, choose_all_walk):
+        ks = np.zeros(len(ns), np.int64)
+        z = np.zeros(A0.shape[1], np.float32)
+        fn(len(ns), ns, A0, DA, nvec, exact, lim, z, z.copy(), ks)
+        out.append(ks)
+    return out
+
+
+def test_k_cap_is_the_old_loop():
+    """k_cap from the exponent bits against the loop it replaced, every span length to 5000."""
+    for n in range(3, 5000):
+        last = n - 1
+        a = b = 0
+        while (2 << a) <= last and a < 10:
+            a += 1
+        while (1 << b) < last and b < 10:
+            b += 1
+        assert (k_cap(n, True), k_cap(n, False)) == (a, b), n
+
+
+def test_closed_form_choice_over_recorded_spans(shared_meshes):
+    """The closed-form choice (bits of the squared bound, `bound.choose_k`) on every span that frames of every
+    shared mesh at 256..2048 px hand their method (recorded: benchmarks/kauto_record.py), N alone and all the
+    frame's vectors, both tails, budgets 0.01, 0.1 and 1: k is the float64 choice on every span. Against the
+    walk it replaced (`choose_k_walk`): the same k, or a larger one only where the float64 bound holds at it,
+    or a smaller one only where the walk's k broke the float64 bound."""
+    import sys
+    from pathlib import Path
+
+    from shadelab.mesh import load_mesh_file
+    from shadelab.renderer import Renderer
+    from shadelab.scene import Scene
+    from shadelab.scene.framing import framed_scene_dict
+    from shadelab.sweep.plan import find_meshes
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+    from kauto_record import record
+
+    seen, spans, differ = set(), 0, 0
+    for path in find_meshes([str(shared_meshes)]):
+        mesh = load_mesh_file(path, "auto")
+        for size in (256, 512, 1024, 2048):
+            sc = Scene.from_dict(framed_scene_dict(path, size, size, mesh.bounds()))
+            with Renderer(sc, mesh=mesh, threads=1) as r:
+                _, ns, A0, DA = record(r)
+            spans += len(ns)
+            for nvec in sorted({1, A0.shape[1] // 3}):
+                for exact in (True, False):
+                    for budget in (0.01, 0.1, 1.0):
+                        lim = budget_limit(budget)
+                        new, walk = _choose_both(ns, A0, DA, nvec, exact, lim)
+                        ref, M = chosen_k64(ns, A0, DA, nvec, exact, lim)
+                        where = (path.parent.name, size, nvec, exact, budget)
+                        assert (new == ref).all(), (where, np.nonzero(new != ref)[0][:5])
+                        with np.errstate(all="ignore"):
+                            up, down = new > walk, new < walk
+                            assert (4.0 ** new[up] * M[up] <= lim).all(), where
+                            assert (4.0 ** walk[down] * M[down] > lim).all(), where
+                        differ += int((new != walk).sum())
+                        seen |= set(new.tolist())
+    assert spans > 10 ** 6 and seen >= set(range(8)), (spans, seen)
 
 
 def _run_cli(*args, cwd=None):

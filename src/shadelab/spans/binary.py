@@ -451,15 +451,14 @@ def soa_counts(X, k, exact, shared):
     return ip, nm
 
 
-def auto_counts(X, p, kk, kmax):
+def auto_counts(X, p, kk):
     """k=auto, one vector (N): the counts of the k chosen for the span (kk; k = 0: every pixel a segment end)
-    and of the choice (`bound.choice_counts`, kmax = `bound.k_cap`). With several vectors the choice's
-    walk of the thresholds is once per span, not per vector: `shadelab ops` counts those from the run."""
+    and of the choice (`bound.choice_counts`: the same for every k; with several vectors, once per vector)."""
     from .bound import choice_counts
 
     ip, nm = counts(X, {**p, "k": kk}) if kk > 0 else _phong_dda_counts(X)
     if X > 2:
-        add(nm, choice_counts(1, kk, kmax))
+        add(nm, choice_counts(1))
     return ip, nm
 
 

@@ -13,32 +13,73 @@ pixel is therefore the linear-interpolation error of psi, and over a segment of 
 interval of x that does not hold that point, it is largest at an end. So the bound needs the span's two
 end vectors and nothing else: no trigonometry, ~25 flops, 1 sqrt and 2 divisions per vector and span.
 
-k per span: the largest k (0..10, and no larger than the span needs) with 4^k / 8 * M <= budget, M the
-largest |psi''| of the span's vectors (N, and L, V where they are interpolated: the largest bound
-decides), found by multiplying M by 4 against the threshold 8 * budget (the table 8 B / 4^k, walked).
-k = 0 is Phong (every pixel a segment end): what the span gets when even 2-pixel segments would exceed
-the budget. With tail=extend the last segment reaches up to S - 1 pixels past the span, so M is taken
-over x in 0 .. 2 (n - 1) and k is at most ceil(log2(n - 1)) (a larger k only extrapolates further).
+k per span (`choose_k`), in closed form: the largest k (0..10, and no larger than the span needs) with
+4^k / 8 * M <= budget, M the largest |psi''| of the span's vectors (N, and L, V where they are interpolated:
+the largest bound decides), i.e. k = floor(log4(8 B / M)), clamped. No loop over k and no square root:
+squared, each vector's condition is F G 16^k / lim^2 <= R (lim = 8 B) for one of three (F, G, R): the
+peak or the end that holds the maximum, chosen by comparisons. Multiplying a float32 by 16^k adds 4k to
+its exponent, so the largest such k is (bits(R) - bits(F G / lim^2)) >> 25 on the float32 bit patterns
+read as integers: the float32 comparison a walk of the thresholds 8 B / 4^k makes, without the walk.
+D = |a x d|^2 comes from the cross product (|a|^2 |d|^2 - (a . d)^2 cancels in float32 where d is nearly
+parallel to a: the walk it replaced, `choose_k_walk`, chose k from rounding noise there), and the
+quantities are in units of |a|^2 (one division), so the fourth powers neither under- nor overflow. The
+kernels' k is the float64 choice (`chosen_k64`) on every recorded span of every shared mesh
+(tests/test_kauto.py). k = 0 is Phong (every pixel a segment end): what the span gets when even 2-pixel
+segments would exceed the budget. With tail=extend the last segment reaches up to S - 1 pixels past the
+span, so M is taken over x in 0 .. 2 (n - 1) and k is at most ceil(log2(n - 1)) (a larger k only
+extrapolates further).
 """
 import math
 
 import numpy as np
 
-from .._jit import ZERO, kernel
+from .._jit import COUNTING, ONE, ZERO, kernel
 from .counts import add, ops, zero
 
 K_MAX = 10
 #: max over u of 2|u| / (1 + u^2)^2 (at u = 1/sqrt(3)): 3 sqrt(3) / 8
 PEAK = np.float32(3.0 * math.sqrt(3.0) / 8.0)
+PEAK2 = np.float32(27.0 / 64.0)
 THIRD = np.float32(1.0 / 3.0)
 FOUR = np.float32(4.0)
+#: a room no vector limits (a constant vector: d = 0, no curvature)
+FREE = np.int32(1 << 30)
+
+if COUNTING:
+    _F32, _I32 = np.float32, np.int32  # numpy's own (the counter gives the kernel modules a counting np)
+
+    def f32_bits(x):
+        """The bit pattern of float32 x as an int32 (counting mode: plain Python, no float operation)."""
+        return int(_F32(getattr(x, "v", x)).view(_I32))
+else:
+    from llvmlite import ir
+    from numba import types
+    from numba.extending import intrinsic
+
+    @intrinsic
+    def _bitcast_f32(typingctx, x):
+        def codegen(context, builder, signature, args):
+            return builder.bitcast(args[0], ir.IntType(32))
+        return types.int32(types.float32), codegen
+
+    @kernel(inline="always")
+    def f32_bits(x):
+        """The bit pattern of float32 x as an int32 (a register move, no arithmetic): for x >= 0 it orders
+        as x does, and x * 2^m has the pattern + m << 23 while x * 2^m stays a normal number."""
+        return _bitcast_f32(x)
+
+
+@kernel(inline="always")
+def log2_floor(m):
+    """floor(log2(m)) of an integer 1 <= m < 2^24, from the exponent of float32(m) (exact there)."""
+    return (f32_bits(np.float32(m)) >> 23) - 127
 
 
 @kernel(stage="normalize", inline="always")
 def curvature_max(ax, ay, az, dx, dy, dz, X):
     """max |psi''| (radians per pixel^2) of the directions of a + x d over x in [0, X] (module doc);
-    inf where the line passes through the zero vector. The same operations whatever the data (selections,
-    no branches of arithmetic), so its count is one closed form (`CHOICE_PER_VECTOR`)."""
+    inf where the line passes through the zero vector. The reference evaluation of the bound (tests and
+    the old choice's timing in benchmarks/kauto_choice_cost.py); `curvature_room` is what the kernels run."""
     p = ax * dx + ay * dy + az * dz
     q = dx * dx + dy * dy + dz * dz
     s = ax * ax + ay * ay + az * az
@@ -60,25 +101,78 @@ def curvature_max(ax, ay, az, dx, dy, dz, X):
     return peak if inside else ends
 
 
+@kernel(stage="normalize", inline="always")
+def curvature_room(ax, ay, az, dx, dy, dz, X, ilim2):
+    """The room of one vector's bound: the largest k with 4^k max|psi''| <= lim over x in [0, X] is
+    room >> 25 (module doc), ilim2 = 1 / lim^2. In units of |a|^2 (p = a.d, q = |d|^2, D = |a x d|^2 divided by
+    it, so |r(X)|^2 is s1): the peak (3 sqrt3 / 8) q^2 / D where |w| = |r . d| passes sqrt(D / 3) on the
+    span, else the larger end value 2 sqrt(D) |w| / |r|^4. The same operations whatever the data
+    (selections, no branches), so its count is one closed form (`CHOICE_PER_VECTOR`); a = 0 gives NaN
+    throughout, room 0 (k = 0: the line starts at the origin), d = 0 the room `FREE`."""
+    s = ax * ax + ay * ay + az * az
+    p = ax * dx + ay * dy + az * dz
+    q = dx * dx + dy * dy + dz * dz
+    cx = ay * dz - az * dy
+    cy = az * dx - ax * dz
+    cz = ax * dy - ay * dx
+    inv = ONE / s
+    u = q * inv
+    p = p * inv
+    D = (cx * cx + cy * cy + cz * cz) * (inv * inv)
+    w1 = p + u * X
+    p2 = p * p
+    w2 = w1 * w1
+    t2 = D * THIRD
+    hi = p2 if p2 > w2 else w2
+    lo = p2 if p2 < w2 else w2
+    lo = lo if p * w1 > ZERO else ZERO  # w passes 0 on the span: |w| ranges from 0
+    inside = (hi >= t2) & (lo <= t2)
+    s1 = ONE + X * (p + w1)
+    s14 = s1 * s1
+    s14 = s14 * s14
+    far = w2 > p2 * s14  # the far end's value is the larger: w1^2 / s1^4 against p^2 / 1
+    u2 = u * u
+    DD = D * D
+    # peak: PEAK^2 u^4 16^k / lim^2 <= D^2; ends: 4 D w^2 16^k / lim^2 <= |r|^8 (|r|^8 = 1 at x = 0)
+    F = PEAK2 * u2 if inside else FOUR * D
+    G = u2 if inside else (w2 if far else p2)
+    R = DD if inside else (s14 if far else ONE)
+    room = f32_bits(R) - f32_bits(F * G * ilim2)
+    return room if q > ZERO else FREE
+
+
 @kernel(inline="always")
 def k_cap(n, exact):
-    """The largest k a span of n pixels uses: floor(log2(n - 1)) with tail=exact (a larger segment is cut
-    to those anyway), ceil(log2(n - 1)) with tail=extend; at most K_MAX. Integers only."""
-    last = n - 1
-    k = 0
-    if exact:
-        while (2 << k) <= last and k < K_MAX:
-            k += 1
-    else:
-        while (1 << k) < last and k < K_MAX:
-            k += 1
-    return k
+    """The largest k a span of n >= 3 pixels uses: floor(log2(n - 1)) with tail=exact (a larger segment
+    is cut to those anyway), ceil(log2(n - 1)) with tail=extend; at most K_MAX. From the exponent bits."""
+    k = log2_floor(n - 1) if exact else log2_floor(n - 2) + 1
+    return k if k < K_MAX else K_MAX
 
 
 @kernel(stage="normalize", inline="always")
 def choose_k(n, a0, da, nvec, exact, lim):
     """k for one span (module doc): the largest k <= k_cap whose bound 4^k M / 8 <= budget, lim = 8 budget
-    (radians); M the largest max |psi''| of the span's nvec vectors."""
+    (radians); M the largest max |psi''| of the span's nvec vectors. Closed form: the smallest room of
+    the vectors (`curvature_room`), shifted, clamped."""
+    if n <= 2:
+        return 0
+    X = np.float32(n - 1) if exact else np.float32(2 * (n - 1))
+    ilim2 = ONE / (lim * lim)
+    r = curvature_room(a0[0], a0[1], a0[2], da[0], da[1], da[2], X, ilim2)
+    for j in range(1, nvec):
+        c = 3 * j
+        rj = curvature_room(a0[c], a0[c + 1], a0[c + 2], da[c], da[c + 1], da[c + 2], X, ilim2)
+        r = r if r < rj else rj
+    k = r >> 25
+    kmax = k_cap(n, exact)
+    k = k if k < kmax else kmax
+    return k if k > 0 else 0
+
+
+@kernel(inline="always")
+def choose_k_walk(n, a0, da, nvec, exact, lim):
+    """The choice as issue 22 made it, kept as the reference the closed form is tested and timed against:
+    M by `curvature_max` (3 sqrt, 3 div per vector), then the thresholds 8 B / 4^k walked."""
     if n <= 2:
         return 0
     kmax = k_cap(n, exact)
@@ -91,7 +185,7 @@ def choose_k(n, a0, da, nvec, exact, lim):
             M = m
     k = 0
     M = M * FOUR
-    while k < kmax and M <= lim:  # the thresholds 8 B / 4^k, walked: M 4^(k+1) <= 8 B
+    while k < kmax and M <= lim:
         k += 1
         M = M * FOUR
     return k
@@ -99,7 +193,8 @@ def choose_k(n, a0, da, nvec, exact, lim):
 
 @kernel
 def choose_all(count, ns, A0, DA, nvec, exact, lim, a0, da, ks):
-    """choose_k for every span of a batch into ks (the histogram of `shadelab ops` and the study)."""
+    """choose_k for every span of a batch into ks (the histogram of `shadelab ops` and the study), with
+    the copy of each span's inputs that the batch loops make anyway (`batch.load_span`)."""
     for s in range(count):
         for c in range(A0.shape[1]):
             a0[c] = A0[s, c]
@@ -107,18 +202,41 @@ def choose_all(count, ns, A0, DA, nvec, exact, lim, a0, da, ks):
         ks[s] = choose_k(ns[s], a0, da, nvec, exact, lim)
 
 
-#: curvature_max's operations, the same for every span: p, q, s (9 mul 6 add), D (2 mul 1 add, 1 cmp),
-#: w1 (1 mul 1 add), t and -t (1 mul 1 sqrt 1 add), the peak test (4 cmp), the peak (2 mul 1 div), s1
-#: (1 mul 2 add), e0, e1 and their squares (4 mul 2 div), the larger (1 cmp), 2 sqrt(D) sqrt(ee) (2 sqrt 1 mul 1 add)
-CHOICE_PER_VECTOR = ops(mul=21, add=12, div=3, sqrt=3, cmp=6)
+@kernel
+def choose_all_walk(count, ns, A0, DA, nvec, exact, lim, a0, da, ks):
+    """`choose_all` by the reference walk (`choose_k_walk`): the old choice, for its tests and its timing."""
+    for s in range(count):
+        for c in range(A0.shape[1]):
+            a0[c] = A0[s, c]
+            da[c] = DA[s, c]
+        ks[s] = choose_k_walk(ns[s], a0, da, nvec, exact, lim)
 
 
-def choice_counts(nvec: int, k: int, kmax: int) -> dict:
-    """Counts of choose_k on a span of > 2 pixels: curvature_max and the running maximum per vector, then
-    the walk of the thresholds to k (one x4 and one test per step, the test skipped at kmax)."""
+@kernel
+def copy_all(count, ns, A0, DA, nvec, exact, lim, a0, da, ks):
+    """`choose_all`'s loop and copies without the choice (ks[s] = 0): what the choice adds is the
+    difference (benchmarks/kauto_choice_cost.py)."""
+    for s in range(count):
+        for c in range(A0.shape[1]):
+            a0[c] = A0[s, c]
+            da[c] = DA[s, c]
+        ks[s] = ns[s] & 0
+
+
+#: curvature_room's operations, the same for every span: s, p, q (9 mul 6 add), a x d (6 mul 3 add), 1/s
+#: (1 div), q/s, p/s (2 mul), D (4 mul 2 add), w1 (1 mul 1 add), p^2, w^2, D/3 (3 mul), the peak test
+#: (1 mul, 5 cmp), s1 and s1^4 (3 mul 2 add), the far end (1 mul 1 cmp), u^2, D^2 and F (3 mul: F is
+#: PEAK^2 u^2 or 4 D, one of them), F G / lim^2 (2 mul), d = 0 (1 cmp)
+CHOICE_PER_VECTOR = ops(mul=36, add=14, div=1, cmp=7)
+
+
+def choice_counts(nvec: int) -> dict:
+    """Counts of choose_k on a span of > 2 pixels: curvature_room per vector. 1 / lim^2 is of the batch's
+    constant (hoisted out of the span loop by the compiler; the counter sees a plain number there);
+    the smallest room, the shift and the clamp to k_cap are integer arithmetic on the bit patterns, which
+    the counter, like every kernel's index arithmetic, does not count. The same whatever k comes out."""
     c = zero()
     add(c, CHOICE_PER_VECTOR, nvec)
-    add(c, ops(cmp=nvec + k + (1 if k < kmax else 0), mul=1 + k))
     return c
 
 
@@ -127,21 +245,51 @@ def budget_limit(budget_deg: float) -> np.float32:
     return np.float32(8.0 * math.radians(budget_deg))
 
 
-def curvature_max64(a, d, X: float) -> float:
-    """curvature_max in float64, for the tests (the same formula)."""
+def curvature_max64_rows(a, d, X) -> np.ndarray:
+    """curvature_max in float64 for rows of end vectors a, d (m, 3) over x in [0, X] (m,): the same
+    formula, D from the cross product; 0 where d = 0 (the kernels' room `FREE`), inf where the line
+    crosses the origin. The reference of the tests."""
     a, d = np.asarray(a, np.float64), np.asarray(d, np.float64)
-    p, q, s = a @ d, d @ d, a @ a
-    if q == 0:
-        return 0.0  # constant (the kernel's 0/0 is NaN there, which the span's maximum passes over)
-    D = max(s * q - p * p, 0.0)
+    X = np.broadcast_to(np.asarray(X, np.float64), (len(a),))
+    p, q, s = np.einsum("ij,ij->i", a, d), np.einsum("ij,ij->i", d, d), np.einsum("ij,ij->i", a, a)
+    c = np.cross(a, d)
+    D = np.einsum("ij,ij->i", c, c)
     w1 = p + q * X
-    t = math.sqrt(D / 3)
-    if (p <= t <= w1) or (p <= -t <= w1):
-        return math.inf if D == 0 else float(PEAK) * q * q / D
-    if D == 0:
-        return 0.0
-    s1 = s + X * (p + w1)
-    return 2 * math.sqrt(D) * max(abs(p) / (s * s), abs(w1) / (s1 * s1))
+    t = np.sqrt(D / 3)
+    inside = ((p <= t) & (t <= w1)) | ((p <= -t) & (-t <= w1))
+    with np.errstate(all="ignore"):
+        peak = np.where(D == 0, np.inf, float(PEAK) * q * q / D)
+        s1 = s + X * (p + w1)
+        ends = np.where(D == 0, 0.0, 2 * np.sqrt(D) * np.maximum(np.abs(p) / (s * s), np.abs(w1) / (s1 * s1)))
+    return np.where(q == 0, 0.0, np.where(inside, peak, ends))
+
+
+def curvature_max64(a, d, X: float) -> float:
+    """`curvature_max64_rows` of one span."""
+    return float(curvature_max64_rows(np.reshape(a, (1, 3)), np.reshape(d, (1, 3)), [X])[0])
+
+
+def chosen_k64(ns, A0, DA, nvec: int, exact: bool, lim: float) -> tuple[np.ndarray, np.ndarray]:
+    """The choice in float64 for every span: (k, M), M = the largest `curvature_max64_rows` of the span's
+    vectors and k the largest k <= k_cap with 4^k M <= lim. The reference the kernels' closed form is held
+    to over the recorded spans of every shared mesh (tests/test_kauto.py)."""
+    ns = np.asarray(ns, np.int64)
+    X = (ns - 1) if exact else 2 * (ns - 1)
+    M = np.zeros(len(ns))
+    for j in range(nvec):
+        M = np.maximum(M, curvature_max64_rows(A0[:, 3 * j:3 * j + 3], DA[:, 3 * j:3 * j + 3], X))
+    last = np.maximum(ns - 1, 1)
+    cap = np.floor(np.log2(last)) if exact else np.ceil(np.log2(last))  # exact for integers < 2^50
+    cap = np.minimum(cap, K_MAX).astype(np.int64)
+    lim = float(lim)
+    with np.errstate(all="ignore"):
+        k = np.floor(np.log(lim / M) / np.log(4.0))
+    k = np.clip(np.nan_to_num(k, nan=0.0, posinf=K_MAX, neginf=0.0), 0, K_MAX).astype(np.int64)
+    k += (M * 4.0 ** (k + 1) <= lim) & (k < K_MAX)  # the logarithm's rounding, either way
+    k -= (M * 4.0 ** k > lim) & (k > 0)
+    k = np.minimum(k, cap)
+    k[ns <= 2] = 0
+    return k, M
 
 
 def segment_bound(S: int, M: float) -> float:
