@@ -131,6 +131,48 @@ def test_the_largest_bound_of_the_vectors_decides():
     assert int(_choose("binary:k=auto", [n], A0, DA, nvec=3)[0]) == min(own) < max(own)
 
 
+def _peaks(X, a0, da, exact):
+    """1 where the span's N takes curvature_room's peak case (the kernels' own test), else 0."""
+    from shadelab.spans.bound import peaks_all
+
+    out = np.zeros(1, np.int64)
+    peaks_all(1, np.array([X], np.int64), np.ascontiguousarray(a0[None, :3], np.float32),
+              np.ascontiguousarray(da[None, :3], np.float32), 1, exact, out)
+    return int(out[0])
+
+
+def test_choice_count_forms_of_both_cases():
+    """curvature_room counted (the counter's own run, in a subprocess) on a vector in each case: a span whose
+    line passes near the origin (the peak on it) and an ordinary one (the ends), against CHOICE_PEAK and
+    CHOICE_ENDS; and what peaks_all says of them."""
+    import json as _json
+    import os
+    import subprocess
+    import sys
+
+    from shadelab.spans.bound import CHOICE_ENDS, CHOICE_PEAK, peaks_all
+
+    cases = {"peak": ([1.0, 0.2, 0.0], [-0.1, 0.0, 0.0]), "ends": ([0.3, 0.5, 0.8], [0.01, -0.02, 0.005])}
+    code = ("import json; from shadelab import _jit; from shadelab.ops import counting as c; "
+            "c._STACK = _jit.STAGE_STACK; c.install_counting_numpy(); from shadelab.spans import bound; out = {}\n"
+            f"for name, (a, d) in {cases!r}.items():\n"
+            "    c.COUNTS.clear(); bound.curvature_room(*[c.Counted(v) for v in a + d], c.Counted(20.0), "
+            "c.Counted(0.0002))\n"
+            "    out[name] = dict(c.COUNTS['normalize'])\n"
+            "print(json.dumps(out))")
+    env = {**os.environ, "SHADELAB_COUNTING": "1", "NUMBA_DISABLE_JIT": "1"}
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=300)
+    assert r.returncode == 0, r.stderr
+    got = _json.loads(r.stdout)
+    for name, form in (("peak", CHOICE_PEAK), ("ends", CHOICE_ENDS)):
+        assert got[name] == {o: v for o, v in form.items() if v}, (name, got[name])
+    peaks = np.zeros(2, np.int64)
+    A0 = np.array([cases["peak"][0], cases["ends"][0]], np.float32)
+    DA = np.array([cases["peak"][1], cases["ends"][1]], np.float32)
+    peaks_all(2, np.array([21, 21], np.int64), A0, DA, 1, True, peaks)
+    assert peaks.tolist() == [1, 0]
+
+
 def test_auto_counts_are_exact():
     """The counted kernels against the closed form at the k the kernel chooses (N), spans 1..300."""
     specs = ("binary:k=auto", "binary:k=auto,tail=exact", "binary:k=auto,budget=0.01",
@@ -145,7 +187,7 @@ def test_auto_counts_are_exact():
         a0, da = default_inputs(X, 1)
         kk = int(_choose(s, [X], a0[None, :3], da[None, :3])[0])
         seen.add(kk)
-        ip, nm = auto_counts(X, ms.params, kk)
+        ip, nm = auto_counts(X, ms.params, kk, _peaks(X, a0, da, exact))
         for stage, f in (("interpolate", ip), ("normalize", nm)):
             assert {o: v for o, v in f.items() if v} == {o: v for o, v in r[stage].items() if v}, (s, X, stage)
     assert len(seen) >= 4  # the workloads reach several k
@@ -160,6 +202,13 @@ def test_auto_counts_are_exact():
     ("binary:k=2,budget=0.5", "budget applies only with k=auto; with k=2 it has no effect"),
     ("binary:budget=0.5", "budget applies only with k=auto"),
     ("binary:k=automatic", "k must be an integer or auto"),
+    ("equal-angle:k=auto,budget=0", "equal-angle: budget must be a number in (0, 90], got 0"),
+    ("equal-angle:k=auto,budget=nan", "budget must be a number in (0, 90], got nan"),
+    ("equal-angle:k=auto,budget=lots", "budget must be a number"),
+    ("equal-angle:k=3,budget=0.5", "budget applies only with k=auto; with k=3 it has no effect"),
+    ("equal-angle:budget=0.5", "budget applies only with k=auto"),
+    ("equal-angle:k=automatic", "equal-angle: k must be an integer or auto"),
+    ("equal-angle:k=11", "equal-angle: k must be in 0..10, got 11"),
 ])
 def test_bad_budgets_are_one_line(spec, needle):
     with pytest.raises(MethodSpecError, match=None) as e:
@@ -168,7 +217,8 @@ def test_bad_budgets_are_one_line(spec, needle):
 
 
 def test_spec_strings_round_trip():
-    for text in ("binary:k=auto", "binary:k=auto,budget=0.37,tail=exact,layout=soa", "binary:k=3"):
+    for text in ("binary:k=auto", "binary:k=auto,budget=0.37,tail=exact,layout=soa", "binary:k=3",
+                 "equal-angle:k=auto", "equal-angle:k=auto,budget=2.5", "equal-angle:k=0"):
         s = parse_method(text)
         assert parse_method(str(s)) == s
     assert "budget" not in str(parse_method("binary:k=3"))
@@ -176,8 +226,8 @@ def test_spec_strings_round_trip():
 
 
 def test_every_shared_mesh_within_the_budget(shared_meshes):
-    """Every shared mesh (framed: N, L, V interpolated) at 256..2048 px, k=auto at two budgets (one per tail
-    rule): the largest normal-angle error against phong is within the budget. One renderer per mesh and
+    """Every shared mesh (framed: N, L, V interpolated) at 256..2048 px, binary:k=auto at two budgets (one per
+    tail rule) and equal-angle:k=auto at two: the largest normal-angle error against phong is within the budget. One renderer per mesh and
     size, its frames drawn into the same buffers."""
     import shadelab
     from shadelab.mesh import load_mesh_file
@@ -196,7 +246,8 @@ def test_every_shared_mesh_within_the_budget(shared_meshes):
             sc = Scene.from_dict(framed_scene_dict(path, size, size, mesh.bounds()))
             with Renderer(sc, mesh=mesh) as r:
                 ref = r.render("phong")
-                for spec, budget in ((f"binary:k=auto", DEFAULT_BUDGET), ("binary:k=auto,budget=1,tail=exact", 1.0)):
+                for spec, budget in (("binary:k=auto", DEFAULT_BUDGET), ("binary:k=auto,budget=1,tail=exact", 1.0),
+                                     ("equal-angle:k=auto", DEFAULT_BUDGET), ("equal-angle:k=auto,budget=1", 1.0)):
                     c = shadelab.compare(r.render(spec), ref)
                     worst[path.parent.name, size, spec] = c["angle_max_deg"]
                     assert c["angle_max_deg"] <= budget, (path.name, size, spec, c["angle_max_deg"])
@@ -283,9 +334,16 @@ def _run_cli(*args, cwd=None):
     (["compare", "--methods", "phong,binary:k=auto,budget=-2", "-o", "cmp"], "budget must be a number"),
     (["animate", "-m", "phong,binary:k=auto,budget=95", "-o", "x.mp4"], "got 95"),
     (["ops", "-m", "binary:k=auto,budget=0"], "budget must be a number"),
+    (["render", "-m", "equal-angle:k=auto,budget=0", "-o", "x.png"], "equal-angle: budget must be a number in (0, 90]"),
+    (["compare", "--methods", "phong,equal-angle:k=2,budget=1", "-o", "cmp"], "budget applies only with k=auto"),
+    (["ops", "-m", "equal-angle:k=autom"], "equal-angle: k must be an integer or auto"),
+    (["sweep", "{cube}", "-m", "phong;equal-angle:k=auto,budget=95"], "equal-angle: budget must be a number in (0, 90], got 95"),
+    (["sweep", "{cube}", "-m", "equal-angle:k=auto;equal-angle:k=2,budget=1"], "budget applies only with k=auto"),
 ])
 def test_cli_bad_budget_exit_2_with_one_line(args, needle, tmp_path):
-    r = _run_cli(*args, cwd=tmp_path)
+    from shadelab.paths import meshes_dir
+
+    r = _run_cli(*[a.format(cube=meshes_dir() / "cube" / "cube.obj") for a in args], cwd=tmp_path)
     assert r.returncode == 2, (r.stdout, r.stderr)
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("shadelab: error: ") and needle in lines[0], r.stderr
@@ -331,6 +389,125 @@ def test_compare_and_animate_take_k_auto(tmp_path):
     m = anim.metrics["methods"] if "methods" in anim.metrics else anim.metrics
     key = next(k for k in m if str(k).startswith("binary:k=auto"))
     assert m[key]["temporal_mean"] is not None and m[key]["pops"] == 0
+
+
+def test_equal_angle_auto_counts_are_exact():
+    """equal-angle:k=auto: the counted kernels against equal_angle.auto_counts at the period the kernel
+    chooses (N), spans 1..300, two budgets; the choice reaches several periods."""
+    from shadelab.spans.bound import chosen_k
+    from shadelab.spans.equal_angle import auto_counts as ea_auto_counts
+
+    specs = ("equal-angle:k=auto", "equal-angle:k=auto,budget=0.01", "equal-angle:k=auto,budget=5")
+    Xs = list(range(1, 40)) + [64, 65, 100, 129, 300]
+    jobs = [(s, X, "N") for s in specs for X in Xs]
+    res = count_many(jobs, stages=("interpolate", "normalize"))
+    seen = set()
+    for (s, X, _), r in zip(jobs, res):
+        a0, da = default_inputs(X, 1)
+        kk = int(chosen_k(s, [X], a0[None, :3], da[None, :3])[0, 0])
+        seen.add(kk)
+        ip, nm = ea_auto_counts(X, parse_method(s).params, kk, _peaks(X, a0, da, True))
+        for stage, f in (("interpolate", ip), ("normalize", nm)):
+            assert {o: v for o, v in f.items() if v} == {o: v for o, v in r[stage].items() if v}, (s, X, stage)
+    assert len(seen) >= 4, seen
+
+
+def test_equal_angle_fixed_counts_unchanged():
+    """The fixed periods' closed form (now through _period_counts) against the counted kernels."""
+    from shadelab.spans.equal_angle import counts as ea_counts
+
+    specs = ("equal-angle", "equal-angle:k=1", "equal-angle:k=3")
+    Xs = (1, 2, 3, 7, 8, 9, 33, 100)
+    res = count_many([(s, X, "N") for s in specs for X in Xs], stages=("interpolate", "normalize"))
+    for (s, X), r in zip([(s, X) for s in specs for X in Xs], res):
+        ip, nm = ea_counts(X, parse_method(s).params)
+        for stage, f in (("interpolate", ip), ("normalize", nm)):
+            assert {o: v for o, v in f.items() if v} == {o: v for o, v in r[stage].items() if v}, (s, X, stage)
+
+
+@settings(max_examples=40, deadline=None)
+@given(n=st.integers(1, 300), angle=st.floats(0.0, 120.0), ratio=st.floats(0.5, 2.0), seed=st.integers(0, 2**16),
+       budget=st.sampled_from([0.01, 0.1, 1.0, 5.0]))
+def test_equal_angle_kernels_stay_within_the_budget(n, angle, ratio, seed, budget):
+    """equal-angle:k=auto's compiled pixels against float64 Phong: within the budget (+ float32 rounding)."""
+    a, d = _span(seed, angle, ratio, n)
+    out = fill(f"equal-angle:k=auto,budget={budget}", [n], a[None], d[None])
+    phong = _unit(a.astype(np.float32).astype(np.float64)
+                  + np.arange(n)[:, None] * d.astype(np.float32).astype(np.float64))
+    got = out[:3, 0, :n].T.astype(np.float64)
+    assert np.degrees(_angle(got, phong).max()) <= budget + 2e-3
+
+
+def test_equal_angle_period_is_the_bound_over_the_span():
+    """The period chosen per vector: the largest k <= ceil(log2(n - 1)) (a period of n - 1 or more is the
+    whole span) with 4^k M <= 8 B, M over the span only (every segment lies in it), in float64; each vector
+    its own period."""
+    from shadelab.spans.bound import chosen_k
+
+    rng = np.random.default_rng(7)
+    lim = budget_limit(0.1)
+    seen = set()
+    for n in (3, 4, 9, 17, 100, 257, 1000, 3000):
+        for _ in range(20):
+            parts = [_span(int(s), float(t), float(q), n) for s, t, q in
+                     zip(rng.integers(0, 2**16, 3), rng.uniform(0.1, 60, 3), rng.uniform(0.5, 2, 3))]
+            A0 = np.concatenate([p[0] for p in parts])[None].astype(np.float32)
+            DA = np.concatenate([p[1] for p in parts])[None].astype(np.float32)
+            ks = chosen_k("equal-angle:k=auto", [n], A0, DA, 3)[0]
+            for j in range(3):
+                _, M = chosen_k64([n], A0[:, 3 * j:3 * j + 3], DA[:, 3 * j:3 * j + 3], 1, True, lim)
+                want = 0
+                while want < k_cap(n, False) and M[0] * 4.0 ** (want + 1) <= lim:
+                    want += 1
+                assert ks[j] == want, (n, j, ks[j], want)
+            seen |= set(ks.tolist())
+    assert len(seen) >= 6, seen
+
+
+def test_ops_reports_equal_angle_histogram():
+    """`shadelab ops -m equal-angle:k=auto`: counts from the run, the histogram of the periods chosen."""
+    import json as _json
+
+    from shadelab.ops.claims import k_histogram
+
+    r = _run_cli("ops", "-m", "equal-angle:k=auto", "--triangle-pixels", "400", "--json")
+    assert r.returncode == 0, r.stderr
+    rows = _json.loads(r.stdout)
+    want = {str(k): v for k, v in k_histogram("equal-angle:k=auto", "N", pixels=400).items()}
+    assert rows and all(x["k_histogram"] == want for x in rows)
+    assert sum(want.values()) > 1000 and len(want) >= 2
+    t = _run_cli("ops", "-m", "equal-angle:k=auto", "--span", "64", "--vectors", "NLV")
+    assert t.returncode == 0 and "k chosen per span and vector (span vectors): k=" in t.stdout, t.stdout + t.stderr
+
+
+def test_equal_angle_auto_in_compare_sweep_columns_and_viewer_fields(tmp_path):
+    """compare (metrics.json) with equal-angle:k=auto beside phong within its budgets; the sweep's method
+    columns (param_k null for the word, param_budget) and the viewer's parameter fields (the registry's
+    methods table: the word auto, budget only with k=auto) come from the declaration."""
+    import json as _json
+
+    import shadelab
+    from shadelab.report import compare_methods
+    from shadelab.spans.registry import methods_table
+    from shadelab.sweep.schema import method_columns, param_columns
+
+    scene = shadelab.default_scene().with_image_size(96, 96)
+    cmp = compare_methods(scene, "phong,equal-angle:k=auto,equal-angle:k=auto,budget=2", reference="phong",
+                          progress=False)
+    cmp.to_html(tmp_path / "c")
+    data = _json.loads((tmp_path / "c" / "metrics.json").read_text())
+    auto = [s for s in data["methods"] if s.startswith("equal-angle:k=auto")]
+    assert len(auto) == 2
+    for s in auto:
+        assert data["methods"][s]["angle_max_deg"] <= (2.0 if "budget=2" in s else 0.1)
+    cols = method_columns("equal-angle:k=auto,budget=0.5")
+    assert cols["param_k"] is None and cols["param_budget"] == 0.5 and cols["method_name"] == "equal-angle"
+    assert method_columns("equal-angle:k=3")["param_budget"] is None
+    assert {"param_k", "param_budget"} <= {c[0] for c in param_columns()}
+    ea = next(m for m in methods_table() if m["name"] == "equal-angle")
+    k, budget = ea["params"]
+    assert k["words"] == ["auto"] and k["values_text"] == "0..10|auto" and k["min"] == 0
+    assert budget["only_with"] == {"k": "auto"} and budget["type"] == "float"
 
 
 def test_binary_reads_its_parameters_by_name():

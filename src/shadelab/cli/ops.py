@@ -146,7 +146,8 @@ def _print_table(rows, span, triangle_pixels, vectors):
             seen.add(r["method"])
             h = r["k_histogram"]
             total = sum(h.values())
-            console().print(f"{method_label(r['method'])}: k chosen per span (spans): "
+            what = "per span and vector (span vectors)" if r["method"].startswith("equal-angle") else "per span (spans)"
+            console().print(f"{method_label(r['method'])}: k chosen {what}: "
                             + ", ".join(f"k={k} {v} ({100 * v / total:.0f} %)" for k, v in h.items()))
 
 

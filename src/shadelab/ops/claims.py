@@ -52,7 +52,8 @@ def k_histogram(spec, vectors: str = "N", span: int | None = None, pixels: float
                 count: int = WORKLOAD_TRIANGLES, seed: int = 0) -> dict:
     """binary:k=auto: {k: spans} chosen on what `shadelab ops` counts (one span of `span` px, or the spans
     of the seeded workload of ~`pixels`-px triangles), each span with the counting run's own vectors
-    (`counting.default_inputs`), so the histogram is of the very spans counted. {} for a fixed k."""
+    (`counting.default_inputs`), so the histogram is of the very spans counted; equal-angle:k=auto chooses
+    per vector: {k: span vectors}. {} for a fixed k."""
     from ..spans.bound import chosen_k
     from ..spans.registry import parse_method
     from ..workload import triangle_spans
@@ -70,8 +71,9 @@ def k_histogram(spec, vectors: str = "N", span: int | None = None, pixels: float
     rows = [default_inputs(int(x), nvec) for x in u]
     ks = chosen_k(ms, u, np.stack([r[0] for r in rows]), np.stack([r[1] for r in rows]), nvec)
     hist: dict[int, int] = {}
-    for k, ci in zip(ks.tolist(), c.tolist()):
-        hist[k] = hist.get(k, 0) + int(ci)
+    for k, ci in zip(ks.reshape(len(u), -1).tolist(), c.tolist()):  # equal-angle: a k per span and vector
+        for kj in k:
+            hist[kj] = hist.get(kj, 0) + int(ci)
     return dict(sorted(hist.items()))
 
 

@@ -451,14 +451,15 @@ def soa_counts(X, k, exact, shared):
     return ip, nm
 
 
-def auto_counts(X, p, kk):
+def auto_counts(X, p, kk, peaks=0):
     """k=auto, one vector (N): the counts of the k chosen for the span (kk; k = 0: every pixel a segment end)
-    and of the choice (`bound.choice_counts`: the same for every k; with several vectors, once per vector)."""
+    and of the choice (`bound.choice_counts`: the same for every k; `peaks`: 1 where the vector's bound is
+    at its peak, `bound.peaks_all`)."""
     from .bound import choice_counts
 
     ip, nm = counts(X, {**p, "k": kk}) if kk > 0 else _phong_dda_counts(X)
     if X > 2:
-        add(nm, choice_counts(1))
+        add(nm, choice_counts(1, peaks))
     return ip, nm
 
 

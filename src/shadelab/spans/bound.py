@@ -16,10 +16,10 @@ end vectors and nothing else: no trigonometry, ~25 flops, 1 sqrt and 2 divisions
 k per span (`choose_k`), in closed form: the largest k (0..10, and no larger than the span needs) with
 4^k / 8 * M <= budget, M the largest |psi''| of the span's vectors (N, and L, V where they are interpolated:
 the largest bound decides), i.e. k = floor(log4(8 B / M)), clamped. No loop over k and no square root:
-squared, each vector's condition is F G 16^k / lim^2 <= R (lim = 8 B) for one of three (F, G, R): the
-peak or the end that holds the maximum, chosen by comparisons. Multiplying a float32 by 16^k adds 4k to
-its exponent, so the largest such k is (bits(R) - bits(F G / lim^2)) >> 25 on the float32 bit patterns
-read as integers: the float32 comparison a walk of the thresholds 8 B / 4^k makes, without the walk.
+squared, each vector's condition is F 16^k / lim^2 <= R (lim = 8 B), for the peak where it lies on the
+span (a branch), else for each end (the smaller room kept). Multiplying a float32 by 16^k adds 4k to its
+exponent, so the largest such k is (bits(R) - bits(F / lim^2)) >> 25 on the float32 bit patterns read as
+integers: the float32 comparison a walk of the thresholds 8 B / 4^k makes, without the walk.
 D = |a x d|^2 comes from the cross product (|a|^2 |d|^2 - (a . d)^2 cancels in float32 where d is nearly
 parallel to a: the walk it replaced, `choose_k_walk`, chose k from rounding noise there), and the
 quantities are in units of |a|^2 (one division), so the fourth powers neither under- nor overflow. The
@@ -44,6 +44,7 @@ THIRD = np.float32(1.0 / 3.0)
 FOUR = np.float32(4.0)
 #: a room no vector limits (a constant vector: d = 0, no curvature)
 FREE = np.int32(1 << 30)
+ONE_BITS = np.int32(0x3F800000)  # bits(1.0)
 
 if COUNTING:
     _F32, _I32 = np.float32, np.int32  # numpy's own (the counter gives the kernel modules a counting np)
@@ -102,13 +103,11 @@ def curvature_max(ax, ay, az, dx, dy, dz, X):
 
 
 @kernel(stage="normalize", inline="always")
-def curvature_room(ax, ay, az, dx, dy, dz, X, ilim2):
-    """The room of one vector's bound: the largest k with 4^k max|psi''| <= lim over x in [0, X] is
-    room >> 25 (module doc), ilim2 = 1 / lim^2. In units of |a|^2 (p = a.d, q = |d|^2, D = |a x d|^2 divided by
-    it, so |r(X)|^2 is s1): the peak (3 sqrt3 / 8) q^2 / D where |w| = |r . d| passes sqrt(D / 3) on the
-    span, else the larger end value 2 sqrt(D) |w| / |r|^4. The same operations whatever the data
-    (selections, no branches), so its count is one closed form (`CHOICE_PER_VECTOR`); a = 0 gives NaN
-    throughout, room 0 (k = 0: the line starts at the origin), d = 0 the room `FREE`."""
+def _room_setup(ax, ay, az, dx, dy, dz, X):
+    """What both cases of `curvature_room` need, in units of |a|^2: u = |d|^2, p = a . d, D = |a x d|^2
+    (from the cross product: no cancellation where d is nearly parallel to a), w1 = r(X) . d, p^2, w1^2,
+    and whether the peak of |psi''| (|w| = sqrt(D / 3)) lies on [0, X]: the range of |w| over the span
+    holds sqrt(D / 3), tested squared (|w| ranges from 0 where w changes sign on the span)."""
     s = ax * ax + ay * ay + az * az
     p = ax * dx + ay * dy + az * dz
     q = dx * dx + dy * dy + dz * dz
@@ -125,20 +124,46 @@ def curvature_room(ax, ay, az, dx, dy, dz, X, ilim2):
     t2 = D * THIRD
     hi = p2 if p2 > w2 else w2
     lo = p2 if p2 < w2 else w2
-    lo = lo if p * w1 > ZERO else ZERO  # w passes 0 on the span: |w| ranges from 0
-    inside = (hi >= t2) & (lo <= t2)
+    lo = lo if p * w1 > ZERO else ZERO
+    return (hi >= t2) & (lo <= t2), q, u, p, D, w1, p2, w2
+
+
+@kernel(stage="normalize", inline="always")
+def curvature_room(ax, ay, az, dx, dy, dz, X, ilim2):
+    """The room of one vector's bound: the largest k with 4^k max|psi''| <= lim over x in [0, X] is
+    room >> 25 (module doc), ilim2 = 1 / lim^2. Squared, in units of |a|^2 (`_room_setup`): the peak
+    (3 sqrt3 / 8) u^2 / D where it lies on the span, else the larger end value 2 sqrt(D) |w| / |r|^4, each
+    end's room taken and the smaller kept. The two cases are a branch (computing both and selecting measured
+    twice as slow), so the count has two forms (`CHOICE_PEAK`, `CHOICE_ENDS`). a = 0 gives NaN (room < 0:
+    k = 0, the line starts at the origin), d = 0 the room `FREE`."""
+    inside, q, u, p, D, w1, p2, w2 = _room_setup(ax, ay, az, dx, dy, dz, X)
+    if inside:  # PEAK^2 u^4 16^k / lim^2 <= D^2
+        u2 = u * u
+        room = f32_bits(D * D) - f32_bits(PEAK2 * u2 * u2 * ilim2)
+        return room if q > ZERO else FREE
+    # 4 D w^2 16^k / lim^2 <= |r|^8, at x = 0 (|r|^8 = 1) and at x = X
     s1 = ONE + X * (p + w1)
     s14 = s1 * s1
     s14 = s14 * s14
-    far = w2 > p2 * s14  # the far end's value is the larger: w1^2 / s1^4 against p^2 / 1
-    u2 = u * u
-    DD = D * D
-    # peak: PEAK^2 u^4 16^k / lim^2 <= D^2; ends: 4 D w^2 16^k / lim^2 <= |r|^8 (|r|^8 = 1 at x = 0)
-    F = PEAK2 * u2 if inside else FOUR * D
-    G = u2 if inside else (w2 if far else p2)
-    R = DD if inside else (s14 if far else ONE)
-    room = f32_bits(R) - f32_bits(F * G * ilim2)
-    return room if q > ZERO else FREE
+    c = FOUR * D * ilim2
+    r0 = ONE_BITS - f32_bits(c * p2)
+    r1 = f32_bits(s14) - f32_bits(c * w2)
+    return r0 if r0 < r1 else r1
+
+
+@kernel
+def peaks_all(count, ns, A0, DA, nvec, exact, peaks):
+    """How many of each span's nvec vectors take `curvature_room`'s peak case (the same test): which of the
+    choice's two count forms each vector runs (`choice_counts`), for the tests."""
+    for s in range(count):
+        n = ns[s]
+        X = np.float32(n - 1) if exact else np.float32(2 * (n - 1))
+        m = 0
+        for j in range(nvec):
+            c = 3 * j
+            inside = _room_setup(A0[s, c], A0[s, c + 1], A0[s, c + 2], DA[s, c], DA[s, c + 1], DA[s, c + 2], X)[0]
+            m += 1 if inside else 0
+        peaks[s] = m
 
 
 @kernel(inline="always")
@@ -150,23 +175,39 @@ def k_cap(n, exact):
 
 
 @kernel(stage="normalize", inline="always")
-def choose_k(n, a0, da, nvec, exact, lim):
-    """k for one span (module doc): the largest k <= k_cap whose bound 4^k M / 8 <= budget, lim = 8 budget
-    (radians); M the largest max |psi''| of the span's nvec vectors. Closed form: the smallest room of
-    the vectors (`curvature_room`), shifted, clamped."""
-    if n <= 2:
-        return 0
-    X = np.float32(n - 1) if exact else np.float32(2 * (n - 1))
+def choose_in(n, a0, da, c0, nvec, X, kmax, lim):
+    """The largest k <= kmax with 4^k M / 8 <= budget (lim = 8 budget, radians), M the largest max |psi''|
+    over x in [0, X] of the nvec vectors whose components start at c0: the smallest room of the vectors
+    (`curvature_room`), shifted, clamped. n >= 3."""
     ilim2 = ONE / (lim * lim)
-    r = curvature_room(a0[0], a0[1], a0[2], da[0], da[1], da[2], X, ilim2)
+    r = curvature_room(a0[c0], a0[c0 + 1], a0[c0 + 2], da[c0], da[c0 + 1], da[c0 + 2], X, ilim2)
     for j in range(1, nvec):
-        c = 3 * j
+        c = c0 + 3 * j
         rj = curvature_room(a0[c], a0[c + 1], a0[c + 2], da[c], da[c + 1], da[c + 2], X, ilim2)
         r = r if r < rj else rj
     k = r >> 25
-    kmax = k_cap(n, exact)
     k = k if k < kmax else kmax
     return k if k > 0 else 0
+
+
+@kernel(stage="normalize", inline="always")
+def choose_k(n, a0, da, nvec, exact, lim):
+    """binary's k for one span (module doc): the largest k <= k_cap whose bound 4^k M / 8 <= budget, lim =
+    8 budget (radians); M the largest max |psi''| of the span's nvec vectors. Closed form (`choose_in`)."""
+    if n <= 2:
+        return 0
+    X = np.float32(n - 1) if exact else np.float32(2 * (n - 1))
+    return choose_in(n, a0, da, 0, nvec, X, k_cap(n, exact), lim)
+
+
+@kernel(stage="normalize", inline="always")
+def choose_period(n, a0, da, c, lim):
+    """equal-angle:k=auto's re-anchor period 2^k for the vector at c of one span: the same bound, over the
+    span only (every segment, the last and shorter one too, lies in it), k at most ceil(log2(n - 1)) (a
+    period of n - 1 or more is the whole span). 0 for n <= 2 (nothing between the ends)."""
+    if n <= 2:
+        return 0
+    return choose_in(n, a0, da, c, 1, np.float32(n - 1), k_cap(n, False), lim)
 
 
 @kernel(inline="always")
@@ -203,6 +244,17 @@ def choose_all(count, ns, A0, DA, nvec, exact, lim, a0, da, ks):
 
 
 @kernel
+def choose_all_periods(count, ns, A0, DA, nvec, lim, a0, da, ks):
+    """choose_period for every vector of every span of a batch into ks (count, nvec): equal-angle:k=auto."""
+    for s in range(count):
+        for c in range(A0.shape[1]):
+            a0[c] = A0[s, c]
+            da[c] = DA[s, c]
+        for j in range(nvec):
+            ks[s, j] = choose_period(ns[s], a0, da, 3 * j, lim)
+
+
+@kernel
 def choose_all_walk(count, ns, A0, DA, nvec, exact, lim, a0, da, ks):
     """`choose_all` by the reference walk (`choose_k_walk`): the old choice, for its tests and its timing."""
     for s in range(count):
@@ -223,20 +275,23 @@ def copy_all(count, ns, A0, DA, nvec, exact, lim, a0, da, ks):
         ks[s] = ns[s] & 0
 
 
-#: curvature_room's operations, the same for every span: s, p, q (9 mul 6 add), a x d (6 mul 3 add), 1/s
-#: (1 div), q/s, p/s (2 mul), D (4 mul 2 add), w1 (1 mul 1 add), p^2, w^2, D/3 (3 mul), the peak test
-#: (1 mul, 5 cmp), s1 and s1^4 (3 mul 2 add), the far end (1 mul 1 cmp), u^2, D^2 and F (3 mul: F is
-#: PEAK^2 u^2 or 4 D, one of them), F G / lim^2 (2 mul), d = 0 (1 cmp)
-CHOICE_PER_VECTOR = ops(mul=36, add=14, div=1, cmp=7)
+#: `_room_setup`'s operations: |a|^2, a . d, |d|^2 (9 mul 6 add), a x d (6 mul 3 add), 1/|a|^2 (1 div), u, p
+#: (2 mul), D (5 mul 2 add), w1 (1 mul 1 add), p^2, w1^2, D/3 (3 mul), the peak test (1 mul, 5 cmp); then the
+#: peak case: u^4 PEAK^2 / lim^2 and D^2 (5 mul), d = 0 (1 cmp); or the ends: |r(X)|^2 and its square
+#: squared (3 mul 2 add), 4 D / lim^2 (2 mul), times p^2 and w1^2 (2 mul)
+CHOICE_PEAK = ops(mul=32, add=12, div=1, cmp=6)
+CHOICE_ENDS = ops(mul=34, add=14, div=1, cmp=5)
 
 
-def choice_counts(nvec: int) -> dict:
-    """Counts of choose_k on a span of > 2 pixels: curvature_room per vector. 1 / lim^2 is of the batch's
-    constant (hoisted out of the span loop by the compiler; the counter sees a plain number there);
-    the smallest room, the shift and the clamp to k_cap are integer arithmetic on the bit patterns, which
-    the counter, like every kernel's index arithmetic, does not count. The same whatever k comes out."""
+def choice_counts(nvec: int, peaks: int = 0) -> dict:
+    """Counts of choose_k on a span of > 2 pixels: curvature_room per vector, `peaks` of them in the peak
+    case (`peaks_all`). 1 / lim^2 is of the batch's constant (hoisted out of the span loop by the compiler;
+    the counter sees a plain number there); the smallest room, the shift and the clamp to k_cap are integer
+    arithmetic on the bit patterns, which the counter, like every kernel's index arithmetic, does not count.
+    The same whatever k comes out."""
     c = zero()
-    add(c, CHOICE_PER_VECTOR, nvec)
+    add(c, CHOICE_PEAK, peaks)
+    add(c, CHOICE_ENDS, nvec - peaks)
     return c
 
 
@@ -298,8 +353,9 @@ def segment_bound(S: int, M: float) -> float:
 
 
 def chosen_k(spec, ns, A0, DA, nvec: int = 1) -> np.ndarray:
-    """The k that `spec` (binary:k=auto,...) chooses for each span of (ns, A0, DA): what its kernels use
-    (the same `choose_k`), for histograms and the study."""
+    """The k that `spec` (binary:k=auto,... or equal-angle:k=auto,...) chooses for each span of (ns, A0, DA):
+    what its kernels use (the same `choose_k`, `choose_period`), for histograms and the study. binary: one
+    k per span (spans,); equal-angle chooses per vector: (spans, nvec)."""
     from .registry import parse_method
 
     ms = parse_method(spec)
@@ -308,9 +364,14 @@ def chosen_k(spec, ns, A0, DA, nvec: int = 1) -> np.ndarray:
     ns = np.ascontiguousarray(ns, np.int64)
     A0 = np.ascontiguousarray(A0, np.float32)
     DA = np.ascontiguousarray(DA, np.float32)
-    ks = np.zeros(len(ns), np.int64)
     C = A0.shape[1]
-    choose_all(len(ns), ns, A0, DA, nvec, ms.params["tail"] == "exact", budget_limit(ms.params["budget"]),
+    lim = budget_limit(ms.params["budget"])
+    if ms.name == "equal-angle":
+        ks = np.zeros((len(ns), nvec), np.int64)
+        choose_all_periods(len(ns), ns, A0, DA, nvec, lim, np.zeros(C, np.float32), np.zeros(C, np.float32), ks)
+        return ks
+    ks = np.zeros(len(ns), np.int64)
+    choose_all(len(ns), ns, A0, DA, nvec, ms.params["tail"] == "exact", lim,
                np.zeros(C, np.float32), np.zeros(C, np.float32), ks)
     return ks
 

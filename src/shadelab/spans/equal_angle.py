@@ -17,6 +17,12 @@ T = normalize((B - A) - ((B - A).A) A), as v_1 - v_0 = sin φ T - (κ/2) A, also
 The ends are re-anchored every 2^k pixels: segment ends at pixels 0, S, 2S, ... and n - 1 are
 normalize(a0 + i da) (k = 0: one segment, the whole span). θ = atan2(|A x B|, A . B).
 
+k=auto,budget=B: the period per span and vector from binary:k=auto's error bound (`bound.choose_period`):
+the interior of a segment is slerp between its re-anchored (Phong) ends, so its error against Phong is the
+linear-interpolation error of the angle, at most S^2 / 8 max|psi''| on a segment of S pixels (the last,
+shorter segment less). Each vector gets the largest period 2^k within the budget (k = 0: every pixel
+re-anchored, i.e. Phong; a period of n - 1 or more: the whole span, as the fixed k = 0).
+
 Fallbacks: θ = 0 (T is the zero vector): every interior pixel is A. θ > π - 1e-3 (antiparallel ends, no
 unique arc), or an end is the zero vector: that segment's interior pixels are Phong, normalize(a0 + i da), the
 zero vector where that is 0.
@@ -24,8 +30,11 @@ zero vector where that is 0.
 import numpy as np
 
 from .._jit import HALF, ZERO, kernel
+from ..errors import MethodSpecError
+from .bound import budget_limit, choice_counts, choose_period
+from .budget import DEFAULT_BUDGET
 from .counts import LERP3, NORMALIZE3, add, ops, zero
-from .registry import Inputs, Kind, Method, Param, register, slots
+from .registry import FLOAT_UNIT, Inputs, Kind, Method, Param, register, slots
 from .scalar import normalize3, phong_points, raw_at, span_vector, store3
 
 FOUR = np.float32(4.0)
@@ -69,7 +78,10 @@ def equal_angle_segment(out, c, row, x0, L0, m, ax, ay, az, bx, by, bz, rx, ry, 
 def fill_equal_angle(n, a0, da, c, out, row, x0, tmp, params):
     k = params[K_AT]
     last = n - 1
-    S = last if k == 0 else 1 << k
+    if k == AUTO:  # the period from the bound, for this vector (module doc)
+        S = 1 << choose_period(n, a0, da, c, np.float32(params[BUDGET_AT] * BUDGET_TO_LIMIT))
+    else:
+        S = last if k == 0 else 1 << k
     rx, ry, rz, dx, dy, dz = span_vector(a0, da, c)
     ax, ay, az = normalize3(rx, ry, rz)
     store3(out, c, row, x0, ax, ay, az)
@@ -101,13 +113,11 @@ def _segment_counts(m):
     return c
 
 
-def counts(X, p):
-    k = int(p["k"])
+def _period_counts(X, S):
+    """Segments of S pixels from pixel 0, the last one ending at X - 1: each end by lerp and normalize3,
+    each interior by equal_angle_segment."""
     ip, nm = zero(), dict(NORMALIZE3)
     last = X - 1
-    if last < 1:
-        return ip, nm
-    S = last if k == 0 else 1 << k
     L0 = 0
     while L0 < last:
         m = min(S, last - L0)
@@ -119,10 +129,37 @@ def counts(X, p):
     return ip, nm
 
 
-K = Param("k", 0, "int", "re-anchor on the normalised lerp every 2^k pixels (0: only at the span ends)", lo=0, hi=10)
+def counts(X, p):
+    if p["k"] == "auto":
+        raise MethodSpecError("equal-angle:k=auto: its counts depend on the span's vectors (the period is chosen "
+                              "per span); they are counted from the run (shadelab ops -m equal-angle:k=auto)")
+    k = int(p["k"])
+    return _period_counts(X, max(X - 1, 1) if k == 0 else 1 << k)
 
-K_AT, = slots((K,), "k")  # what the kernel reads, by name (registry.slots)
+
+def auto_counts(X, p, kk, peaks=0):
+    """k=auto, one vector: the counts of the period 2^kk chosen for the span (`bound.choose_period`) and of
+    the choice (`bound.choice_counts`, `peaks` as there; and 1 / lim^2 from the budget: 1 mul, 1 div, per
+    span and vector)."""
+    ip, nm = _period_counts(X, 1 << kk)
+    if X > 2:
+        add(nm, choice_counts(1, peaks))
+        add(nm, ops(mul=1, div=1))
+    return ip, nm
+
+
+K = Param("k", 0, "int", "re-anchor on the normalised lerp every 2^k pixels (0: only at the span ends); auto: the "
+          "period per span and vector from the error bound and `budget`", lo=0, hi=10, words=(("auto", -1),))
+BUDGET = Param("budget", DEFAULT_BUDGET, "float",
+               "k=auto: the largest error allowed against exact Phong, in degrees of normal angle (each span's "
+               "vector gets the longest period 2^k whose bound stays within it; docs/methods.md)", lo=0.0, hi=90.0,
+               only_with=("k", "auto"))
+PARAMS = (K, BUDGET)
+
+K_AT, BUDGET_AT = slots(PARAMS, "k", "budget")  # what the kernel reads, by name (registry.slots)
+AUTO = dict(K.words)["auto"]
+BUDGET_TO_LIMIT = FLOAT_UNIT * budget_limit(1.0)  # the encoded budget -> 8 budget in radians
 
 METHOD = register(Method("equal-angle", Kind.UNIT, Inputs.VECTORS,
                          "Barrera et al. 2004: v+ = 2cos(phi) v - v- (difference form), re-anchored every 2^k px",
-                         params=(K,), span=fill_equal_angle, counts=counts))
+                         params=PARAMS, span=fill_equal_angle, counts=counts))
