@@ -201,13 +201,17 @@ def choose_k(n, a0, da, nvec, exact, lim):
 
 
 @kernel(stage="normalize", inline="always")
-def choose_period(n, a0, da, c, lim):
-    """equal-angle:k=auto's re-anchor period 2^k for the vector at c of one span: the same bound, over the
+def choose_period(n, ax, ay, az, dx, dy, dz, lim):
+    """equal-angle:k=auto's re-anchor period 2^k for one vector a + x d of a span: the same bound, over the
     span only (every segment, the last and shorter one too, lies in it), k at most ceil(log2(n - 1)) (a
-    period of n - 1 or more is the whole span). 0 for n <= 2 (nothing between the ends)."""
+    period of n - 1 or more is the whole span). 0 for n <= 2 (nothing between the ends). Scalars, no array:
+    an inlined function that takes an array and branches keeps its reference count per call."""
     if n <= 2:
         return 0
-    return choose_in(n, a0, da, c, 1, np.float32(n - 1), k_cap(n, False), lim)
+    k = curvature_room(ax, ay, az, dx, dy, dz, np.float32(n - 1), ONE / (lim * lim)) >> 25
+    kmax = k_cap(n, False)
+    k = k if k < kmax else kmax
+    return k if k > 0 else 0
 
 
 @kernel(inline="always")
@@ -251,7 +255,8 @@ def choose_all_periods(count, ns, A0, DA, nvec, lim, a0, da, ks):
             a0[c] = A0[s, c]
             da[c] = DA[s, c]
         for j in range(nvec):
-            ks[s, j] = choose_period(ns[s], a0, da, 3 * j, lim)
+            c = 3 * j
+            ks[s, j] = choose_period(ns[s], a0[c], a0[c + 1], a0[c + 2], da[c], da[c + 1], da[c + 2], lim)
 
 
 @kernel

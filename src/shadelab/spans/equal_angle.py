@@ -78,11 +78,11 @@ def equal_angle_segment(out, c, row, x0, L0, m, ax, ay, az, bx, by, bz, rx, ry, 
 def fill_equal_angle(n, a0, da, c, out, row, x0, tmp, params):
     k = params[K_AT]
     last = n - 1
+    rx, ry, rz, dx, dy, dz = span_vector(a0, da, c)
     if k == AUTO:  # the period from the bound, for this vector (module doc)
-        S = 1 << choose_period(n, a0, da, c, np.float32(params[BUDGET_AT] * BUDGET_TO_LIMIT))
+        S = 1 << choose_period(n, rx, ry, rz, dx, dy, dz, np.float32(params[BUDGET_AT] * BUDGET_TO_LIMIT))
     else:
         S = last if k == 0 else 1 << k
-    rx, ry, rz, dx, dy, dz = span_vector(a0, da, c)
     ax, ay, az = normalize3(rx, ry, rz)
     store3(out, c, row, x0, ax, ay, az)
     L0 = 0
