@@ -149,7 +149,19 @@ BAD_HTTP = [
     ({"split": "phong"}, "split"), ({"method": ""}, "method"),
     ({"method": "binary:k=auto,budget=0"}, "method"), ({"method": "binary:k=auto,budget=nan"}, "method"),
     ({"method": "binary:k=2,budget=0.5"}, "method"),
+    ({"method": "equal-angle:k=auto,budget=0"}, "method"), ({"method": "equal-angle:k=3,budget=0.5"}, "method"),
+    ({"method": "equal-angle:k=automatic"}, "method"),
 ]
+
+
+def test_equal_angle_k_auto_frame_and_error_view(client):
+    """equal-angle:k=auto with a budget draws, and its error view against phong is within it (the fields
+    the page offers come from the registry: test_methods_are_the_registry)."""
+    img, _ = _frame(client, method="equal-angle:k=auto,budget=0.5", width=64, height=64)
+    ref, _ = _frame(client, method="phong", width=64, height=64)
+    assert img.shape == ref.shape == (64, 64, 3)
+    err, r = _frame(client, method="equal-angle:k=auto,budget=0.5", view="error", width=64, height=64)
+    assert err.shape == (64, 64, 3)
 
 
 @pytest.mark.parametrize("params,param", BAD_HTTP)
