@@ -48,7 +48,7 @@ def main(argv=None) -> int:
 
     bs = bench_scene(a.scene, "busy_core")
     ncpu = os.cpu_count() or 1
-    rend = {t: Renderer(bs.scene, mesh=bs.mesh, threads=t) for t in (None, 1)}
+    rend = {t: Renderer(bs.scene, mesh=bs.mesh, threads=t, reuse_visibility=False) for t in (None, 1)}
     for r in rend.values():
         frames(r, 3)  # compile or load the kernels, first touch
     res = {("quiet", t): [] for t in rend} | {("busy", t): [] for t in rend}

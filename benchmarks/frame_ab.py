@@ -34,23 +34,25 @@ from shadelab.renderer import Renderer
 names, methods, frames, threads = json.loads(sys.argv[2])
 scenes, skipped = load_scenes(False, names=names)
 out = {"skipped": skipped}
+import inspect
+whole = {"reuse_visibility": False} if "reuse_visibility" in inspect.signature(Renderer).parameters else {}
 for bs in scenes:
-    with Renderer(bs.scene, mesh=bs.mesh, threads=threads) as r:
+    with Renderer(bs.scene, mesh=bs.mesh, threads=threads, **whole) as r:
         for m in methods:
             f = r.render(m)
             f = r.render(m, out=f)
             walls, method, reshade = [], [], []
             for _ in range(frames):
-                if hasattr(r.backend, "_visibility"):
-                    r.backend._visibility = None
                 t0 = time.perf_counter()
                 r.render(m, out=f)
                 walls.append(time.perf_counter() - t0)
                 method.append(f.stats.method_ns_per_px)
-                if hasattr(r.backend, "_visibility"):
+                if whole:
+                    r.backend.reuse_visibility = True
                     t0 = time.perf_counter()
                     r.render(m, out=f)
                     reshade.append(time.perf_counter() - t0)
+                    r.backend.reuse_visibility = False
             out[f"{bs.name}/{m}"] = {"ms": 1e3 * float(np.median(walls)), "method_ns_px": float(np.median(method)),
                                      "reshade_ms": 1e3 * float(np.median(reshade)) if reshade else None}
 print(json.dumps(out))

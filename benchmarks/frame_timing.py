@@ -42,7 +42,8 @@ def main(argv=None) -> int:
 
     bs = bench_scene(a.scene, "frame_timing")
     mesh = draw_mesh(bs.mesh)
-    backends = {"timers on": SoftwareBackend(a.threads, timed=True), "timers off": SoftwareBackend(a.threads, timed=False)}
+    backends = {"timers on": SoftwareBackend(a.threads, timed=True, reuse_visibility=False),
+                "timers off": SoftwareBackend(a.threads, timed=False, reuse_visibility=False)}
     state: dict = {}
     last: dict = {}
 

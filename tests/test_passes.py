@@ -83,6 +83,15 @@ def test_a_frame_of_the_same_geometry_is_only_shaded_again():
     assert np.array_equal(moved.depth, shadelab.render(sc.with_camera(eye=[0.3, 0.5, 3.2]), "phong").depth)
 
 
+def test_whole_frames_when_asked():
+    """Renderer(reuse_visibility=False), as the frame benchmarks use it: every frame draws visibility."""
+    with shadelab.Renderer(small(), reuse_visibility=False) as r:
+        r.render("phong")
+        first = r.backend.visibility()
+        f = r.render("gouraud")
+        assert r.backend.visibility() is not first and f.stats.thread_seconds.visibility > 0
+
+
 def lit_scene(sc):
     return sc.with_changes(viewer="infinite", lights=[{"type": "directional", "direction": [0.3, -1, -1]}])
 

@@ -79,10 +79,14 @@ class Renderer:
     mesh:    an already loaded `Mesh` (validated) instead of the scene's; the renderer draws the mesh as it
              is when the Renderer is made (edits to its arrays later are not seen);
     threads: threads for every parallel kernel (default all cores; the image does not depend on it);
-    backend: "software" or "opengl" (see `shadelab.backends`).
+    backend: "software" or "opengl" (see `shadelab.backends`);
+    reuse_visibility: a frame of the last frame's geometry (mesh, transform, camera, image size) in another
+             method, light or viewer is only shaded again (the software backend keeps its visibility);
+             False makes every frame draw everything (benchmarks of whole frames).
     """
 
-    def __init__(self, scene=None, *, mesh=None, threads: int | None = None, backend: str = "software"):
+    def __init__(self, scene=None, *, mesh=None, threads: int | None = None, backend: str = "software",
+                 reuse_visibility: bool = True):
         from .backends import get_backend
         from .mesh import load_mesh
         from .mesh.order import draw_mesh
@@ -103,6 +107,8 @@ class Renderer:
         self.load_seconds = time.perf_counter() - t0 if mesh is None else 0.0
         self.threads = threads
         self.backend = get_backend(backend, threads=threads)
+        if hasattr(self.backend, "reuse_visibility"):
+            self.backend.reuse_visibility = bool(reuse_visibility)
 
     @property
     def methods(self) -> tuple[str, ...]:

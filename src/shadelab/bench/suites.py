@@ -300,7 +300,7 @@ def _frame_case(bs: BenchScene, method: str, threads: int | None, key: str, labe
     from ..clock import STAGES
     from ..renderer import Renderer
 
-    r = Renderer(bs.scene, mesh=bs.mesh, threads=threads)
+    r = Renderer(bs.scene, mesh=bs.mesh, threads=threads, reuse_visibility=False)  # whole frames
     state = {"frame": None}
 
     def run(reps: int):

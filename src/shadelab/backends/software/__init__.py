@@ -116,9 +116,12 @@ class SoftwareBackend:
 
     name = "software"
 
-    def __init__(self, threads: int | None = None, timed: bool | None = None):
+    def __init__(self, threads: int | None = None, timed: bool | None = None, reuse_visibility: bool = True):
         self.threads = threads
         self.timed = clock.AVAILABLE if timed is None else bool(timed) and clock.AVAILABLE
+        #: shade a frame of the last frame's geometry without drawing visibility again (benchmarks of whole
+        #: frames switch it off: every frame then draws everything)
+        self.reuse_visibility = bool(reuse_visibility)
         self._visibility: Visibility | None = None
 
     @property
@@ -146,7 +149,8 @@ class SoftwareBackend:
             light = lighting_for(scene)
             dm = draw_mesh(mesh)
             key = visibility_key(scene, dm)
-            vis = self._visibility if self._visibility is not None and self._visibility.matches(key) else None
+            last = self._visibility
+            vis = last if self.reuse_visibility and last is not None and last.matches(key) else None
             # the setup's small parallel kernels run on one thread for a small mesh: each parallel region
             # wakes every thread, and when another process holds a core that wake-up costs a time slice
             # (the default teapot's setup: 1.3 ms on one thread, 86-211 ms on two, one core busy); on one
