@@ -51,7 +51,14 @@ def _set(d: dict, path: str, value) -> None:
         cur[keys[-1]] = value
 
 
-DELETE = object()
+class _Delete:
+    """The key is removed (a repr of its own, so test ids are the same in every process: pytest-xdist)."""
+
+    def __repr__(self) -> str:
+        return "DELETE"
+
+
+DELETE = _Delete()
 NAN, INF = float("nan"), float("inf")
 LIGHTS2 = [{"type": "point", "position": [1, 2, 3]}, {"type": "directional", "direction": [0, -1, 0]}]
 

@@ -119,7 +119,7 @@ def main(argv=None) -> int:
         return 1
     saved[cpu] = now
     DATA.write_text(json.dumps(saved, indent=1, sort_keys=True) + "\n")
-    print(f"wrote {len(now)} images for {cpu} into {DATA}")
+    print(f"wrote {sum(len(v) for v in now.values())} images ({len(now)} histories) for {cpu} into {DATA}")
     return 0
 
 
