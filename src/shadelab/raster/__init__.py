@@ -1,1 +1,1 @@
-"""Rasterization: fixed-point edge functions, scanline spans, binning into row bands, the band kernel."""
+"""Rasterization: fixed-point edge functions, scanline spans, binning into row bands, visibility per band."""

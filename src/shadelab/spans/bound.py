@@ -399,7 +399,6 @@ def segment_ends(ns: np.ndarray, ks: np.ndarray, exact: bool) -> int:
 def span_error_deg(spec, lengths, a0, da) -> float:
     """The largest angle (degrees) between `spec`'s compiled output (the first vector, N) and float64
     Phong over spans of `lengths` with inputs a0, da (placed side by side in one row)."""
-    from .._jit import MethodTag
     from .batch import Scratch, SpanBatch
     from .dispatch import fill_spans
     from .registry import METHODS, parse_method
@@ -413,7 +412,7 @@ def span_error_deg(spec, lengths, a0, da) -> float:
     tmp = np.zeros((3, 1, int(n.max()) + pad + 2), np.float32)
     A0 = np.ascontiguousarray(a0[:, :3], np.float32)
     DA = np.ascontiguousarray(da[:, :3], np.float32)
-    fill_spans(MethodTag(ms.info.id), ms.iparams, SpanBatch(len(n), n, xs, np.zeros(len(n), np.int64), A0, DA),
+    fill_spans(ms, ms.iparams, SpanBatch(len(n), n, xs, np.zeros(len(n), np.int64), A0, DA),
                1, out, Scratch(tmp, np.zeros(3, np.float32), np.zeros(3, np.float32)))
     i = np.arange(total) - np.repeat(xs, n)
     s = np.repeat(np.arange(len(n)), n)
