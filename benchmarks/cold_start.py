@@ -155,6 +155,9 @@ def main(argv=None) -> int:
     print(text)
     if a.json:
         res["table"] = text
+        if "render" in res["rows"]:  # the README's first-render sentence quotes this (tests/test_docs.py)
+            walls = sorted(r["wall"] for r in res["rows"]["render"])
+            res["readme_text"] = f"about {walls[len(walls) // 2]:.0f} s on 2 cores"
         Path(a.json).write_text(json.dumps(res, indent=1) + "\n")
     return 0
 

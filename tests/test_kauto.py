@@ -276,7 +276,7 @@ def test_k_cap_is_the_old_loop():
         assert (k_cap(n, True), k_cap(n, False)) == (a, b), n
 
 
-def test_closed_form_choice_over_recorded_spans(shared_meshes):
+def test_closed_form_choice_over_recorded_spans(shared_meshes, request):
     """The closed-form choice (bits of the squared bound, `bound.choose_k`) on every span that frames of every
     shared mesh at 256..2048 px hand their method (recorded: benchmarks/kauto_record.py), N alone and all the
     frame's vectors, both tails, budgets 0.01, 0.1 and 1: k is the float64 choice on every span. Against the
@@ -289,10 +289,13 @@ def test_closed_form_choice_over_recorded_spans(shared_meshes):
     from shadelab.renderer import Renderer
     from shadelab.scene import Scene
     from shadelab.scene.framing import framed_scene_dict
+    from shadelab.spans.registry import METHODS, unregister
     from shadelab.sweep.plan import find_meshes
 
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
     from kauto_record import record
+
+    request.addfinalizer(lambda: METHODS.get("record-spans") and unregister("record-spans"))  # no other test sees it
 
     seen, spans, differ = set(), 0, 0
     for path in find_meshes([str(shared_meshes)]):

@@ -76,7 +76,7 @@ def _spread3(q):
 
 
 @kernel(parallel=True)
-def _morton_codes(pos, faces):
+def morton_codes(pos, faces):
     """30-bit Z-order code of each face's centroid, in 1024 cells per axis of the centroids' bounding cube."""
     F = faces.shape[0]
     cent = np.empty((F, 3))
@@ -131,7 +131,7 @@ def draw_mesh(mesh) -> DrawMesh:
     check_mesh_arrays(mesh)  # arrays not seen before: no index outside them, nothing non-finite
     pos = np.ascontiguousarray(mesh.positions, dtype=np.float64)
     faces = np.ascontiguousarray(mesh.faces, dtype=np.int64)
-    codes = _morton_codes(pos, faces)
+    codes = morton_codes(pos, faces)
     order = np.argsort(codes, kind="stable")
     new_faces, old_of = _renumber(faces[order], pos.shape[0])
     nrm = np.ascontiguousarray(mesh.normals, dtype=np.float64)

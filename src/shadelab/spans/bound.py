@@ -31,6 +31,7 @@ extrapolates further).
 """
 import math
 
+import numba
 import numpy as np
 
 from .._jit import COUNTING, ONE, ZERO, kernel
@@ -46,11 +47,11 @@ FOUR = np.float32(4.0)
 FREE = np.int32(1 << 30)
 ONE_BITS = np.int32(0x3F800000)  # bits(1.0)
 
-if COUNTING:
+if COUNTING or numba.config.DISABLE_JIT:
     _F32, _I32 = np.float32, np.int32  # numpy's own (the counter gives the kernel modules a counting np)
 
     def f32_bits(x):
-        """The bit pattern of float32 x as an int32 (counting mode: plain Python, no float operation)."""
+        """The bit pattern of float32 x as an int32 (uncompiled: plain Python, no float operation)."""
         return int(_F32(getattr(x, "v", x)).view(_I32))
 else:
     from llvmlite import ir

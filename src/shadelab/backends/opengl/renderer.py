@@ -34,7 +34,7 @@ import numpy as np
 from ... import camera as cam
 from ...errors import MethodSpecError, ShadelabError
 from ...frame import Frame, FrameStats, StageSeconds, check_outputs
-from ...mesh.order import _morton_codes, draw_mesh
+from ...mesh.order import morton_codes, draw_mesh
 from .context import shared_context
 from .glsl import shader_sources
 
@@ -188,7 +188,7 @@ class GLRenderer:
             faces = self._drawn.faces
             if any(key):
                 if self._codes is None:
-                    self._codes = _morton_codes(self._drawn.positions, faces)
+                    self._codes = morton_codes(self._drawn.positions, faces)
                 flip = sum(b for b, f in zip(_AXIS_BITS, key) if f)
                 faces = faces[np.argsort(self._codes ^ flip, kind="stable")]
             got = self._orders[key] = np.ascontiguousarray(faces, dtype=np.int32).tobytes()
