@@ -37,9 +37,10 @@ import shadelab
 t0, c0 = time.perf_counter(), time.process_time()
 shadelab.render(None, "phong")
 out = {"phong (first image, in-process)": [time.perf_counter() - t0, time.process_time() - c0]}
+torus = shadelab.default_scene().with_changes(mesh={"primitive": "torus"})  # truth draws analytic surfaces
 for m in json.loads(sys.argv[1]):
     t0, c0 = time.perf_counter(), time.process_time()
-    shadelab.render(None, m)
+    shadelab.render(torus if m == "truth" else None, m)
     out[m] = [time.perf_counter() - t0, time.process_time() - c0]
 print(json.dumps(out))
 """
