@@ -61,12 +61,14 @@ def _batch_of(method, variant: str):
     """The Python batch loop `(b, nvec, out, scratch, params)` of a method's variant (the generic loop
     around its span kernel when it has no loop of its own), inlined into the loop function."""
     if method.variants:
-        return method.variants[variant]
-    if method.batch is not None:
-        return method.batch
-    loop = generic_batch(method.span, method.inputs == Inputs.VECTORS)
-    if _PYTHON:
+        loop = method.variants[variant]
+    elif method.batch is not None:
+        loop = method.batch
+    else:
+        loop = generic_batch(method.span, method.inputs == Inputs.VECTORS)
+    if _PYTHON or isinstance(loop, numba.core.dispatcher.Dispatcher):
         return loop
+    # a plain Python loop (spans.batch.generic_batch's): inlined into the method's loop function
     return numba.njit(inline="always", error_model="numpy", fastmath=set(FASTMATH), nogil=True)(loop)
 
 

@@ -31,6 +31,7 @@ import numpy as np
 
 from .._jit import HALF, ZERO, kernel
 from ..errors import MethodSpecError
+from .batch import generic_batch
 from .bound import budget_limit, choice_counts, choose_period
 from .budget import DEFAULT_BUDGET
 from .counts import LERP3, NORMALIZE3, add, ops, zero
@@ -75,14 +76,11 @@ def equal_angle_segment(out, c, row, x0, L0, m, ax, ay, az, bx, by, bz, rx, ry, 
 
 
 @kernel(stage="normalize", inline="always")
-def fill_equal_angle(n, a0, da, c, out, row, x0, tmp, params):
-    k = params[K_AT]
+def _fill_periods(n, a0, da, c, out, row, x0, S):
+    """The vector whose components start at c of one span: re-anchored on the normalised lerp every S
+    pixels, equal-angle steps between (equal_angle_segment)."""
     last = n - 1
     rx, ry, rz, dx, dy, dz = span_vector(a0, da, c)
-    if k == AUTO:  # the period from the bound, for this vector (module doc)
-        S = 1 << choose_period(n, rx, ry, rz, dx, dy, dz, np.float32(params[BUDGET_AT] * BUDGET_TO_LIMIT))
-    else:
-        S = last if k == 0 else 1 << k
     ax, ay, az = normalize3(rx, ry, rz)
     store3(out, c, row, x0, ax, ay, az)
     L0 = 0
@@ -98,6 +96,21 @@ def fill_equal_angle(n, a0, da, c, out, row, x0, tmp, params):
             equal_angle_segment(out, c, row, x0, L0, m, ax, ay, az, bx, by, bz, rx, ry, rz, dx, dy, dz)
         ax, ay, az = bx, by, bz
         L0 = L1
+
+
+@kernel(stage="normalize", inline="always")
+def fill_equal_angle(n, a0, da, c, out, row, x0, tmp, params):
+    """A fixed period: 2^k pixels (k = 0: the whole span)."""
+    k = params[K_AT]
+    _fill_periods(n, a0, da, c, out, row, x0, n - 1 if k == 0 else 1 << k)
+
+
+@kernel(stage="normalize", inline="always")
+def fill_equal_angle_auto(n, a0, da, c, out, row, x0, tmp, params):
+    """k=auto: the period from the bound, for this vector (module doc)."""
+    rx, ry, rz, dx, dy, dz = span_vector(a0, da, c)
+    S = 1 << choose_period(n, rx, ry, rz, dx, dy, dz, np.float32(params[BUDGET_AT] * BUDGET_TO_LIMIT))
+    _fill_periods(n, a0, da, c, out, row, x0, S)
 
 
 def _segment_counts(m):
@@ -160,6 +173,14 @@ K_AT, BUDGET_AT = slots(PARAMS, "k", "budget")  # what the kernel reads, by name
 AUTO = dict(K.words)["auto"]
 BUDGET_TO_LIMIT = FLOAT_UNIT * budget_limit(1.0)  # the encoded budget -> 8 budget in radians
 
+def variant(values: dict) -> str:
+    """The batch loop a spec's parameters select: a fixed period or k=auto's."""
+    return "auto" if values["k"] == "auto" else "fixed"
+
+
 METHOD = register(Method("equal-angle", Kind.UNIT, Inputs.VECTORS,
                          "Barrera et al. 2004: v+ = 2cos(phi) v - v- (difference form), re-anchored every 2^k px",
-                         params=PARAMS, span=fill_equal_angle, counts=counts))
+                         params=PARAMS, counts=counts, variant=variant,
+                         # one loop per choice of period, so a fixed-k spec does not compile k=auto's bound
+                         variants={"fixed": generic_batch(fill_equal_angle, True),
+                                   "auto": generic_batch(fill_equal_angle_auto, True)}))

@@ -269,8 +269,8 @@ def register(method: Method) -> Method:
         raise MethodSpecError(f"method {method.name!r}: give a span kernel, a batch loop, or variants with "
                               f"their chooser (one of them)")
     fn = method.batch if method.batch is not None else method.span
-    if fn is None:
-        fn = next(iter(method.variants.values()))
+    if fn is None:  # variants: the chooser is the method module's own function
+        fn = method.variant
     module = getattr(fn, "__module__", "") or ""
     package, _, base = module.rpartition(".")
     if package == __package__ and base in METHOD_MODULES:
