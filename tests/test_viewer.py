@@ -285,10 +285,21 @@ def test_binary_socket_message_is_an_error(client):
         assert _receive_frame(ws)[0]["id"] == 1
 
 
-def test_latest_request_wins(client):
+def test_latest_request_wins(client, source, monkeypatch):
+    import threading
+
+    sent = threading.Event()
+    real = source.render
+
+    def held(req):  # a frame renders only once every request is sent, so none can arrive during a later one
+        sent.wait(30)
+        return real(req)
+
+    monkeypatch.setattr(source, "render", held)
     with client.websocket_connect("/ws") as ws:
         for i in range(1, 7):
             ws.send_json({"id": i, "azimuth": 10 * i})
+        sent.set()
         ids, replaced = [], 0
         while not ids or ids[-1] != 6:
             meta, _ = _receive_frame(ws)
