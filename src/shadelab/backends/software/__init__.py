@@ -161,8 +161,8 @@ class SoftwareBackend:
                 passes = SHADING
                 if vis is None:
                     bins = Bins(*bin_triangles(tsetup.box, H, BAND_H))
-                    last = None if self._visibility is None else self._visibility.spans
-                    vis = Visibility(key, tsetup, bins, band_spans_for(tsetup, bins, BAND_H, H, W, last))
+                    vis = Visibility(key, tsetup, bins, band_spans_for(tsetup, bins, BAND_H, H, W,
+                                                                        None if last is None else last.spans))
                     self._visibility = vis
                     passes = VISIBILITY | SHADING
             bg = tuple(float(v) for v in np.asarray(scene.image.background, np.float32))
@@ -176,7 +176,8 @@ class SoftwareBackend:
                 from ...compiling import await_passes
 
                 await_passes(warming)
-            _PASSES_READY.append(True)
+            if not _PASSES_READY:
+                _PASSES_READY.append(True)
             t_setup = time.perf_counter() - t0
             t0 = time.perf_counter()
             run_on_threads(run_bands, nthreads, passes, fill, Shader(int(info.kind), int(info.inputs), iparams),
